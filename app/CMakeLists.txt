@@ -1,0 +1,23 @@
+find_package(Qt5 5.15 REQUIRED COMPONENTS Core)
+
+# hmanager-cli: the headless tool. Links core (and net for the robot commands), never widgets.
+add_executable(hmanager-cli
+    cli/main.cpp
+    cli/cli_common.cpp
+    cli/cmd_info.cpp
+    cli/cmd_simulate.cpp
+)
+target_link_libraries(hmanager-cli PRIVATE hm::core hm::net Qt5::Core hm_warnings)
+target_compile_definitions(hmanager-cli PRIVATE HM_VERSION="${PROJECT_VERSION}")
+
+# hm-robot-sim: the simulated robot. Links core and net, never widgets.
+add_executable(hm-robot-sim robot-sim/main.cpp)
+target_link_libraries(hm-robot-sim PRIVATE hm::core hm::net Qt5::Core hm_warnings)
+target_compile_definitions(hm-robot-sim PRIVATE HM_VERSION="${PROJECT_VERSION}")
+
+if(HM_BUILD_GUI)
+    find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
+    add_executable(hmanager hmanager/main.cpp)
+    target_link_libraries(hmanager PRIVATE hm::widgets Qt5::Widgets hm_warnings)
+    target_compile_definitions(hmanager PRIVATE HM_VERSION="${PROJECT_VERSION}")
+endif()

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <QCommandLineParser>
+#include <QJsonObject>
+#include <QString>
+#include <QStringList>
+
+#include <string>
+
+namespace hmcli {
+
+/// What a command returns to main(): 0 success, 1 failure of the work, 2 bad usage.
+enum ExitCode { kOk = 0, kFailed = 1, kUsage = 2 };
+
+/// Parses a command's arguments; on --help prints the help and returns kOk through `exit`;
+/// on a bad option prints a one-line reason and returns kUsage through `exit`.
+bool parseCommand(QCommandLineParser &parser, const QStringList &args, const QString &command,
+                  const QString &summary, int &exit);
+
+/// Prints "hmanager-cli <command>: <message>" on stderr and returns kFailed.
+int fail(const QString &command, const QString &message);
+int usage(const QString &command, const QString &message);
+
+/// Prints a JSON object on stdout, indented.
+void printJson(const QJsonObject &object);
+
+/// A progress indicator on stderr: a bar that redraws itself on a terminal, plain lines otherwise.
+class Progress
+{
+public:
+    Progress(QString label, bool quiet);
+    void update(int done, int total);
+    void finish();
+
+private:
+    QString m_label;
+    bool m_quiet;
+    bool m_tty;
+    int m_last_percent = -1;
+};
+
+inline std::string str(const QString &s) { return s.toStdString(); }
+inline QString qstr(const std::string &s) { return QString::fromStdString(s); }
+
+} // namespace hmcli

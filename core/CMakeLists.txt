@@ -1,0 +1,26 @@
+# hm_core: geometry, camera and field models, vision, fits, formats, renderer.
+# It must never see Qt: this file does not find Qt, so no Qt include path reaches these sources,
+# and tests/check_core_has_no_qt.cmake fails the test run if a Qt header is named here.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(tinyxml2 CONFIG REQUIRED)
+
+add_library(hm_core STATIC
+    src/camera_model.cpp
+    src/field_model.cpp
+    src/head_aiming.cpp
+    src/imageset.cpp
+    src/nao_head.cpp
+    src/renderer.cpp
+    src/sim_truth.cpp
+    src/simulation.cpp
+    src/yuyv.cpp
+)
+add_library(hm::core ALIAS hm_core)
+target_include_directories(hm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(hm_core PUBLIC cxx_std_17)
+target_compile_definitions(hm_core PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}"
+    HM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(hm_core
+    PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+    PRIVATE hm_warnings tinyxml2::tinyxml2 opencv_imgcodecs opencv_calib3d)

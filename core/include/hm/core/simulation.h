@@ -1,0 +1,43 @@
+#pragma once
+
+#include "hm/core/imageset.h"
+#include "hm/core/sim_truth.h"
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hm {
+
+/// Capture plans the simulator knows (the purposes of DESIGN §6).
+enum class Plan { PitchSweep, Offset, RadialSweep, Colour, Validation };
+std::string toString(Plan plan);
+std::optional<Plan> planFromString(const std::string &name);
+std::vector<Plan> allPlans();
+
+/// One capture of a plan: which camera and which commanded head angles.
+struct PlannedShot {
+    CameraId camera = CameraId::Bottom;
+    HeadAngles command;
+};
+
+/// The head angles a plan commands for this robot (uses only the nominal placement and the field).
+Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth);
+
+struct SimulateOptions {
+    std::uint64_t seed = 1;
+    ImageFormat format = ImageFormat::Png;
+    bool overwrite = false;
+    /// Called after each frame with (done, total).
+    std::function<void(int, int)> progress;
+};
+
+/// Renders the image set a robot with this truth produces for a plan and writes it to dir with the
+/// truth beside it (truth.xml). Sensor readings carry the truth's encoder noise; calibration plans
+/// record the nominal placement, validation records the measured (true) placement.
+Result<ImageSet> simulateImageSet(const SimTruth &truth, Plan plan, const std::string &dir,
+                                  const SimulateOptions &options);
+
+} // namespace hm

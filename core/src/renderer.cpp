@@ -1,0 +1,587 @@
+#include "hm/core/renderer.h"
+
+#include "hm/core/yuyv.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <mutex>
+
+namespace hm {
+
+namespace {
+
+// Scene colours (BGR, 0..255). They are the look of a typical SPL venue, not field dimensions.
+const cv::Vec3f kCarpet(38.f, 128.f, 46.f);
+const cv::Vec3f kPaint(232.f, 236.f, 234.f);
+const cv::Vec3f kFloor(88.f, 92.f, 96.f);
+const cv::Vec3f kWallLow(150.f, 158.f, 168.f);
+const cv::Vec3f kWallHigh(205.f, 200.f, 196.f);
+const cv::Vec3f kRobotBody(205.f, 208.f, 210.f);
+const cv::Vec3f kRobotBand(60.f, 40.f, 190.f);
+const cv::Vec3f kBallWhite(235.f, 235.f, 235.f);
+const cv::Vec3f kBallBlack(25.f, 25.f, 25.f);
+
+constexpr double kRobotHeightMm = 574.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kEdgeSubsamples = 4; // per axis, for edges of goals, robots and the ball
+
+// Camera-frame rays of every pixel centre and corner for one lens. Undistorting 600k pixels is the
+// expensive part of a frame, and it depends on the lens only, so it is cached.
+struct RayGrid {
+    Intrinsics intrinsics;
+    Distortion distortion;
+    std::vector<Eigen::Vector3f> centres; ///< width x height, NaN outside the lens
+    std::vector<Eigen::Vector3f> corners; ///< (width+1) x (height+1), NaN outside the lens
+
+    bool matches(const CameraModel &m) const
+    {
+        const Intrinsics &a = intrinsics, &b = m.intrinsics();
+        const Distortion &d = m.distortion();
+        return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+               a.u0 == b.u0 && a.v0 == b.v0 && distortion.model == d.model &&
+               distortion.k_u == d.k_u && distortion.k_v == d.k_v;
+    }
+};
+
+Eigen::Vector3f rayOrNan(const CameraModel &model, double u, double v)
+{
+    auto r = model.ray({u, v});
+    if (!r)
+        return Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    return r->cast<float>();
+}
+
+std::shared_ptr<const RayGrid> buildRayGrid(const CameraModel &model)
+{
+    auto grid = std::make_shared<RayGrid>();
+    const Intrinsics &in = model.intrinsics();
+    grid->intrinsics = in;
+    grid->distortion = model.distortion();
+    grid->centres.resize(std::size_t(in.width) * in.height);
+    grid->corners.resize(std::size_t(in.width + 1) * (in.height + 1));
+    for (int v = 0; v < in.height; ++v)
+        for (int u = 0; u < in.width; ++u)
+            grid->centres[std::size_t(v) * in.width + u] = rayOrNan(model, u, v);
+    for (int v = 0; v <= in.height; ++v)
+        for (int u = 0; u <= in.width; ++u)
+            grid->corners[std::size_t(v) * (in.width + 1) + u] =
+                rayOrNan(model, u - 0.5, v - 0.5);
+    return grid;
+}
+
+std::shared_ptr<const RayGrid> rayGridFor(const CameraModel &model)
+{
+    // A tiny cache: the simulator alternates between two cameras.
+    static std::mutex mutex;
+    static std::array<std::shared_ptr<const RayGrid>, 4> cache;
+    static std::size_t next = 0;
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto &g : cache)
+        if (g && g->matches(model))
+            return g;
+    auto grid = buildRayGrid(model);
+    cache[next++ % cache.size()] = grid;
+    return grid;
+}
+
+// Overlap of the box [c - s/2, c + s/2] with [lo, hi], as a fraction of s.
+inline double boxCoverage(double c, double s, double lo, double hi)
+{
+    if (s <= 1e-9)
+        return (c >= lo && c <= hi) ? 1.0 : 0.0;
+    const double a = std::max(c - 0.5 * s, lo);
+    const double b = std::min(c + 0.5 * s, hi);
+    return std::clamp((b - a) / s, 0.0, 1.0);
+}
+
+// A straight strip of paint: centre segment from a along t for length len, with square caps.
+struct Strip {
+    Eigen::Vector2d a;
+    Eigen::Vector2d t; ///< unit tangent
+    Eigen::Vector2d n; ///< unit normal
+    double len;
+};
+
+struct Ring {
+    Eigen::Vector2d c;
+    double r;
+};
+
+// Paint primitives of the field in a form the per-pixel loop can use without allocating.
+struct Paint {
+    std::vector<Strip> strips;
+    std::vector<Ring> rings;
+    double half_width;
+};
+
+Strip makeStrip(const Eigen::Vector2d &a, const Eigen::Vector2d &b)
+{
+    Strip s;
+    const Eigen::Vector2d d = b - a;
+    s.len = d.norm();
+    s.t = s.len > 0 ? Eigen::Vector2d(d / s.len) : Eigen::Vector2d(1, 0);
+    s.n = Eigen::Vector2d(-s.t.y(), s.t.x());
+    s.a = a;
+    return s;
+}
+
+Paint paintOf(const FieldModel &field)
+{
+    Paint p;
+    p.half_width = 0.5 * field.lineWidthMm();
+    for (const FieldLine &l : field.lines())
+        p.strips.push_back(makeStrip(l.a, l.b));
+    for (const FieldMark &m : field.marks()) {
+        // Two bars whose square caps make the cross exactly size_mm long.
+        const double h = std::max(0.0, 0.5 * m.size_mm - p.half_width);
+        p.strips.push_back(makeStrip(m.centre - Eigen::Vector2d(h, 0), m.centre + Eigen::Vector2d(h, 0)));
+        p.strips.push_back(makeStrip(m.centre - Eigen::Vector2d(0, h), m.centre + Eigen::Vector2d(0, h)));
+    }
+    for (const FieldCircle &c : field.circles())
+        p.rings.push_back({c.centre, c.radius_mm});
+    return p;
+}
+
+// Fraction of a pixel covered by paint. g is the ground point of the pixel centre, ju/jv the
+// ground displacement of one pixel step in u and v. The pixel's footprint along a direction e is
+// approximated by the box |e.ju| + |e.jv| wide, which makes edges sub-pixel exact to first order.
+double paintCoverage(const Paint &paint, const Eigen::Vector2d &g, const Eigen::Vector2d &ju,
+                     const Eigen::Vector2d &jv)
+{
+    const double w = paint.half_width;
+    double uncovered = 1.0;
+    for (const Strip &s : paint.strips) {
+        const Eigen::Vector2d d = g - s.a;
+        const double along = d.dot(s.t);
+        const double across = d.dot(s.n);
+        const double sn = std::abs(s.n.dot(ju)) + std::abs(s.n.dot(jv));
+        if (std::abs(across) > w + sn)
+            continue;
+        const double st = std::abs(s.t.dot(ju)) + std::abs(s.t.dot(jv));
+        if (along < -w - st || along > s.len + w + st)
+            continue;
+        const double c = boxCoverage(across, sn, -w, w) * boxCoverage(along, st, -w, s.len + w);
+        uncovered *= 1.0 - c;
+    }
+    for (const Ring &r : paint.rings) {
+        const Eigen::Vector2d d = g - r.c;
+        const double dist = d.norm();
+        if (dist < 1e-9)
+            continue;
+        const Eigen::Vector2d e = d / dist;
+        const double s = std::abs(e.dot(ju)) + std::abs(e.dot(jv));
+        const double off = dist - r.r;
+        if (std::abs(off) > w + s)
+            continue;
+        uncovered *= 1.0 - boxCoverage(off, s, -w, w);
+    }
+    return 1.0 - uncovered;
+}
+
+// Smooth deterministic value noise in [-1, 1] on the ground plane (carpet texture).
+inline double hash2(int x, int y)
+{
+    std::uint32_t h = std::uint32_t(x) * 374761393u + std::uint32_t(y) * 668265263u;
+    h = (h ^ (h >> 13)) * 1274126177u;
+    h ^= h >> 16;
+    return (h & 0xffffff) / double(0x7fffff) - 1.0;
+}
+
+double valueNoise(double x, double y)
+{
+    const double fx = std::floor(x), fy = std::floor(y);
+    const int ix = int(fx), iy = int(fy);
+    const double tx = x - fx, ty = y - fy;
+    const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+    const double a = hash2(ix, iy), b = hash2(ix + 1, iy), c = hash2(ix, iy + 1),
+                 d = hash2(ix + 1, iy + 1);
+    return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
+}
+
+double carpetTexture(const Eigen::Vector2d &g)
+{
+    // Fine fibres plus larger patches, as on a real artificial turf.
+    return 0.6 * valueNoise(g.x() / 18.0, g.y() / 18.0) + 0.4 * valueNoise(g.x() / 260.0, g.y() / 260.0);
+}
+
+// --- 3-D objects: vertical cylinders (posts, robots), horizontal cylinders (crossbars), spheres.
+
+struct Hit {
+    double t = kInf;
+    cv::Vec3f colour;
+    Label label = Label::Background;
+};
+
+struct Object {
+    enum class Kind { VerticalCylinder, Segment, Sphere } kind = Kind::VerticalCylinder;
+    Eigen::Vector3d a = Eigen::Vector3d::Zero(); ///< base / segment start / sphere centre (mm)
+    Eigen::Vector3d b = Eigen::Vector3d::Zero(); ///< segment end
+    double radius = 0.0;
+    double height = 0.0; ///< vertical cylinder height
+    cv::Vec3f colour;
+    Label label = Label::Goal;
+    bool robot = false;
+    bool ball = false;
+};
+
+const Eigen::Vector3d kLight = Eigen::Vector3d(-0.3, 0.4, 0.87).normalized();
+
+cv::Vec3f shade(const cv::Vec3f &c, const Eigen::Vector3d &normal)
+{
+    const double k = 0.72 + 0.28 * std::max(0.0, normal.dot(kLight));
+    return c * float(k);
+}
+
+void hitVerticalCylinder(const Object &o, const Eigen::Vector3d &c, const Eigen::Vector3d &d,
+                         Hit &best)
+{
+    const double ox = c.x() - o.a.x(), oy = c.y() - o.a.y();
+    const double A = d.x() * d.x() + d.y() * d.y();
+    if (A < 1e-12)
+        return;
+    const double B = 2 * (ox * d.x() + oy * d.y());
+    const double C = ox * ox + oy * oy - o.radius * o.radius;
+    const double disc = B * B - 4 * A * C;
+    if (disc < 0)
+        return;
+    const double t = (-B - std::sqrt(disc)) / (2 * A);
+    if (t <= 0 || t >= best.t)
+        return;
+    const Eigen::Vector3d p = c + t * d;
+    if (p.z() < 0 || p.z() > o.height)
+        return;
+    const Eigen::Vector3d normal = Eigen::Vector3d(p.x() - o.a.x(), p.y() - o.a.y(), 0).normalized();
+    best.t = t;
+    best.label = o.label;
+    cv::Vec3f col = o.colour;
+    if (o.robot && p.z() > 0.55 * o.height && p.z() < 0.65 * o.height)
+        col = kRobotBand;
+    best.colour = shade(col, normal);
+}
+
+void hitSegment(const Object &o, const Eigen::Vector3d &c, const Eigen::Vector3d &d, Hit &best)
+{
+    // Infinite cylinder about the segment axis, clipped to the segment.
+    const Eigen::Vector3d axis = (o.b - o.a).normalized();
+    const double len = (o.b - o.a).norm();
+    const Eigen::Vector3d oc = c - o.a;
+    const Eigen::Vector3d dp = d - d.dot(axis) * axis;
+    const Eigen::Vector3d op = oc - oc.dot(axis) * axis;
+    const double A = dp.squaredNorm();
+    if (A < 1e-12)
+        return;
+    const double B = 2 * dp.dot(op);
+    const double C = op.squaredNorm() - o.radius * o.radius;
+    const double disc = B * B - 4 * A * C;
+    if (disc < 0)
+        return;
+    const double t = (-B - std::sqrt(disc)) / (2 * A);
+    if (t <= 0 || t >= best.t)
+        return;
+    const Eigen::Vector3d p = c + t * d;
+    const double s = (p - o.a).dot(axis);
+    if (s < 0 || s > len)
+        return;
+    const Eigen::Vector3d normal = (p - o.a - s * axis).normalized();
+    best.t = t;
+    best.label = o.label;
+    best.colour = shade(o.colour, normal);
+}
+
+void hitSphere(const Object &o, const Eigen::Vector3d &c, const Eigen::Vector3d &d, Hit &best)
+{
+    const Eigen::Vector3d oc = c - o.a;
+    const double B = oc.dot(d);
+    const double C = oc.squaredNorm() - o.radius * o.radius;
+    const double disc = B * B - C;
+    if (disc < 0)
+        return;
+    const double t = -B - std::sqrt(disc);
+    if (t <= 0 || t >= best.t)
+        return;
+    const Eigen::Vector3d normal = (c + t * d - o.a).normalized();
+    // Black patches around the twelve vertices of an icosahedron, like a classic football.
+    static const std::array<Eigen::Vector3d, 12> vertices = [] {
+        const double phi = (1 + std::sqrt(5.0)) / 2;
+        std::array<Eigen::Vector3d, 12> v = {
+            Eigen::Vector3d(-1, phi, 0), Eigen::Vector3d(1, phi, 0),  Eigen::Vector3d(-1, -phi, 0),
+            Eigen::Vector3d(1, -phi, 0), Eigen::Vector3d(0, -1, phi), Eigen::Vector3d(0, 1, phi),
+            Eigen::Vector3d(0, -1, -phi), Eigen::Vector3d(0, 1, -phi), Eigen::Vector3d(phi, 0, -1),
+            Eigen::Vector3d(phi, 0, 1),  Eigen::Vector3d(-phi, 0, -1), Eigen::Vector3d(-phi, 0, 1)};
+        for (auto &x : v)
+            x.normalize();
+        return v;
+    }();
+    bool black = false;
+    for (const auto &v : vertices)
+        black = black || normal.dot(v) > 0.93;
+    best.t = t;
+    best.label = Label::Ball;
+    best.colour = shade(black ? kBallBlack : kBallWhite, normal);
+}
+
+std::vector<Object> sceneObjects(const FieldModel &field, const SimTruth &truth)
+{
+    std::vector<Object> objects;
+    for (const Goal &g : field.goals()) {
+        const cv::Vec3f col(float(g.colour_bgr.x()), float(g.colour_bgr.y()), float(g.colour_bgr.z()));
+        const double r = 0.5 * g.post_diameter_mm;
+        for (const Eigen::Vector2d &p : {g.left_post, g.right_post}) {
+            Object o{Object::Kind::VerticalCylinder, {p.x(), p.y(), 0}, Eigen::Vector3d::Zero(), r, g.height_mm, col};
+            objects.push_back(o);
+        }
+        Object bar{Object::Kind::Segment,
+                   {g.left_post.x(), g.left_post.y(), g.height_mm - r},
+                   {g.right_post.x(), g.right_post.y(), g.height_mm - r},
+                   r, 0.0, col};
+        objects.push_back(bar);
+    }
+    for (const Distractor &d : truth.distractors) {
+        if (d.kind == Distractor::Kind::Ball) {
+            Object o{Object::Kind::Sphere, {d.field_xy_mm.x(), d.field_xy_mm.y(), 0.5 * d.size_mm},
+                     Eigen::Vector3d::Zero(), 0.5 * d.size_mm, 0.0, kBallWhite, Label::Ball};
+            o.ball = true;
+            objects.push_back(o);
+        } else {
+            Object o{Object::Kind::VerticalCylinder, {d.field_xy_mm.x(), d.field_xy_mm.y(), 0},
+                     Eigen::Vector3d::Zero(),
+                     0.5 * d.size_mm, kRobotHeightMm, kRobotBody, Label::Robot};
+            o.robot = true;
+            objects.push_back(o);
+        }
+    }
+    return objects;
+}
+
+void traceObjects(const std::vector<Object> &objects, const Eigen::Vector3d &c,
+                  const Eigen::Vector3d &d, Hit &best)
+{
+    for (const Object &o : objects) {
+        switch (o.kind) {
+        case Object::Kind::VerticalCylinder:
+            hitVerticalCylinder(o, c, d, best);
+            break;
+        case Object::Kind::Segment:
+            hitSegment(o, c, d, best);
+            break;
+        case Object::Kind::Sphere:
+            hitSphere(o, c, d, best);
+            break;
+        }
+    }
+}
+
+cv::Vec3f backgroundColour(const Eigen::Vector3d &d)
+{
+    // Walls and spectators: brighter higher up.
+    const double k = std::clamp(0.5 + 2.0 * d.z(), 0.0, 1.0);
+    return kWallLow * float(1 - k) + kWallHigh * float(k);
+}
+
+} // namespace
+
+Renderer::Renderer(FieldModel field) : m_field(std::move(field)) {}
+
+RenderedFrame Renderer::render(const SimTruth &truth, CameraId camera, const HeadAngles &reading,
+                               std::uint64_t seed, const RenderOptions &options) const
+{
+    return renderView(truth.trueView(camera, reading), truth.placement, truth, seed, options);
+}
+
+RenderedFrame Renderer::renderView(const CameraView &view, const Placement &placement,
+                                   const SimTruth &truth, std::uint64_t seed,
+                                   const RenderOptions &options) const
+{
+    const CameraModel &model = view.model();
+    const Intrinsics &in = model.intrinsics();
+    const int W = in.width, H = in.height;
+    const auto grid = rayGridFor(model);
+
+    // T_field_camera: the robot's placement lifted to 3-D, times T_robot_camera.
+    Eigen::Isometry3d field_from_robot = Eigen::Isometry3d::Identity();
+    field_from_robot.translation() = Eigen::Vector3d(placement.x_mm, placement.y_mm, 0.0);
+    field_from_robot.linear() =
+        Eigen::AngleAxisd(placement.heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Isometry3d field_from_camera = field_from_robot * view.robotFromCamera();
+    const Eigen::Matrix3d R = field_from_camera.linear();
+    const Eigen::Vector3d C = field_from_camera.translation();
+
+    const bool degrade = options.degrade;
+    const ImagingTruth &im = truth.imaging;
+    const Paint paint = paintOf(m_field);
+    const std::vector<Object> objects = sceneObjects(m_field, truth);
+
+    // Ground points of the pixel corners, for the pixel footprint on the ground.
+    std::vector<Eigen::Vector2d> corner_ground(grid->corners.size());
+    std::vector<char> corner_ok(grid->corners.size(), 0);
+    for (std::size_t i = 0; i < grid->corners.size(); ++i) {
+        const Eigen::Vector3f &rc = grid->corners[i];
+        if (!std::isfinite(rc.x()))
+            continue;
+        const Eigen::Vector3d d = R * rc.cast<double>();
+        if (d.z() > -1e-6)
+            continue;
+        const double t = -C.z() / d.z();
+        corner_ground[i] = (C + t * d).head<2>();
+        corner_ok[i] = 1;
+    }
+
+    cv::Mat img(H, W, CV_32FC3);
+    cv::Mat labels(H, W, CV_8UC1, cv::Scalar(0));
+    std::vector<char> object_mask(std::size_t(W) * H, 0);
+    const int CW = W + 1;
+
+    for (int v = 0; v < H; ++v) {
+        auto *row = img.ptr<cv::Vec3f>(v);
+        auto *lab = labels.ptr<std::uint8_t>(v);
+        for (int u = 0; u < W; ++u) {
+            const Eigen::Vector3f &rc = grid->centres[std::size_t(v) * W + u];
+            if (!std::isfinite(rc.x())) {
+                row[u] = kFloor * 0.2f;
+                continue;
+            }
+            const Eigen::Vector3d d = R * rc.cast<double>();
+            cv::Vec3f colour;
+            Label label = Label::Background;
+            double t_ground = kInf;
+            if (d.z() < -1e-6) {
+                t_ground = -C.z() / d.z();
+                const Eigen::Vector2d g = (C + t_ground * d).head<2>();
+                if (m_field.onCarpet(g)) {
+                    double tex = degrade ? im.carpet_texture * carpetTexture(g) : 0.0;
+                    colour = kCarpet * float(1.0 + tex);
+                    label = Label::Field;
+                    const std::size_t c00 = std::size_t(v) * CW + u;
+                    const std::size_t c10 = c00 + 1, c01 = c00 + CW, c11 = c01 + 1;
+                    if (corner_ok[c00] && corner_ok[c10] && corner_ok[c01] && corner_ok[c11]) {
+                        const Eigen::Vector2d ju = 0.5 * ((corner_ground[c10] - corner_ground[c00]) +
+                                                          (corner_ground[c11] - corner_ground[c01]));
+                        const Eigen::Vector2d jv = 0.5 * ((corner_ground[c01] - corner_ground[c00]) +
+                                                          (corner_ground[c11] - corner_ground[c10]));
+                        const double cov = paintCoverage(paint, g, ju, jv);
+                        if (cov > 0) {
+                            colour = colour * float(1 - cov) + kPaint * float(cov);
+                            if (cov >= 0.5)
+                                label = Label::Line;
+                        }
+                    }
+                } else {
+                    colour = kFloor;
+                }
+            } else {
+                colour = backgroundColour(d);
+            }
+            if (!objects.empty()) {
+                Hit hit;
+                hit.t = t_ground;
+                traceObjects(objects, C, d, hit);
+                if (hit.label != Label::Background && hit.t < t_ground) {
+                    colour = hit.colour;
+                    label = hit.label;
+                    object_mask[std::size_t(v) * W + u] = 1;
+                }
+            }
+            row[u] = colour;
+            lab[u] = std::uint8_t(label);
+        }
+    }
+
+    // Anti-alias the silhouettes of 3-D objects: re-render pixels on an object's edge from a
+    // grid of sub-pixel rays.
+    if (!objects.empty()) {
+        std::vector<char> edge(std::size_t(W) * H, 0);
+        for (int v = 0; v < H; ++v)
+            for (int u = 0; u < W; ++u) {
+                const char m = object_mask[std::size_t(v) * W + u];
+                const std::uint8_t l = labels.at<std::uint8_t>(v, u);
+                for (int dv = -1; dv <= 1; ++dv)
+                    for (int du = -1; du <= 1; ++du) {
+                        const int uu = u + du, vv = v + dv;
+                        if (uu < 0 || vv < 0 || uu >= W || vv >= H)
+                            continue;
+                        if (object_mask[std::size_t(vv) * W + uu] != m ||
+                            (m && labels.at<std::uint8_t>(vv, uu) != l))
+                            edge[std::size_t(v) * W + u] = 1;
+                    }
+            }
+        for (int v = 0; v < H; ++v)
+            for (int u = 0; u < W; ++u) {
+                if (!edge[std::size_t(v) * W + u])
+                    continue;
+                cv::Vec3f sum(0, 0, 0);
+                int n = 0;
+                for (int sv = 0; sv < kEdgeSubsamples; ++sv)
+                    for (int su = 0; su < kEdgeSubsamples; ++su) {
+                        const double pu = u - 0.5 + (su + 0.5) / kEdgeSubsamples;
+                        const double pv = v - 0.5 + (sv + 0.5) / kEdgeSubsamples;
+                        auto ray = model.ray({pu, pv});
+                        if (!ray)
+                            continue;
+                        const Eigen::Vector3d d = R * *ray;
+                        Hit hit;
+                        cv::Vec3f base;
+                        if (d.z() < -1e-6) {
+                            hit.t = -C.z() / d.z();
+                            const Eigen::Vector2d g = (C + hit.t * d).head<2>();
+                            if (m_field.onCarpet(g)) {
+                                const bool on_paint = m_field.signedDistanceToPaint(g) < 0;
+                                const double tex =
+                                    degrade ? im.carpet_texture * carpetTexture(g) : 0.0;
+                                base = on_paint ? kPaint : kCarpet * float(1.0 + tex);
+                            } else {
+                                base = kFloor;
+                            }
+                        } else {
+                            base = backgroundColour(d);
+                        }
+                        const double t_ground = hit.t;
+                        traceObjects(objects, C, d, hit);
+                        sum += (hit.label != Label::Background && hit.t < t_ground) ? hit.colour
+                                                                                    : base;
+                        ++n;
+                    }
+                if (n > 0)
+                    img.at<cv::Vec3f>(v, u) = sum * (1.0f / n);
+            }
+    }
+
+    if (degrade) {
+        // Lighting gradient and vignetting act on the light reaching the sensor, then the optics
+        // blur it, then the sensor adds noise.
+        const double cu = std::cos(im.lighting_angle_rad), cv_ = std::sin(im.lighting_angle_rad);
+        const double half_diag = 0.5 * std::hypot(W, H);
+        for (int v = 0; v < H; ++v) {
+            auto *row = img.ptr<cv::Vec3f>(v);
+            for (int u = 0; u < W; ++u) {
+                const double du = (u - in.u0) / half_diag, dv = (v - in.v0) / half_diag;
+                const double gain = (1.0 + im.lighting_gradient * 0.5 * (du * cu + dv * cv_)) *
+                                    (1.0 - im.vignetting * (du * du + dv * dv));
+                row[u] *= float(gain);
+            }
+        }
+        if (im.blur_sigma_px > 0.05)
+            cv::GaussianBlur(img, img, cv::Size(0, 0), im.blur_sigma_px);
+        if (im.noise_sigma > 0) {
+            cv::Mat noise(H, W, CV_32FC3);
+            cv::RNG rng(seed ^ 0x9e3779b97f4a7c15ULL);
+            rng.fill(noise, cv::RNG::NORMAL, 0.0, im.noise_sigma);
+            img += noise;
+        }
+    }
+
+    RenderedFrame frame;
+    img.convertTo(frame.bgr, CV_8UC3); // saturating, rounds to nearest
+    frame.yuyv = bgrToYuyv(frame.bgr);
+    if (options.labels)
+        frame.labels = labels;
+    return frame;
+}
+
+} // namespace hm

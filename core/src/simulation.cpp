@@ -1,0 +1,261 @@
+#include "hm/core/simulation.h"
+
+#include "hm/core/field_model.h"
+#include "hm/core/head_aiming.h"
+#include "hm/core/renderer.h"
+#include "hm/core/units.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+namespace hm {
+
+namespace {
+
+// Ground distances at which a pitch-sweep frame is worth taking: the centre column must meet the
+// ground where field lines can be measured.
+constexpr double kSweepMinDistanceMm = 300.0;
+constexpr double kSweepMaxDistanceMm = 5000.0;
+constexpr double kSweepStepRad = degToRad(1.0);
+
+// Distance of the image centre's ray on the ground, nominal kinematics and pinhole.
+std::optional<double> centreDistance(const SimTruth &truth, CameraId camera, const HeadAngles &a)
+{
+    const CameraModel pinhole(truth.camera(camera).intrinsics);
+    const CameraView view(pinhole, robotFromCamera(truth.nominal_geometry, camera, a));
+    const Intrinsics &in = pinhole.intrinsics();
+    const GroundPoint g = view.pixelToGround({in.u0, in.v0});
+    if (!g.onGround())
+        return std::nullopt;
+    return g.distance_mm;
+}
+
+std::vector<PlannedShot> pitchSweep(const SimTruth &truth, double yaw_rad, double offset_rad)
+{
+    const HeadLimits limits;
+    std::vector<PlannedShot> shots;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        for (double p = limits.min_pitch_rad + offset_rad; p <= limits.max_pitch_rad;
+             p += kSweepStepRad) {
+            const HeadAngles a{yaw_rad, p};
+            const auto d = centreDistance(truth, cam, a);
+            if (d && *d >= kSweepMinDistanceMm && *d <= kSweepMaxDistanceMm)
+                shots.push_back({cam, a});
+        }
+    }
+    return shots;
+}
+
+// The junction of the wanted type nearest to the robot's line of sight, 800..3500 mm ahead, as the
+// team would pick it from the nominal placement.
+std::optional<Junction> targetJunction(const FieldModel &field, const Placement &nominal,
+                                       std::optional<JunctionType> type)
+{
+    std::optional<Junction> best;
+    double best_score = 1e18;
+    for (const Junction &j : field.junctions()) {
+        if (type && j.type != *type)
+            continue;
+        const Eigen::Vector2d r = nominal.toRobot(j.position);
+        const double d = r.norm();
+        const double bearing = std::atan2(r.y(), r.x());
+        if (d < 800.0 || d > 3500.0 || std::abs(bearing) > degToRad(100.0))
+            continue;
+        const double score = std::abs(bearing) * 2000.0 + d;
+        if (score < best_score) {
+            best_score = score;
+            best = j;
+        }
+    }
+    return best;
+}
+
+Result<std::vector<PlannedShot>> aimedGrid(const SimTruth &truth, const Junction &target,
+                                           const std::vector<Eigen::Vector2d> &fractions)
+{
+    std::vector<PlannedShot> shots;
+    const Eigen::Vector2d r = truth.nominal_placement.toRobot(target.position);
+    const Eigen::Vector3d p(r.x(), r.y(), 0.0);
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const Intrinsics &in = truth.camera(cam).intrinsics;
+        const CameraModel pinhole(in);
+        HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
+        for (const Eigen::Vector2d &f : fractions) {
+            const Eigen::Vector2d px(in.u0 + f.x() * 0.5 * in.width,
+                                     in.v0 + f.y() * 0.5 * in.height);
+            auto a = aimCamera(truth.nominal_geometry, pinhole, cam, p, px, start);
+            if (a)
+                shots.push_back({cam, *a});
+        }
+    }
+    if (shots.empty())
+        return makeError("no head angles bring the target junction into either camera");
+    return shots;
+}
+
+} // namespace
+
+std::string toString(Plan plan)
+{
+    switch (plan) {
+    case Plan::PitchSweep:
+        return "pitch-sweep";
+    case Plan::Offset:
+        return "offset";
+    case Plan::RadialSweep:
+        return "radial-sweep";
+    case Plan::Colour:
+        return "colour";
+    case Plan::Validation:
+        return "validation";
+    }
+    return "pitch-sweep";
+}
+
+std::vector<Plan> allPlans()
+{
+    return {Plan::PitchSweep, Plan::Offset, Plan::RadialSweep, Plan::Colour, Plan::Validation};
+}
+
+std::optional<Plan> planFromString(const std::string &name)
+{
+    for (Plan p : allPlans())
+        if (toString(p) == name)
+            return p;
+    return std::nullopt;
+}
+
+Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
+{
+    auto field = FieldModel::preset(truth.field_preset);
+    if (!field)
+        return field.error();
+    switch (plan) {
+    case Plan::PitchSweep: {
+        auto shots = pitchSweep(truth, 0.0, 0.0);
+        if (shots.empty())
+            return makeError("pitch-sweep: no head pitch puts the image centre on the ground");
+        return shots;
+    }
+    case Plan::Validation: {
+        // Held-out views: pitch offset by half a sweep step, looking slightly left and right too.
+        std::vector<PlannedShot> shots;
+        for (double yaw : {degToRad(-15.0), 0.0, degToRad(15.0)}) {
+            auto s = pitchSweep(truth, yaw, 0.5 * kSweepStepRad);
+            for (std::size_t i = 0; i < s.size(); i += 2)
+                shots.push_back(s[i]);
+        }
+        return shots;
+    }
+    case Plan::Offset: {
+        auto j = targetJunction(*field, truth.nominal_placement, std::nullopt);
+        if (!j)
+            return makeError("offset: no field junction 0.8-3.5 m in front of the nominal placement");
+        // Centred, plus small perturbations a closed loop would visit on its way.
+        std::vector<Eigen::Vector2d> f = {{0, 0}, {0.1, 0}, {-0.1, 0}, {0, 0.1}, {0, -0.1}};
+        return aimedGrid(truth, *j, f);
+    }
+    case Plan::RadialSweep: {
+        auto j = targetJunction(*field, truth.nominal_placement, JunctionType::L);
+        if (!j)
+            j = targetJunction(*field, truth.nominal_placement, std::nullopt);
+        if (!j)
+            return makeError("radial-sweep: no L corner 0.8-3.5 m in front of the nominal placement");
+        // Centre first, then radii spread to the corners, both axes, both signs.
+        std::vector<Eigen::Vector2d> f = {{0, 0}};
+        for (double fy : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+            for (double fx : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+                if (fx != 0.0 || fy != 0.0)
+                    f.emplace_back(fx, fy);
+        return aimedGrid(truth, *j, f);
+    }
+    case Plan::Colour: {
+        std::vector<PlannedShot> shots;
+        for (double yaw : {-60.0, -30.0, 0.0, 30.0, 60.0})
+            for (double pitch : {-10.0, 5.0, 20.0})
+                for (CameraId cam : {CameraId::Top, CameraId::Bottom})
+                    shots.push_back({cam, {degToRad(yaw), degToRad(pitch)}});
+        return shots;
+    }
+    }
+    return makeError("unknown plan");
+}
+
+Result<ImageSet> simulateImageSet(const SimTruth &truth, Plan plan, const std::string &dir,
+                                  const SimulateOptions &options)
+{
+    auto field = FieldModel::preset(truth.field_preset);
+    if (!field)
+        return field.error();
+    auto shots = planShots(plan, truth);
+    if (!shots)
+        return Error{toString(plan) + ": " + shots.message()};
+
+    auto writer = ImageSetWriter::create(dir, truth.field_preset, truth.robot_id, options.overwrite);
+    if (!writer)
+        return writer.error();
+
+    const Renderer renderer(*field);
+    std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ULL + 17);
+    std::normal_distribution<double> encoder(0.0, 1.0);
+    const Purpose purpose = [plan] {
+        switch (plan) {
+        case Plan::PitchSweep:
+            return Purpose::PitchSweep;
+        case Plan::Offset:
+            return Purpose::Offset;
+        case Plan::RadialSweep:
+            return Purpose::RadialSweep;
+        case Plan::Colour:
+            return Purpose::Colour;
+        case Plan::Validation:
+            return Purpose::Validation;
+        }
+        return Purpose::Free;
+    }();
+
+    const int total = int(shots->size());
+    for (int i = 0; i < total; ++i) {
+        const PlannedShot &shot = (*shots)[std::size_t(i)];
+        // The servo settles on the command as its own sensor reads it; the recorded reading
+        // carries the encoder's noise. The picture comes from the true angles.
+        const HeadAngles reading = shot.command;
+        HeadAngles recorded = reading;
+        recorded.yaw_rad += truth.encoder_noise_rad * encoder(rng);
+        recorded.pitch_rad += truth.encoder_noise_rad * encoder(rng);
+
+        const RenderedFrame frame =
+            renderer.render(truth, shot.camera, reading, options.seed * 1000003ULL + std::uint64_t(i));
+
+        FrameInfo info;
+        info.camera = shot.camera;
+        info.head = recorded;
+        info.camera_height_mm = cameraHeightMm(truth.nominal_geometry, shot.camera, recorded);
+        info.timestamp_s = 0.1 * i;
+        info.robot_id = truth.robot_id;
+        info.purpose = purpose;
+        info.format = options.format;
+        // Calibration sweeps know only where the robot was meant to stand; validation frames
+        // carry the tape-measured placement (exact in simulation).
+        if (plan == Plan::Validation)
+            info.placement = FramePlacement{truth.placement, PlacementKind::Measured};
+        else
+            info.placement = FramePlacement{truth.nominal_placement, PlacementKind::Nominal};
+
+        const Status saved =
+            writer->addFrame(info, options.format == ImageFormat::Yuyv ? frame.yuyv : frame.bgr);
+        if (!saved)
+            return Error{saved.message()};
+        if (options.progress)
+            options.progress(i + 1, total);
+    }
+    const Status truth_saved =
+        writeTruth((std::filesystem::path(dir) / "truth.xml").string(), truth);
+    if (!truth_saved)
+        return Error{truth_saved.message()};
+    return writer->finish();
+}
+
+} // namespace hm

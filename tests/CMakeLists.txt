@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per area; each test case is registered with CTest on its own.
+function(hm_add_test name)
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} hm_warnings GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE
+        HM_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+        HM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+        PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")
+endfunction()
+
+hm_add_test(test_core_geometry
+    SOURCES core/test_camera_model.cpp core/test_nao_head.cpp core/test_field_model.cpp
+    LIBS hm::core)
+hm_add_test(test_core_formats
+    SOURCES core/test_imageset.cpp core/test_yuyv.cpp core/test_sim_truth.cpp
+    LIBS hm::core)
+hm_add_test(test_core_renderer
+    SOURCES core/test_renderer.cpp core/test_simulation.cpp
+    LIBS hm::core)
+
+add_test(NAME core_has_no_qt
+    COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${CMAKE_SOURCE_DIR}/core
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_has_no_qt.cmake)
+
+add_subdirectory(cli)
+
+if(HM_BUILD_BENCHMARKS)
+    add_subdirectory(bench)
+endif()

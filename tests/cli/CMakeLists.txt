@@ -1,0 +1,18 @@
+# The command line as a user types it: every command's --help, bad input, simulate -> info.
+add_test(NAME cli_simulate_info
+    COMMAND ${CMAKE_COMMAND}
+        -DCLI=$<TARGET_FILE:hmanager-cli>
+        -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+        -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/simulate_info.cmake)
+set_tests_properties(cli_simulate_info PROPERTIES
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 600)
+
+if(HM_BUILD_GUI)
+    add_test(NAME gui_screenshot
+        COMMAND $<TARGET_FILE:hmanager> --truth-seed 2
+            --screenshot ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
+    set_tests_properties(gui_screenshot PROPERTIES
+        ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}"
+        PASS_REGULAR_EXPRESSION "screenshot saved to" TIMEOUT 120)
+endif()
