@@ -61,6 +61,11 @@ HeadGeometry HeadGeometry::naoNominal()
     return g;
 }
 
+Intrinsics naoV6NominalIntrinsics(int width, int height)
+{
+    return Intrinsics::fromFov(width, height, degToRad(56.3), degToRad(43.7));
+}
+
 const CameraMount &HeadGeometry::mount(CameraId camera) const
 {
     return camera == CameraId::Top ? top : bottom;

@@ -74,8 +74,6 @@ constexpr int kDistractorAttempts = 1000;
 // Nao V6 cameras (DESIGN §3).
 constexpr int kNaoV6Width = 640;
 constexpr int kNaoV6Height = 480;
-constexpr double kNaoV6HfovRad = degToRad(56.3);
-constexpr double kNaoV6VfovRad = degToRad(43.7);
 
 constexpr int kTruthVersion = 1;
 constexpr const char *kRootName = "hm-truth";
@@ -825,7 +823,7 @@ SimTruth SimTruth::nominal(const FieldModel &field)
     t.yaw_error_rad = 0.0;
     t.encoder_noise_rad = 0.0;
     t.pixel_noise_sigma_px = 0.0;
-    const Intrinsics in = Intrinsics::fromFov(kNaoV6Width, kNaoV6Height, kNaoV6HfovRad, kNaoV6VfovRad);
+    const Intrinsics in = naoV6NominalIntrinsics(kNaoV6Width, kNaoV6Height);
     for (CameraId id : {CameraId::Top, CameraId::Bottom}) {
         CameraTruth &cam = id == CameraId::Top ? t.top : t.bottom;
         cam.intrinsics = in;

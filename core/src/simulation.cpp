@@ -23,7 +23,8 @@ constexpr double kSweepStepRad = degToRad(1.0);
 // Distance of the image centre's ray on the ground, nominal kinematics and pinhole.
 std::optional<double> centreDistance(const SimTruth &truth, CameraId camera, const HeadAngles &a)
 {
-    const CameraModel pinhole(truth.camera(camera).intrinsics);
+    const Intrinsics &size = truth.camera(camera).intrinsics;
+    const CameraModel pinhole(naoV6NominalIntrinsics(size.width, size.height));
     const CameraView view(pinhole, robotFromCamera(truth.nominal_geometry, camera, a));
     const Intrinsics &in = pinhole.intrinsics();
     const GroundPoint g = view.pixelToGround({in.u0, in.v0});
@@ -79,7 +80,9 @@ Result<std::vector<PlannedShot>> aimedGrid(const SimTruth &truth, const Junction
     const Eigen::Vector2d r = truth.nominal_placement.toRobot(target.position);
     const Eigen::Vector3d p(r.x(), r.y(), 0.0);
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
-        const Intrinsics &in = truth.camera(cam).intrinsics;
+        // The planner knows the nominal camera only, as a team does before calibrating.
+        const Intrinsics &size = truth.camera(cam).intrinsics;
+        const Intrinsics in = naoV6NominalIntrinsics(size.width, size.height);
         const CameraModel pinhole(in);
         HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
         for (const Eigen::Vector2d &f : fractions) {
@@ -127,6 +130,37 @@ std::optional<Plan> planFromString(const std::string &name)
     return std::nullopt;
 }
 
+Result<SimTruth> truthForPlan(Plan plan, const SimTruth &truth)
+{
+    if (plan != Plan::RadialSweep)
+        return truth;
+    auto field = FieldModel::preset(truth.field_preset);
+    if (!field)
+        return field.error();
+    const Eigen::Vector2d spot(truth.nominal_placement.x_mm, truth.nominal_placement.y_mm);
+    std::optional<Junction> best;
+    for (const Junction &j : field->junctions()) {
+        const double d = (j.position - spot).norm();
+        if (j.type != JunctionType::L || d < 800.0 || d > 3500.0)
+            continue;
+        if (!best || d < (best->position - spot).norm())
+            best = j;
+    }
+    if (!best)
+        return makeError("radial-sweep: no L corner 0.8-3.5 m from the nominal placement");
+    // Keep the put-down error: true = nominal * error, in the robot's own frame.
+    const Eigen::Isometry2d error =
+        truth.nominal_placement.fieldFromRobot().inverse() * truth.placement.fieldFromRobot();
+    SimTruth t = truth;
+    const Eigen::Vector2d to = best->position - spot;
+    t.nominal_placement.heading_rad = std::atan2(to.y(), to.x());
+    const Eigen::Isometry2d moved = t.nominal_placement.fieldFromRobot() * error;
+    t.placement.x_mm = moved.translation().x();
+    t.placement.y_mm = moved.translation().y();
+    t.placement.heading_rad = std::atan2(moved.linear()(1, 0), moved.linear()(0, 0));
+    return t;
+}
+
 Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
 {
     auto field = FieldModel::preset(truth.field_preset);
@@ -160,8 +194,6 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
     case Plan::RadialSweep: {
         auto j = targetJunction(*field, truth.nominal_placement, JunctionType::L);
         if (!j)
-            j = targetJunction(*field, truth.nominal_placement, std::nullopt);
-        if (!j)
             return makeError("radial-sweep: no L corner 0.8-3.5 m in front of the nominal placement");
         // Centre first, then radii spread to the corners, both axes, both signs.
         std::vector<Eigen::Vector2d> f = {{0, 0}};
@@ -183,9 +215,13 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
     return makeError("unknown plan");
 }
 
-Result<ImageSet> simulateImageSet(const SimTruth &truth, Plan plan, const std::string &dir,
+Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::string &dir,
                                   const SimulateOptions &options)
 {
+    auto standing = truthForPlan(plan, robot);
+    if (!standing)
+        return standing.error();
+    const SimTruth &truth = *standing;
     auto field = FieldModel::preset(truth.field_preset);
     if (!field)
         return field.error();

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdio>
 
 using namespace hm;
 
@@ -133,7 +134,7 @@ TEST(Renderer, LineCentresLieWhereTheCameraModelProjectsThem)
         }
     }
     EXPECT_GE(checked, 20) << "too few line crossings were checked for the test to mean anything";
-    RecordProperty("worst_error_px", std::to_string(worst));
+    std::printf("checked %d line crossings, worst centre error %.3f px\n", checked, worst);
 }
 
 TEST(Renderer, IsDeterministicForASeedAndNoiseChangesWithIt)

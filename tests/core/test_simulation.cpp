@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 using namespace hm;
@@ -25,8 +26,11 @@ TEST(Simulation, EveryPlanProducesAValidSetWithTruthBesideIt)
 {
     auto field = FieldModel::preset("spl2012");
     ASSERT_TRUE(field.ok()) << field.message();
-    const SimTruth truth = SimTruth::random(11, *field);
+    const SimTruth robot = SimTruth::random(11, *field);
     for (Plan plan : allPlans()) {
+        auto standing = truthForPlan(plan, robot);
+        ASSERT_TRUE(standing.ok()) << standing.message();
+        const SimTruth &truth = *standing;
         auto shots = planShots(plan, truth);
         ASSERT_TRUE(shots.ok()) << toString(plan) << ": " << shots.message();
         EXPECT_GE(shots->size(), 10u) << toString(plan);
@@ -35,7 +39,7 @@ TEST(Simulation, EveryPlanProducesAValidSetWithTruthBesideIt)
         const fs::path dir = freshDir(toString(plan));
         SimulateOptions options;
         options.seed = 5;
-        auto set = simulateImageSet(truth, plan, dir.string(), options);
+        auto set = simulateImageSet(robot, plan, dir.string(), options);
         ASSERT_TRUE(set.ok()) << set.message();
         auto back = ImageSet::read(dir.string());
         ASSERT_TRUE(back.ok()) << back.message();
@@ -67,6 +71,40 @@ TEST(Simulation, PitchSweepCentreRaysMeetTheGroundInRange)
         (s.camera == CameraId::Top ? top : bottom)++;
     EXPECT_GT(top, 5);
     EXPECT_GT(bottom, 5);
+}
+
+TEST(Simulation, RadialSweepTurnsTheRobotToAnLCornerKeepingItsPutDownError)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok());
+    const SimTruth robot = SimTruth::random(21, *field);
+    auto t = truthForPlan(Plan::RadialSweep, robot);
+    ASSERT_TRUE(t.ok()) << t.message();
+    EXPECT_DOUBLE_EQ(t->nominal_placement.x_mm, robot.nominal_placement.x_mm);
+    // The same error in the robot frame: distance and heading difference are preserved.
+    const double before = std::hypot(robot.placement.x_mm - robot.nominal_placement.x_mm,
+                                     robot.placement.y_mm - robot.nominal_placement.y_mm);
+    const double after = std::hypot(t->placement.x_mm - t->nominal_placement.x_mm,
+                                    t->placement.y_mm - t->nominal_placement.y_mm);
+    EXPECT_NEAR(before, after, 1e-9);
+    EXPECT_NEAR(std::remainder(robot.placement.heading_rad - robot.nominal_placement.heading_rad -
+                                   (t->placement.heading_rad - t->nominal_placement.heading_rad),
+                               2 * kPi),
+                0.0, 1e-9);
+    // The first radial-sweep shot centres an L corner in the bottom camera (nominal kinematics).
+    auto shots = planShots(Plan::RadialSweep, *t);
+    ASSERT_TRUE(shots.ok()) << shots.message();
+    const PlannedShot &first = shots->front();
+    const CameraView view(CameraModel(naoV6NominalIntrinsics()),
+                          robotFromCamera(t->nominal_geometry, first.camera, first.command));
+    bool centred = false;
+    for (const Junction &j : field->junctions()) {
+        if (j.type != JunctionType::L)
+            continue;
+        auto px = view.groundToPixel(t->nominal_placement.toRobot(j.position));
+        centred = centred || (px && (*px - Eigen::Vector2d(319.5, 239.5)).norm() < 1e-3);
+    }
+    EXPECT_TRUE(centred);
 }
 
 TEST(Simulation, RefusesToOverwriteAnExistingSet)

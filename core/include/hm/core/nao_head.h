@@ -45,6 +45,10 @@ struct HeadGeometry {
     CameraMount &mount(CameraId camera);
 };
 
+/// Nominal Nao V6 camera: 56.3° x 43.7° field of view, principal point at the image centre. What a
+/// planner assumes before any calibration.
+Intrinsics naoV6NominalIntrinsics(int width = 640, int height = 480);
+
 /// T_robot_camera for the optical frame (x right, y down, z forward) of one camera.
 Eigen::Isometry3d robotFromCamera(const HeadGeometry &geometry, CameraId camera,
                                   const HeadAngles &head);
