@@ -4,7 +4,16 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Core)
 add_executable(hmanager-cli
     cli/main.cpp
     cli/cli_common.cpp
+    cli/cmd_evaluate.cpp
+    cli/cmd_fit.cpp
+    cli/cmd_fit_extrinsic.cpp
     cli/cmd_info.cpp
+    cli/cmd_pull.cpp
+    cli/cmd_push.cpp
+    cli/cmd_rollback.cpp
+    cli/deploy_options.cpp
+    cli/cmd_lut.cpp
+    cli/cmd_segment.cpp
     cli/cmd_simulate.cpp
 )
 target_link_libraries(hmanager-cli PRIVATE hm::core hm::net Qt5::Core hm_warnings)

@@ -6,12 +6,31 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(tinyxml2 CONFIG REQUIRED)
 
 add_library(hm_core STATIC
+    src/blobs.cpp
     src/camera_model.cpp
+    src/chessboard_render.cpp
+    src/corner_detector.cpp
+    src/colour_classes.cpp
+    src/lut.cpp
+    src/lut_commands.cpp
+    src/lut_seed.cpp
+    src/segmentation.cpp
+    src/camera_offset.cpp
+    src/distance_eval.cpp
+    src/extrinsic_calibration.cpp
+    src/extrinsic_fit.cpp
     src/field_model.cpp
+    src/line_scan.cpp
+    src/pitch_profile.cpp
+    src/simulated_camera_head.cpp
     src/head_aiming.cpp
     src/imageset.cpp
     src/nao_head.cpp
+    src/opencv_export.cpp
+    src/radial_fit.cpp
+    src/radial_sweep.cpp
     src/renderer.cpp
+    src/robot_config.cpp
     src/sim_truth.cpp
     src/simulation.cpp
     src/yuyv.cpp

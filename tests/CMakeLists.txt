@@ -17,10 +17,19 @@ hm_add_test(test_core_geometry
     SOURCES core/test_camera_model.cpp core/test_nao_head.cpp core/test_field_model.cpp
     LIBS hm::core)
 hm_add_test(test_core_formats
-    SOURCES core/test_imageset.cpp core/test_yuyv.cpp core/test_sim_truth.cpp
+    SOURCES core/test_imageset.cpp core/test_yuyv.cpp core/test_sim_truth.cpp core/test_robot_config.cpp
     LIBS hm::core)
 hm_add_test(test_core_renderer
     SOURCES core/test_renderer.cpp core/test_simulation.cpp
+    LIBS hm::core)
+# One process for the whole suite: its cases share one rendered robot (a minute of rendering).
+add_executable(test_core_extrinsic core/test_extrinsic.cpp)
+target_link_libraries(test_core_extrinsic PRIVATE hm::core hm_warnings GTest::gtest_main)
+add_test(NAME test_core_extrinsic COMMAND test_core_extrinsic)
+set_tests_properties(test_core_extrinsic PROPERTIES TIMEOUT 900
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")
+hm_add_test(test_core_colour
+    SOURCES core/test_lut.cpp core/test_segmentation.cpp core/test_lut_seed.cpp
     LIBS hm::core)
 
 add_test(NAME core_has_no_qt
@@ -28,6 +37,7 @@ add_test(NAME core_has_no_qt
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_has_no_qt.cmake)
 
 add_subdirectory(cli)
+add_subdirectory(net)
 
 if(HM_BUILD_BENCHMARKS)
     add_subdirectory(bench)

@@ -40,8 +40,8 @@ constexpr double kPitchC2Min = 0.03;    // rad/rad^2: never ~0, so the profile i
 constexpr double kPitchC2Max = 0.15;    // rad/rad^2
 constexpr double kSineAmplitudeMinRad = degToRad(0.1);
 constexpr double kSineAmplitudeMaxRad = degToRad(0.5);
-constexpr double kSinePeriodMinRad = degToRad(20.0);
-constexpr double kSinePeriodMaxRad = degToRad(60.0);
+constexpr double kSinePeriodMinRad = degToRad(60.0);
+constexpr double kSinePeriodMaxRad = degToRad(120.0);
 
 constexpr double kYawErrorMaxRad = degToRad(1.0);
 constexpr double kPlacementErrorMaxMm = 150.0;

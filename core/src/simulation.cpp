@@ -1,5 +1,6 @@
 #include "hm/core/simulation.h"
 
+#include "hm/core/camera_offset.h"
 #include "hm/core/field_model.h"
 #include "hm/core/head_aiming.h"
 #include "hm/core/renderer.h"
@@ -161,6 +162,28 @@ Result<SimTruth> truthForPlan(Plan plan, const SimTruth &truth)
     return t;
 }
 
+SimTruth stationTruth(const SimTruth &truth, int station)
+{
+    if (station == 0)
+        return truth;
+    auto field = FieldModel::preset(truth.field_preset);
+    const Eigen::Isometry2d error =
+        truth.nominal_placement.fieldFromRobot().inverse() * truth.placement.fieldFromRobot();
+    SimTruth t = truth;
+    for (double step : {-1000.0, 1000.0}) {
+        const Eigen::Vector2d spot = truth.nominal_placement.toField({step, 0.0});
+        if (field && !field->onCarpet(spot))
+            continue;
+        t.nominal_placement.x_mm = spot.x();
+        t.nominal_placement.y_mm = spot.y();
+        break;
+    }
+    const Eigen::Isometry2d moved = t.nominal_placement.fieldFromRobot() * error;
+    t.placement = {moved.translation().x(), moved.translation().y(),
+                   std::atan2(moved.linear()(1, 0), moved.linear()(0, 0))};
+    return t;
+}
+
 Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
 {
     auto field = FieldModel::preset(truth.field_preset);
@@ -168,7 +191,14 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
         return field.error();
     switch (plan) {
     case Plan::PitchSweep: {
+        // Straight ahead at every step, and coarser sweeps looking left and right: lines met
+        // obliquely make the placement's heading and lateral offset observable.
         auto shots = pitchSweep(truth, 0.0, 0.0);
+        for (double yaw : {degToRad(-25.0), degToRad(25.0)}) {
+            auto side = pitchSweep(truth, yaw, 0.0);
+            for (std::size_t i = 0; i < side.size(); i += 2)
+                shots.push_back(side[i]);
+        }
         if (shots.empty())
             return makeError("pitch-sweep: no head pitch puts the image centre on the ground");
         return shots;
@@ -176,20 +206,32 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
     case Plan::Validation: {
         // Held-out views: pitch offset by half a sweep step, looking slightly left and right too.
         std::vector<PlannedShot> shots;
-        for (double yaw : {degToRad(-15.0), 0.0, degToRad(15.0)}) {
-            auto s = pitchSweep(truth, yaw, 0.5 * kSweepStepRad);
-            for (std::size_t i = 0; i < s.size(); i += 2)
-                shots.push_back(s[i]);
+        for (int station : {0, 1}) {
+            const SimTruth at = stationTruth(truth, station);
+            for (double yaw : {degToRad(-15.0), 0.0, degToRad(15.0)}) {
+                auto s = pitchSweep(at, yaw, 0.5 * kSweepStepRad);
+                for (std::size_t i = 0; i < s.size(); i += 3) {
+                    s[i].station = station;
+                    shots.push_back(s[i]);
+                }
+            }
         }
         return shots;
     }
     case Plan::Offset: {
-        auto j = targetJunction(*field, truth.nominal_placement, std::nullopt);
-        if (!j)
-            return makeError("offset: no field junction 0.8-3.5 m in front of the nominal placement");
-        // Centred, plus small perturbations a closed loop would visit on its way.
-        std::vector<Eigen::Vector2d> f = {{0, 0}, {0.1, 0}, {-0.1, 0}, {0, 0.1}, {0, -0.1}};
-        return aimedGrid(truth, *j, f);
+        // The same field mark centred in each camera, plus the small detours a closed loop makes
+        // on its way there.
+        auto mark = offsetTargetMark(*field, truth.nominal_placement);
+        if (!mark)
+            return makeError("offset: no field mark 1-3.5 m in front of the nominal placement");
+        Junction target;
+        target.position = *mark;
+        std::vector<Eigen::Vector2d> f = {{0, 0}, {0, 0}, {0, 0}};
+        for (double fy : {-0.1, 0.0, 0.1})
+            for (double fx : {-0.1, 0.0, 0.1})
+                if (fx != 0.0 || fy != 0.0)
+                    f.emplace_back(fx, fy);
+        return aimedGrid(truth, target, f);
     }
     case Plan::RadialSweep: {
         auto j = targetJunction(*field, truth.nominal_placement, JunctionType::L);
@@ -262,8 +304,9 @@ Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::s
         recorded.yaw_rad += truth.encoder_noise_rad * encoder(rng);
         recorded.pitch_rad += truth.encoder_noise_rad * encoder(rng);
 
+        const SimTruth at = stationTruth(truth, shot.station);
         const RenderedFrame frame =
-            renderer.render(truth, shot.camera, reading, options.seed * 1000003ULL + std::uint64_t(i));
+            renderer.render(at, shot.camera, reading, options.seed * 1000003ULL + std::uint64_t(i));
 
         FrameInfo info;
         info.camera = shot.camera;
@@ -276,9 +319,9 @@ Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::s
         // Calibration sweeps know only where the robot was meant to stand; validation frames
         // carry the tape-measured placement (exact in simulation).
         if (plan == Plan::Validation)
-            info.placement = FramePlacement{truth.placement, PlacementKind::Measured};
+            info.placement = FramePlacement{at.placement, PlacementKind::Measured};
         else
-            info.placement = FramePlacement{truth.nominal_placement, PlacementKind::Nominal};
+            info.placement = FramePlacement{at.nominal_placement, PlacementKind::Nominal};
 
         const Status saved =
             writer->addFrame(info, options.format == ImageFormat::Yuyv ? frame.yuyv : frame.bgr);

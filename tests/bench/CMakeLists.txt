@@ -3,3 +3,14 @@ find_package(benchmark REQUIRED)
 add_executable(bench_renderer bench_renderer.cpp)
 target_link_libraries(bench_renderer PRIVATE hm::core benchmark::benchmark hm_warnings)
 target_compile_definitions(bench_renderer PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
+
+add_executable(bench_colour bench_colour.cpp)
+target_link_libraries(bench_colour PRIVATE hm::core benchmark::benchmark hm_warnings)
+target_compile_definitions(bench_colour PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
+
+# Robot link: image streaming from hm-robot-sim over loopback beside raw loopback TCP. A plain
+# executable (it needs the Qt event loop and percentiles, not Google Benchmark's repetition model).
+add_executable(bench_robot_link bench_robot_link.cpp)
+target_link_libraries(bench_robot_link PRIVATE hm::net hm_warnings)
+target_compile_definitions(bench_robot_link PRIVATE HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>")
+add_dependencies(bench_robot_link hm-robot-sim)

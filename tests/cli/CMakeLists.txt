@@ -1,9 +1,11 @@
 # The command line as a user types it: every command's --help, bad input, simulate -> info.
+find_program(XMLLINT xmllint)
 add_test(NAME cli_simulate_info
     COMMAND ${CMAKE_COMMAND}
         -DCLI=$<TARGET_FILE:hmanager-cli>
         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
         -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+        -DXMLLINT=${XMLLINT}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/simulate_info.cmake)
 set_tests_properties(cli_simulate_info PROPERTIES
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 600)

@@ -25,7 +25,7 @@ endfunction()
 
 # Help of every command.
 run(TRUE ${CLI} --help)
-foreach(cmd simulate info)
+foreach(cmd simulate info evaluate)
     run(TRUE ${CLI} ${cmd} --help)
     string(FIND "${last_out}" "Usage: hmanager-cli ${cmd}" at)
     if(at EQUAL -1)
@@ -71,6 +71,35 @@ expect_one_line_error()
 run(FALSE ${CLI} info ${WORK}/does-not-exist)
 expect_one_line_error()
 run(FALSE ${CLI} frobnicate)
+expect_one_line_error()
+
+# The extrinsic chain from the command line: fit on the sweep and offset frames, validate the
+# configuration against the schema, evaluate on the held-out validation set.
+run(TRUE ${CLI} fit extrinsic ${WORK}/pitch-sweep ${WORK}/offset --out ${WORK}/config.xml --json --quiet)
+foreach(key pitch_bias_deg offset_pitch_deg offset_yaw_deg form degree rms_residual_mm outliers)
+    string(JSON value ERROR_VARIABLE missing GET "${last_out}" ${key})
+    if(missing)
+        message(FATAL_ERROR "fit extrinsic --json lacks ${key}:\n${last_out}")
+    endif()
+endforeach()
+string(JSON px GET "${last_out}" placement x_mm)
+if(XMLLINT)
+    run(TRUE ${XMLLINT} --noout --schema ${SOURCE_DIR}/resources/hmanager-config.xsd ${WORK}/config.xml)
+endif()
+run(TRUE ${CLI} evaluate ${WORK}/validation --config ${WORK}/config.xml --json)
+string(JSON adj_mean GET "${last_out}" adjusted_mean_pct)
+string(JSON adj_max GET "${last_out}" adjusted_max_pct)
+string(JSON raw_mean GET "${last_out}" raw_mean_pct)
+string(JSON nbins LENGTH "${last_out}" bins)
+# Without a lens calibration the nominal pinhole is used, so the per-sample bound is looser than
+# the 5 % the extrinsic issue asks for after an intrinsic calibration (tests/core/test_extrinsic).
+if(adj_mean GREATER 2.0 OR adj_max GREATER 10.0 OR NOT raw_mean GREATER adj_mean OR nbins LESS 5)
+    message(FATAL_ERROR "evaluate: adjusted mean ${adj_mean} % max ${adj_max} %, raw mean ${raw_mean} %, ${nbins} bins\n${last_out}")
+endif()
+run(TRUE ${CLI} evaluate ${WORK}/validation --config ${WORK}/config.xml)
+run(FALSE ${CLI} evaluate ${WORK}/pitch-sweep --config ${WORK}/config.xml)  # no measured placement
+expect_one_line_error()
+run(FALSE ${CLI} fit extrinsic ${WORK}/colour --out ${WORK}/c2.xml)  # no pitch sweep
 expect_one_line_error()
 
 # A corrupt frame makes info fail and name the frame.

@@ -51,8 +51,14 @@ TEST(Simulation, EveryPlanProducesAValidSetWithTruthBesideIt)
             ASSERT_TRUE(f.placement.has_value());
             const bool validation = plan == Plan::Validation;
             EXPECT_EQ(f.placement->kind, validation ? PlacementKind::Measured : PlacementKind::Nominal);
-            const Placement &expect = validation ? truth.placement : truth.nominal_placement;
-            EXPECT_DOUBLE_EQ(f.placement->placement.x_mm, expect.x_mm);
+            if (validation) {
+                // Either station of the validation plan, with its tape-measured (true) placement.
+                const double x = f.placement->placement.x_mm;
+                EXPECT_TRUE(x == stationTruth(truth, 0).placement.x_mm ||
+                            x == stationTruth(truth, 1).placement.x_mm);
+            } else {
+                EXPECT_DOUBLE_EQ(f.placement->placement.x_mm, truth.nominal_placement.x_mm);
+            }
             EXPECT_GT(f.camera_height_mm, 400.0);
         }
         fs::remove_all(dir);

@@ -21,7 +21,15 @@ std::vector<Plan> allPlans();
 struct PlannedShot {
     CameraId camera = CameraId::Bottom;
     HeadAngles command;
+    /// Where the robot stands for this shot: 0 = its spot; the validation plan adds a second spot
+    /// one metre back so that lines 500-3000 mm away are all measured (see stationTruth).
+    int station = 0;
 };
+
+/// The robot put down at a plan's station: station 0 is the truth itself; station 1 stands one
+/// metre behind the nominal spot (in front when that leaves the carpet), with the same put-down
+/// error.
+SimTruth stationTruth(const SimTruth &truth, int station);
 
 /// The robot as it stands for a plan. The radial sweep needs an L corner in view, so the robot is
 /// turned on its spot to face the nearest L corner 0.8-3.5 m away; the true placement keeps the

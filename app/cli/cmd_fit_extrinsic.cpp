@@ -1,0 +1,218 @@
+// hmanager-cli fit extrinsic DIR... --out CONFIG.xml [--config EXISTING.xml] [--json]
+#include "cli_common.h"
+
+#include "hm/core/extrinsic_calibration.h"
+#include "hm/core/pitch_profile.h"
+#include "hm/core/sim_truth.h"
+#include "hm/core/units.h"
+
+#include <QJsonArray>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace hmcli {
+
+namespace {
+
+QJsonObject profileJson(const hm::PitchProfile &p)
+{
+    QJsonObject o;
+    o["form"] = qstr(hm::toString(p.form));
+    o["degree"] = p.degree;
+    QJsonArray c, e;
+    for (double v : p.coefficients)
+        c.append(v);
+    for (double v : p.std_errors)
+        e.append(v);
+    o["coefficients"] = c;
+    o["std_errors"] = e;
+    o["centre_rad"] = p.centre_rad;
+    o["scale_rad"] = p.scale_rad;
+    o["valid_min_rad"] = p.min_alpha_rad;
+    o["valid_max_rad"] = p.max_alpha_rad;
+    o["rms_residual_mm"] = p.rms_residual_mm;
+    o["points"] = p.points;
+    o["outliers"] = p.outliers;
+    return o;
+}
+
+// For simulated sets only, after the fit: how far the result is from the hidden truth.
+QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibration &cal)
+{
+    QJsonObject o;
+    const auto path = std::filesystem::path(set_dir) / "truth.xml";
+    if (!std::filesystem::exists(path))
+        return o;
+    auto truth = hm::readTruth(path.string());
+    if (!truth)
+        return o;
+    const hm::SimTruth &t = *truth;
+    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+        const auto &p = cam == hm::CameraId::Top ? cal.fit.top_angle : cal.fit.bottom_angle;
+        if (!p)
+            continue;
+        const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+        double worst = 0.0;
+        for (double q = p->min_alpha_rad; q <= p->max_alpha_rad; q += hm::degToRad(0.25))
+            worst = std::max(worst, std::abs(hm::evaluateProfilePolynomial(*p, q) -
+                                             (t.pitch_error.errorRad(q) + dtilt)));
+        o[qstr(hm::toString(cam)) + "_profile_max_error_deg"] = hm::radToDeg(worst);
+    }
+    if (cal.config.offset) {
+        o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - t.offsetPitchRad());
+        o["offset_yaw_error_deg"] =
+            hm::radToDeg(cal.config.offset->yaw_rad - (t.bottom.mount.yaw_rad - t.top.mount.yaw_rad));
+    }
+    const hm::Placement &pl = cal.fit.placements.front();
+    o["placement_error_mm"] = std::hypot(pl.x_mm - t.placement.x_mm, pl.y_mm - t.placement.y_mm);
+    o["heading_error_deg"] = hm::radToDeg(
+        std::remainder(pl.heading_rad - (t.placement.heading_rad + t.yaw_error_rad), 2 * hm::kPi));
+    o["height_offset_error_mm"] =
+        cal.fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm);
+    return o;
+}
+
+} // namespace
+
+int runFitExtrinsic(const QStringList &args)
+{
+    QCommandLineParser parser;
+    parser.addPositionalArgument("DIR...", "Image sets: pitch sweeps and offset frames.");
+    const QCommandLineOption outOpt("out", "Configuration to write.", "CONFIG.xml");
+    const QCommandLineOption configOpt("config", "The robot's current configuration: its lens "
+                                                 "calibrations are used and its other parts kept.",
+                                       "EXISTING.xml");
+    const QCommandLineOption degreeOpt("degree", "Force the profile degree (default: chosen by "
+                                                 "cross-validation).", "N");
+    const QCommandLineOption formOpt("form", "Force the form: angle-correction or polynomial.", "FORM");
+    const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
+    const QCommandLineOption quietOpt("quiet", "No progress output.");
+    parser.addOptions({outOpt, configOpt, degreeOpt, formOpt, jsonOpt, quietOpt});
+    int exit = kOk;
+    if (!parseCommand(parser, args, "fit extrinsic",
+                      "Fit the pitch profile, the placement and the top/bottom offset.", exit))
+        return exit;
+    const QStringList dirs = parser.positionalArguments();
+    if (dirs.isEmpty())
+        return usage("fit extrinsic", "give at least one image set folder");
+    if (!parser.isSet(outOpt))
+        return usage("fit extrinsic", "--out CONFIG.xml is required");
+
+    hm::ExtrinsicRunOptions options;
+    options.tool_version = HM_VERSION;
+    if (parser.isSet(degreeOpt)) {
+        bool ok = false;
+        const int d = parser.value(degreeOpt).toInt(&ok);
+        if (!ok || d < 0 || d > 8)
+            return usage("fit extrinsic", "--degree needs 0..8, got '" + parser.value(degreeOpt) + "'");
+        options.fit.degree = d;
+    }
+    if (parser.isSet(formOpt)) {
+        auto f = hm::pitchProfileFormFromString(str(parser.value(formOpt)));
+        if (!f)
+            return usage("fit extrinsic", "unknown form '" + parser.value(formOpt) +
+                                              "' (angle-correction, polynomial)");
+        options.fit.form = *f;
+    }
+    std::optional<hm::RobotConfig> existing;
+    if (parser.isSet(configOpt)) {
+        auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
+        if (!c)
+            return fail("fit extrinsic", qstr(c.message()));
+        existing = *c;
+    }
+    Progress progress("fit extrinsic", parser.isSet(quietOpt));
+    options.progress = [&progress](const std::string &, int done, int total) {
+        progress.update(done, total);
+    };
+    std::vector<std::string> paths;
+    for (const QString &d : dirs)
+        paths.push_back(str(d));
+    auto cal = hm::calibrateExtrinsicFromSets(paths, existing ? &*existing : nullptr, options);
+    progress.finish();
+    if (!cal)
+        return fail("fit extrinsic", qstr(cal.message()));
+    const hm::Status saved = cal->config.write(str(parser.value(outOpt)));
+    if (!saved)
+        return fail("fit extrinsic", qstr(saved.message()));
+
+    const hm::ExtrinsicFit &f = cal->fit;
+    const hm::Placement &pl = f.placements.front();
+    if (parser.isSet(jsonOpt)) {
+        QJsonObject o;
+        o["config"] = parser.value(outOpt);
+        o["pitch_bias_deg"] = hm::radToDeg(cal->pitch_bias_rad);
+        if (cal->config.offset) {
+            o["offset_pitch_deg"] = hm::radToDeg(cal->config.offset->pitch_rad);
+            o["offset_yaw_deg"] = hm::radToDeg(cal->config.offset->yaw_rad);
+            o["offset_pitch_std_deg"] = hm::radToDeg(cal->config.offset->pitch_std_rad);
+            o["offset_yaw_std_deg"] = hm::radToDeg(cal->config.offset->yaw_std_rad);
+        }
+        if (f.offset_pitch_rad)
+            o["sweep_offset_pitch_deg"] = hm::radToDeg(*f.offset_pitch_rad);
+        QJsonObject p;
+        p["x_mm"] = pl.x_mm;
+        p["y_mm"] = pl.y_mm;
+        p["heading_deg"] = hm::radToDeg(pl.heading_rad);
+        o["placement"] = p;
+        o["form"] = qstr(hm::toString(f.form));
+        o["degree"] = f.degree;
+        o["rms_residual_mm"] = f.rms_residual_mm;
+        o["rms_residual_deg"] = hm::radToDeg(f.rms_residual_rad);
+        o["points"] = f.points;
+        o["outliers"] = f.outliers;
+        o["height_offset_mm"] = f.height_offset_mm;
+        o["condition_number"] = f.condition_number;
+        o["stop_reason"] = qstr(f.stop_reason);
+        QJsonArray cands;
+        for (const hm::ProfileCandidate &c : f.candidates) {
+            QJsonObject co;
+            co["form"] = qstr(hm::toString(c.form));
+            co["degree"] = c.degree;
+            co["cv_mean_pct"] = c.cv_mean_pct;
+            co["cv_max_pct"] = c.cv_max_pct;
+            cands.append(co);
+        }
+        o["cross_validation"] = cands;
+        QJsonObject profiles;
+        if (f.bottom_angle)
+            profiles["bottom_angle_correction"] = profileJson(*f.bottom_angle);
+        if (f.top_angle)
+            profiles["top_angle_correction"] = profileJson(*f.top_angle);
+        if (f.bottom_polynomial)
+            profiles["bottom_polynomial"] = profileJson(*f.bottom_polynomial);
+        if (f.top_polynomial)
+            profiles["top_polynomial"] = profileJson(*f.top_polynomial);
+        o["profiles"] = profiles;
+        QJsonArray warnings;
+        for (const std::string &w : cal->warnings)
+            warnings.append(qstr(w));
+        o["warnings"] = warnings;
+        const QJsonObject truth = truthCheck(paths.front(), *cal);
+        if (!truth.isEmpty())
+            o["truth_check"] = truth;
+        printJson(o);
+    } else {
+        std::printf("wrote %s\n", qPrintable(parser.value(outOpt)));
+        std::printf("pitch profile: %s, degree %d (cross-validated), correction %.3f deg at mid-range\n",
+                    hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal->pitch_bias_rad));
+        std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
+                    pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
+        if (cal->config.offset)
+            std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
+                        hm::radToDeg(cal->config.offset->pitch_rad),
+                        hm::radToDeg(cal->config.offset->pitch_std_rad),
+                        hm::radToDeg(cal->config.offset->yaw_rad),
+                        hm::radToDeg(cal->config.offset->yaw_std_rad));
+        std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
+                    f.points, f.outliers);
+        std::printf("%s\n", f.stop_reason.c_str());
+        for (const std::string &w : cal->warnings)
+            std::printf("warning: %s\n", w.c_str());
+    }
+    return kOk;
+}
+
+} // namespace hmcli

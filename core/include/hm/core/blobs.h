@@ -1,0 +1,61 @@
+#pragma once
+
+#include "hm/core/colour_classes.h"
+
+#include <opencv2/core/mat.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace hm {
+
+/// A horizontal run of one class in one row of a class image: columns [start, end).
+struct Run {
+    std::int32_t row = 0;
+    std::int32_t start = 0;
+    std::int32_t end = 0;
+    ClassId cls = kUnknownClass;
+    std::int32_t parent = 0; ///< union-find link (index of a run; a root points to itself)
+};
+
+/// Connected pixels of one class (4-connected: runs in touching rows that share a column).
+/// Coordinates are class-image pixels, (0,0) the centre of the top-left pixel.
+struct Blob {
+    ClassId cls = kUnknownClass;
+    int area_px = 0;
+    int runs = 0;
+    int min_u = 0, min_v = 0, max_u = 0, max_v = 0; ///< bounding box, inclusive
+    double centroid_u = 0.0;
+    double centroid_v = 0.0;
+
+    int width() const { return max_u - min_u + 1; }
+    int height() const { return max_v - min_v + 1; }
+    /// Area over bounding-box area (1 for a filled rectangle, pi/4 for a disc).
+    double fillRatio() const { return double(area_px) / (double(width()) * height()); }
+};
+
+/// Run-length encoding per row, union-find over runs of one class in touching rows, then blob
+/// statistics (CMVision, Bruce et al. 2000). Keeps its buffers between frames: after the first
+/// frame of a size, find() allocates nothing unless a frame has more runs than any before.
+class BlobFinder
+{
+public:
+    /// Unknown pixels form no runs; blobs smaller than min_area_px are dropped. Blobs come in
+    /// raster order of their first run.
+    void find(const cv::Mat &classes, int min_area_px = 1);
+
+    const std::vector<Run> &runs() const { return m_runs; }
+    const std::vector<Blob> &blobs() const { return m_blobs; }
+
+private:
+    std::int32_t root(std::int32_t i);
+
+    std::vector<Run> m_runs;
+    std::vector<std::int32_t> m_row_start; ///< first run of each row, plus one past the end
+    std::vector<std::int32_t> m_blob_of_root;
+    std::vector<Blob> m_blobs;
+    std::vector<std::int64_t> m_sum_u;
+    std::vector<std::int64_t> m_sum_v;
+};
+
+} // namespace hm

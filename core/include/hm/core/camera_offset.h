@@ -1,0 +1,102 @@
+#pragma once
+
+#include "hm/core/camera_model.h"
+#include "hm/core/field_model.h"
+#include "hm/core/imageset.h"
+#include "hm/core/nao_head.h"
+#include "hm/core/result.h"
+#include "hm/core/robot_config.h"
+
+#include <opencv2/core/mat.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace hm {
+
+/// A field mark (penalty cross, centre mark) found in an image.
+struct MarkDetection {
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero(); ///< intensity-weighted centre, distorted px
+    double area_px = 0.0;
+};
+
+/// Finds the white compact blob nearest to `predicted_px` within `search_radius_px` whose area is
+/// within a factor 4 of `expected_area_px` and that is surrounded by green.
+std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2d &predicted_px,
+                                        double search_radius_px, double expected_area_px);
+
+/// A robot the tool can drive: a camera and a head (the simulated robot in-process, or a robot
+/// over the network).
+class CameraHead
+{
+public:
+    struct Grab {
+        cv::Mat bgr;
+        HeadAngles reading;
+        double camera_height_mm = 0.0;
+    };
+    virtual ~CameraHead() = default;
+    /// Commands the head and waits until it settled; returns the sensor reading.
+    virtual Result<HeadAngles> moveHead(const HeadAngles &command) = 0;
+    /// Grabs a frame from a camera at the current head position.
+    virtual Result<Grab> grab(CameraId camera) = 0;
+};
+
+/// What the lens, kinematics and (optional) pitch profile let us assume about a camera.
+struct OffsetModel {
+    HeadGeometry nominal = HeadGeometry::naoNominal();
+    CameraModel top_lens;
+    CameraModel bottom_lens;
+    std::optional<PitchProfile> bottom_profile; ///< angle-correction form, from the sweep fit
+    Placement placement; ///< refined placement (from the sweep) or the nominal one
+
+    const CameraModel &lens(CameraId id) const { return id == CameraId::Top ? top_lens : bottom_lens; }
+};
+
+/// One camera's look at the target mark.
+struct OffsetSample {
+    CameraId camera = CameraId::Bottom;
+    HeadAngles reading;
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+    double pitch_error_rad = 0.0; ///< geometric minus observed depression of the mark
+    double yaw_error_rad = 0.0;   ///< geometric minus observed bearing of the mark
+    int frame = -1;
+};
+
+struct OffsetResult {
+    double pitch_rad = 0.0; ///< top/bottom offset in pitch: bottom tilt - top tilt (nominal 38.5°)
+    double yaw_rad = 0.0;   ///< reached top yaw - reached bottom yaw when centring the same point
+    double pitch_std_rad = 0.0;
+    double yaw_std_rad = 0.0;
+    std::vector<OffsetSample> samples;
+    int loop_iterations_top = 0;
+    int loop_iterations_bottom = 0;
+    std::vector<std::string> warnings;
+};
+
+/// Measures one view of a known field point: its geometric direction from the camera versus the
+/// direction the nominal model reads from the pixel.
+OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadAngles &reading,
+                          const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy);
+
+/// Combines samples of both cameras into the offset (DESIGN §4.4), correcting each for the servo
+/// pitch error at its reading with the bottom profile, and for parallax.
+Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
+                                          const std::vector<OffsetSample> &samples);
+
+/// From a set's `offset` frames: detects the target mark in each and combines.
+Result<OffsetResult> offsetFromImageSet(const ImageSet &set, const FieldModel &field,
+                                        const OffsetModel &model);
+
+/// The closed loop: for each camera, aim at the mark, detect it, correct the head, repeat until
+/// the mark is within tolerance_px of the image centre; then combine.
+Result<OffsetResult> centreAndMeasureOffset(CameraHead &robot, const FieldModel &field,
+                                            const OffsetModel &model,
+                                            const Eigen::Vector2d &target_field_xy,
+                                            double tolerance_px = 0.5, int max_iterations = 12);
+
+/// The field mark an offset measurement should use from a placement: the nearest mark 1-3.5 m
+/// ahead.
+std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const Placement &placement);
+
+} // namespace hm

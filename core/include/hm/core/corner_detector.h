@@ -1,0 +1,61 @@
+#pragma once
+
+#include "hm/core/field_model.h"
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include <vector>
+
+namespace hm {
+
+/// One arm of a detected line junction: the painted line leaving the junction in the image.
+struct JunctionArm {
+    Eigen::Vector2d direction = Eigen::Vector2d::UnitX(); ///< unit image direction away from it
+    /// Sub-pixel centre-line points of the paint traced along the arm (distorted pixels), nearest
+    /// first, spaced a few pixels apart. Long arms carry the lens's curvature (plumb line).
+    std::vector<Eigen::Vector2d> points_px;
+    double width_px = 0.0; ///< paint width near the junction
+};
+
+/// A junction of painted lines found in an image.
+struct DetectedJunction {
+    JunctionType type = JunctionType::L;
+    /// Intersection of the two fitted centre lines (distorted pixels). For a T the stem meets the
+    /// through line; for an X the two lines cross.
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+    /// Standard error of pixel, from the scatter of the arm points about their fitted curves.
+    double sigma_px = 0.0;
+    /// Arms leaving the junction: 2 for L, 3 for T (the first two are the through line), 4 for X.
+    std::vector<JunctionArm> arms;
+    /// Angle between the two lines in the image, rad (pi/2 for a square corner seen head on).
+    double angle_rad = 0.0;
+};
+
+struct CornerDetectorOptions {
+    /// Minimum brightness of paint above the local background (grey levels); the actual threshold
+    /// adapts to the image's contrast but never goes below this.
+    double min_contrast = 18.0;
+    /// Maximum paint width considered a line (wider white areas are robots, goals, clutter).
+    double max_width_px = 60.0;
+    /// Minimum angle between two lines to call their meeting a junction.
+    double min_angle_rad = 0.25;
+    /// How far from the junction the arms are fitted for the junction's position (px).
+    double fit_length_px = 70.0;
+    /// Longest trace along each arm (px); 0 traces until the paint ends or leaves the image.
+    double max_trace_px = 0.0;
+};
+
+/// Finds L, T and X junctions of painted field lines in a BGR image: paint mask (white, brighter
+/// than its surroundings), skeleton, line segments, then for every pair of lines that meet, the
+/// arms present around the meeting point decide L / T / X; areas too wide or too white around the
+/// meeting point (robots, goals, balls) are rejected. Each junction is refined to sub-pixel
+/// accuracy by tracing the paint's centre line along every arm with perpendicular edge profiles
+/// and intersecting the two fitted (quadratic, so lens curvature does not bias it) centre lines.
+std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
+                                              const CornerDetectorOptions &options = {});
+
+/// Draws detections on a copy of the image (L red, T blue, X magenta, arms green).
+cv::Mat drawJunctions(const cv::Mat &bgr, const std::vector<DetectedJunction> &junctions);
+
+} // namespace hm

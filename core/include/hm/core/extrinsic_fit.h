@@ -1,0 +1,131 @@
+#pragma once
+
+#include "hm/core/camera_model.h"
+#include "hm/core/field_model.h"
+#include "hm/core/imageset.h"
+#include "hm/core/nao_head.h"
+#include "hm/core/result.h"
+#include "hm/core/robot_config.h"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hm {
+
+/// Line crossings found on the centre column of one pitch-sweep frame.
+struct SweepFrame {
+    int frame = -1; ///< index in the image set
+    CameraId camera = CameraId::Bottom;
+    HeadAngles reading;
+    double camera_height_mm = 0.0;
+    Eigen::Vector2d foot_robot_mm = Eigen::Vector2d::Zero(); ///< camera centre on the ground
+    std::vector<double> v_px;            ///< detected (distorted) rows
+    std::vector<double> pixel_angle_rad; ///< each row's angle below the optical axis
+};
+
+/// The measurement of one pitch sweep (one robot placement).
+struct SweepMeasurement {
+    std::string set_dir;
+    Placement nominal_placement;
+    std::vector<SweepFrame> frames;
+    int frames_without_lines = 0;
+    std::vector<std::string> warnings;
+
+    std::size_t points() const;
+};
+
+/// Lenses to turn pixels into angles: nominal pinholes unless a calibration says better.
+struct SweepLenses {
+    CameraModel top;
+    CameraModel bottom;
+    const CameraModel &lens(CameraId id) const { return id == CameraId::Top ? top : bottom; }
+};
+
+/// Finds the line crossings of the centre column in every pitch-sweep frame of a set. Fails when
+/// the set has no pitch-sweep frames or no nominal placement.
+Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLenses &lenses,
+                                           const HeadGeometry &nominal,
+                                           const std::function<void(int, int)> &progress = {});
+
+struct ExtrinsicOptions {
+    int max_degree = 6;                 ///< highest polynomial degree cross-validation may pick
+    double search_xy_mm = 200.0;        ///< placement search half-width around the nominal spot
+    double search_heading_rad = 0.1745; ///< 10 degrees
+    int folds = 5;                      ///< cross-validation folds (by frame)
+    std::optional<int> degree;          ///< force a degree instead of cross-validating
+    std::optional<PitchProfile::Form> form; ///< force a form
+};
+
+/// One row of the cross-validation table.
+struct ProfileCandidate {
+    PitchProfile::Form form = PitchProfile::Form::AngleCorrection;
+    int degree = 0;
+    double cv_mean_pct = 0.0; ///< held-out mean |distance error| in percent
+    double cv_max_pct = 0.0;
+};
+
+/// One observation after the fit.
+struct SweepResidual {
+    int set = 0;
+    int frame = -1;
+    CameraId camera = CameraId::Bottom;
+    double reading_pitch_rad = 0.0;
+    double alpha_rad = 0.0;        ///< equivalent angle (reading + nominal tilt + pixel angle)
+    double true_distance_mm = 0.0; ///< from the camera foot to the associated line (refined placement)
+    double fitted_distance_mm = 0.0;
+    double raw_distance_mm = 0.0;  ///< nominal kinematics, no profile
+    std::string element;           ///< the field line it was associated with
+    bool outlier = false;
+};
+
+struct ExtrinsicFit {
+    std::vector<Placement> placements; ///< refined, one per sweep (heading includes the yaw error)
+    double height_offset_mm = 0.0;
+    PitchProfile::Form form = PitchProfile::Form::AngleCorrection; ///< chosen by cross-validation
+    int degree = 0;
+    /// The chosen profile per camera (present for each camera the sweeps saw).
+    std::optional<PitchProfile> top, bottom;
+    /// Both forms at their best degree, for the report.
+    std::optional<PitchProfile> top_angle, bottom_angle, top_polynomial, bottom_polynomial;
+    /// Top/bottom offset in pitch from the sweep (nominal offset minus the top's extra
+    /// correction), when both cameras were swept.
+    std::optional<double> offset_pitch_rad;
+    double offset_pitch_std_rad = 0.0;
+    std::vector<ProfileCandidate> candidates;
+    std::vector<SweepResidual> residuals;
+    double rms_residual_mm = 0.0;
+    double rms_residual_rad = 0.0;
+    int points = 0;
+    int outliers = 0;
+    double condition_number = 0.0;
+    std::string stop_reason;
+    std::vector<std::string> warnings;
+};
+
+/// Fits the pitch profile jointly with each sweep's placement (DESIGN §4.2–4.3): a coarse grid
+/// over placements around the nominal one, each scored by the best constant pitch bias, then a
+/// simplex refinement of placement and camera height with the profile solved by QR inside; line
+/// association and outlier rejection are redone at every step. Form and degree by
+/// cross-validation on held-out frames.
+Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
+                                  const FieldModel &field, const HeadGeometry &nominal,
+                                  const ExtrinsicOptions &options = {});
+
+/// Advice before a sweep: how well a placement's view covers field lines.
+struct SweepAdvice {
+    Placement placement;
+    int crossings = 0;            ///< line crossings 500-3500 mm along the sweep's bearings
+    double spread_mm = 0.0;       ///< range of their distances
+    double score = 0.0;
+    double bottom_min_pitch_rad = 0.0, bottom_max_pitch_rad = 0.0; ///< pitch range to sweep
+    double top_min_pitch_rad = 0.0, top_max_pitch_rad = 0.0;
+};
+
+/// Ranks candidate placements (the field's marks and a grid of spots and headings) by the line
+/// coverage a pitch sweep would have there; best first.
+std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const HeadGeometry &nominal,
+                                               const Intrinsics &camera, std::size_t count = 5);
+
+} // namespace hm

@@ -1,0 +1,32 @@
+#pragma once
+
+#include "hm/core/camera_model.h"
+#include "hm/core/nao_head.h"
+#include "hm/core/robot_config.h"
+
+#include <Eigen/Core>
+
+namespace hm {
+
+/// p(t) = sum c_j t^j with t = (x - centre) / scale.
+double evaluateProfilePolynomial(const PitchProfile &profile, double x);
+
+/// The head pitch the camera really has for a sensor reading (AngleCorrection form).
+double correctedPitchRad(const PitchProfile &profile, double reading_rad);
+
+/// Angle of a distorted pixel's ray below the camera's optical axis, measured in the camera's
+/// vertical plane (the paper's pixel angle: atan of the ideal normalised y).
+Result<double> pixelAngleBelowAxisRad(const CameraModel &lens, const Eigen::Vector2d &pixel);
+
+/// The camera as calibrated: nominal head chain, the profile's corrected pitch and height offset,
+/// and the lens. Only for the AngleCorrection form (it is a pose); see triangulate() for both.
+CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
+                        const CameraModel &lens, const PitchProfile &profile);
+
+/// Ground point of a pixel with a calibrated profile of either form. For the paper's polynomial
+/// form, the distance from the camera's foot point is P(alpha) along the pixel's bearing.
+GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
+                        const CameraModel &lens, const PitchProfile &profile,
+                        const Eigen::Vector2d &pixel);
+
+} // namespace hm

@@ -1,0 +1,64 @@
+#pragma once
+
+#include "hm/core/corner_detector.h"
+#include "hm/core/field_model.h"
+#include "hm/core/imageset.h"
+#include "hm/core/radial_fit.h"
+#include "hm/core/result.h"
+#include "hm/core/sim_truth.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hm {
+
+/// What the head angles and the nominal model predict for one view of a sweep.
+struct CornerPrediction {
+    bool visible = false;
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+    std::array<Eigen::Vector2d, 2> arm_dir_px{Eigen::Vector2d::UnitX(), Eigen::Vector2d::UnitY()};
+};
+
+CornerPrediction predictCorner(const CameraView &view, const Placement &placement,
+                               const Junction &corner);
+
+/// Follows one L corner through the views of a sweep: the views are matched in the order given;
+/// each view's detection is the L whose pixel lies nearest the prediction corrected by the offset
+/// seen in the nearest already-matched view (the offset grows smoothly with the lens and servo
+/// errors), and whose arms point the predicted ways. Returns per view the index of the matched
+/// detection or -1 when the corner was lost there.
+std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &detections,
+                             const std::vector<CornerPrediction> &predictions,
+                             double gate_px = 80.0);
+
+/// The radial-sweep views of one camera in an image set, measured: detection, tracking, arms
+/// matched to the field arms. Problems (lost corner, unreadable frame) are listed by frame and the
+/// view is left out.
+struct SweepMeasurement {
+    std::vector<RadialObservation> views;
+    std::vector<std::string> problems;
+    Junction corner; ///< the field corner the sweep centred
+    int frames = 0;  ///< radial-sweep frames of that camera in the set
+};
+
+Result<SweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
+                                            const FieldModel &field, int sweep_id,
+                                            const Intrinsics &nominal,
+                                            const HeadGeometry &geometry = HeadGeometry::naoNominal());
+
+/// Exact observations of a simulated sweep with Gaussian pixel noise sigma_px (corner and each
+/// arm point across the line), from the truth's true view; readings carry the truth's encoder
+/// noise. For tests and benchmarks that separate the fit from the detector.
+std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
+                                                          const FieldModel &field, CameraId camera,
+                                                          const Junction &corner,
+                                                          const std::vector<HeadAngles> &commands,
+                                                          double sigma_px, std::uint64_t seed);
+
+/// The L corner a radial sweep from this placement aims at: the L junction whose nominal
+/// prediction lies nearest the image centre of the first (centred) view.
+std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
+                                    const Placement &placement);
+
+} // namespace hm

@@ -1,0 +1,326 @@
+#include "hm/core/camera_offset.h"
+
+#include "hm/core/head_aiming.h"
+#include "hm/core/pitch_profile.h"
+#include "hm/core/units.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace hm {
+
+namespace {
+
+// The pose a calibrated camera has: the bottom profile's corrected pitch when there is one.
+CameraView modelView(const OffsetModel &m, CameraId camera, const HeadAngles &reading)
+{
+    if (m.bottom_profile && m.bottom_profile->form == PitchProfile::Form::AngleCorrection) {
+        // The bottom profile includes the bottom camera's own tilt error; for predicting where a
+        // mark appears that is close enough for either camera.
+        return adjustedView(m.nominal, camera, reading, m.lens(camera), *m.bottom_profile);
+    }
+    return CameraView(m.lens(camera), robotFromCamera(m.nominal, camera, reading));
+}
+
+double meanOf(const std::vector<double> &v)
+{
+    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+
+double stdErrOf(const std::vector<double> &v)
+{
+    if (v.size() < 2)
+        return 0.0;
+    const double m = meanOf(v);
+    double ss = 0.0;
+    for (double x : v)
+        ss += (x - m) * (x - m);
+    return std::sqrt(ss / double(v.size() - 1) / double(v.size()));
+}
+
+// Area in pixels a mark of the field covers when seen at a pixel: paint area in mm^2 divided by
+// the ground area of one pixel there.
+double expectedMarkArea(const CameraView &view, const Eigen::Vector2d &px, double size_mm,
+                        double line_width_mm)
+{
+    const GroundPoint a = view.pixelToGround(px);
+    const GroundPoint b = view.pixelToGround(px + Eigen::Vector2d(1, 0));
+    const GroundPoint c = view.pixelToGround(px + Eigen::Vector2d(0, 1));
+    if (!a.onGround() || !b.onGround() || !c.onGround())
+        return 0.0;
+    Eigen::Matrix2d J;
+    J.col(0) = b.robot_xy_mm - a.robot_xy_mm;
+    J.col(1) = c.robot_xy_mm - a.robot_xy_mm;
+    const double mm2_per_px = std::abs(J.determinant());
+    const double paint = 2.0 * size_mm * line_width_mm - line_width_mm * line_width_mm;
+    return mm2_per_px > 0 ? paint / mm2_per_px : 0.0;
+}
+
+// Readings averaged once a camera has centred the mark.
+constexpr int kSettledReadings = 8;
+
+const FieldMark *markAt(const FieldModel &field, const Eigen::Vector2d &xy)
+{
+    for (const FieldMark &m : field.marks())
+        if ((m.centre - xy).norm() < 1.0)
+            return &m;
+    return nullptr;
+}
+
+} // namespace
+
+std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2d &predicted_px,
+                                        double search_radius_px, double expected_area_px)
+{
+    if (bgr.empty() || bgr.type() != CV_8UC3)
+        return std::nullopt;
+    const int x0 = std::max(0, int(predicted_px.x() - search_radius_px));
+    const int y0 = std::max(0, int(predicted_px.y() - search_radius_px));
+    const int x1 = std::min(bgr.cols, int(predicted_px.x() + search_radius_px) + 1);
+    const int y1 = std::min(bgr.rows, int(predicted_px.y() + search_radius_px) + 1);
+    if (x1 - x0 < 4 || y1 - y0 < 4)
+        return std::nullopt;
+    const cv::Mat roi = bgr(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+    cv::Mat grey;
+    cv::cvtColor(roi, grey, cv::COLOR_BGR2GRAY);
+    // The carpet's brightness: the median of the window (the mark is a small part of it).
+    std::vector<std::uint8_t> values(grey.begin<std::uint8_t>(), grey.end<std::uint8_t>());
+    std::nth_element(values.begin(), values.begin() + long(values.size() / 2), values.end());
+    const double carpet = values[values.size() / 2];
+    const double threshold = carpet + std::max(20.0, 0.35 * (255.0 - carpet));
+    cv::Mat mask;
+    cv::threshold(grey, mask, threshold, 255, cv::THRESH_BINARY);
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    std::optional<MarkDetection> best;
+    double best_d = 1e18;
+    for (int i = 1; i < n; ++i) {
+        const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+        if (expected_area_px > 0 && (area < expected_area_px / 4.0 || area > expected_area_px * 4.0))
+            continue;
+        if (area < 3)
+            continue;
+        // Touching the window border: part of a longer line, not a mark.
+        const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), by = stats.at<int>(i, cv::CC_STAT_TOP);
+        const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+        if (bx == 0 || by == 0 || bx + bw >= roi.cols || by + bh >= roi.rows)
+            continue;
+        // Intensity-weighted centre over the blob grown by a pixel (the anti-aliased rim).
+        double sw = 0, su = 0, sv = 0;
+        for (int v = std::max(0, by - 1); v < std::min(roi.rows, by + bh + 1); ++v)
+            for (int u = std::max(0, bx - 1); u < std::min(roi.cols, bx + bw + 1); ++u) {
+                const double w = std::max(0.0, grey.at<std::uint8_t>(v, u) - carpet);
+                sw += w;
+                su += w * u;
+                sv += w * v;
+            }
+        if (sw <= 0)
+            continue;
+        const Eigen::Vector2d c(x0 + su / sw, y0 + sv / sw);
+        const double d = (c - predicted_px).norm();
+        if (d < best_d) {
+            best_d = d;
+            best = MarkDetection{c, area};
+        }
+    }
+    return best;
+}
+
+std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const Placement &placement)
+{
+    std::optional<Eigen::Vector2d> best;
+    double best_d = 1e18;
+    for (const FieldMark &m : field.marks()) {
+        const Eigen::Vector2d r = placement.toRobot(m.centre);
+        const double d = r.norm();
+        if (d < 1000.0 || d > 3500.0 || std::abs(std::atan2(r.y(), r.x())) > degToRad(60.0))
+            continue;
+        if (d < best_d) {
+            best_d = d;
+            best = m.centre;
+        }
+    }
+    return best;
+}
+
+OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadAngles &reading,
+                          const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy)
+{
+    OffsetSample s;
+    s.camera = camera;
+    s.reading = reading;
+    s.pixel = pixel;
+    // What the nominal chain reads from the pixel...
+    const CameraView nominal(model.lens(camera), robotFromCamera(model.nominal, camera, reading));
+    auto ray = nominal.rayInRobot(pixel);
+    if (!ray)
+        return s;
+    const double dep_observed = std::asin(std::clamp(-ray->z(), -1.0, 1.0));
+    const double bearing_observed = std::atan2(ray->y(), ray->x());
+    // ...against the direction of the mark from where the camera really is.
+    const Eigen::Vector3d centre = modelView(model, camera, reading).robotFromCamera().translation();
+    const Eigen::Vector2d p = model.placement.toRobot(target_field_xy);
+    const Eigen::Vector2d d = p - centre.head<2>();
+    s.pitch_error_rad = std::atan2(centre.z(), d.norm()) - dep_observed;
+    s.yaw_error_rad = std::remainder(std::atan2(d.y(), d.x()) - bearing_observed, 2 * kPi);
+    return s;
+}
+
+Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
+                                          const std::vector<OffsetSample> &samples)
+{
+    OffsetResult out;
+    out.samples = samples;
+    std::vector<double> tilt[2], yaw[2];
+    const bool have_profile =
+        model.bottom_profile && model.bottom_profile->form == PitchProfile::Form::AngleCorrection;
+    for (const OffsetSample &s : samples) {
+        const int c = s.camera == CameraId::Top ? 1 : 0;
+        // The servo's error at this reading; its constant part cancels in the difference.
+        const double servo = have_profile
+                                 ? evaluateProfilePolynomial(*model.bottom_profile, s.reading.pitch_rad)
+                                 : 0.0;
+        tilt[c].push_back(s.pitch_error_rad - servo);
+        yaw[c].push_back(s.yaw_error_rad);
+        if (have_profile && (s.reading.pitch_rad < model.bottom_profile->min_alpha_rad - 1e-9 ||
+                             s.reading.pitch_rad > model.bottom_profile->max_alpha_rad + 1e-9))
+            out.warnings.push_back("an offset view at pitch " + std::to_string(radToDeg(s.reading.pitch_rad)) +
+                                   " deg lies outside the swept range of the bottom profile");
+    }
+    if (tilt[0].empty() || tilt[1].empty())
+        return makeError(std::string("top/bottom offset: the target was seen by the ") +
+                         (tilt[0].empty() ? "top" : "bottom") + " camera only; both are needed");
+    if (!have_profile)
+        out.warnings.push_back("no pitch profile: the servo's error is assumed equal at both "
+                               "cameras' readings");
+    const double nominal_offset = model.nominal.bottom.tilt_rad - model.nominal.top.tilt_rad;
+    // tilt error of a camera = (geometric - observed) - servo error; offset = bottom - top tilt.
+    out.pitch_rad = nominal_offset + meanOf(tilt[0]) - meanOf(tilt[1]);
+    out.yaw_rad = meanOf(yaw[0]) - meanOf(yaw[1]);
+    out.pitch_std_rad = std::hypot(stdErrOf(tilt[0]), stdErrOf(tilt[1]));
+    out.yaw_std_rad = std::hypot(stdErrOf(yaw[0]), stdErrOf(yaw[1]));
+    return out;
+}
+
+Result<OffsetResult> offsetFromImageSet(const ImageSet &set, const FieldModel &field,
+                                        const OffsetModel &model)
+{
+    auto target = offsetTargetMark(field, model.placement);
+    if (!target)
+        return makeError(set.dir + ": no field mark 1-3.5 m in front of the placement to centre");
+    const FieldMark *mark = markAt(field, *target);
+    std::vector<OffsetSample> samples;
+    int missed = 0, total = 0;
+    for (std::size_t i = 0; i < set.frames.size(); ++i) {
+        const FrameInfo &f = set.frames[i];
+        if (f.purpose != Purpose::Offset)
+            continue;
+        ++total;
+        auto image = set.loadBgr(f);
+        if (!image)
+            return image.error();
+        const CameraView view = modelView(model, f.camera, f.head);
+        auto predicted = view.groundToPixel(model.placement.toRobot(*target));
+        if (!predicted || !view.inImage(*predicted, -100.0)) {
+            ++missed;
+            continue;
+        }
+        const double area = expectedMarkArea(view, *predicted, mark ? mark->size_mm : 100.0,
+                                             field.lineWidthMm());
+        auto det = detectMark(*image, *predicted, 150.0, area);
+        if (!det) {
+            ++missed;
+            continue;
+        }
+        OffsetSample s = offsetSample(model, f.camera, f.head, det->pixel, *target);
+        s.frame = int(i);
+        samples.push_back(s);
+    }
+    if (total == 0)
+        return makeError(set.dir + ": no offset frames");
+    auto result = combineOffsetSamples(model, samples);
+    if (!result)
+        return Error{set.dir + ": " + result.message()};
+    if (missed > 0)
+        result->warnings.push_back(std::to_string(missed) + " of " + std::to_string(total) +
+                                   " offset frames did not show the target mark");
+    return result;
+}
+
+Result<OffsetResult> centreAndMeasureOffset(CameraHead &robot, const FieldModel &field,
+                                            const OffsetModel &model,
+                                            const Eigen::Vector2d &target_field_xy,
+                                            double tolerance_px, int max_iterations)
+{
+    const FieldMark *mark = markAt(field, target_field_xy);
+    const Eigen::Vector2d p_robot = model.placement.toRobot(target_field_xy);
+    std::vector<OffsetSample> samples;
+    int iterations[2] = {0, 0};
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const CameraModel &lens = model.lens(cam);
+        const Intrinsics &in = lens.intrinsics();
+        const Eigen::Vector2d centre(in.u0, in.v0);
+        auto aim = aimCamera(model.nominal, lens, cam, {p_robot.x(), p_robot.y(), 0.0}, centre);
+        if (!aim)
+            return Error{"closed loop (" + toString(cam) + " camera): " + aim.message()};
+        HeadAngles command = *aim;
+        bool centred = false;
+        for (int it = 0; it < max_iterations; ++it) {
+            auto reading = robot.moveHead(command);
+            if (!reading)
+                return Error{"closed loop: head command failed: " + reading.message()};
+            auto grab = robot.grab(cam);
+            if (!grab)
+                return Error{"closed loop: no image from the " + toString(cam) + " camera: " + grab.message()};
+            const CameraView view = modelView(model, cam, grab->reading);
+            auto predicted = view.groundToPixel(p_robot);
+            const Eigen::Vector2d guess = predicted ? *predicted : centre;
+            const double area = expectedMarkArea(view, guess, mark ? mark->size_mm : 100.0, field.lineWidthMm());
+            auto det = detectMark(grab->bgr, guess, 150.0, area);
+            if (!det)
+                return makeError("closed loop: lost the target mark in the " + toString(cam) +
+                                 " camera after " + std::to_string(it) + " corrections");
+            iterations[cam == CameraId::Top ? 1 : 0] = it + 1;
+            const Eigen::Vector2d err = det->pixel - centre;
+            if (err.norm() <= tolerance_px) {
+                // Centred. The encoder's noise is per reading: average several readings (and
+                // detections) at this position.
+                samples.push_back(offsetSample(model, cam, grab->reading, det->pixel, target_field_xy));
+                for (int k = 1; k < kSettledReadings; ++k) {
+                    auto again = robot.moveHead(command);
+                    auto g2 = again ? robot.grab(cam) : Result<CameraHead::Grab>(again.error());
+                    if (!g2)
+                        return Error{"closed loop: " + g2.message()};
+                    auto d2 = detectMark(g2->bgr, det->pixel, 30.0, area);
+                    if (d2)
+                        samples.push_back(offsetSample(model, cam, g2->reading, d2->pixel, target_field_xy));
+                }
+                centred = true;
+                break;
+            }
+            // Small-angle correction: a pixel below the centre needs the head further down.
+            auto ideal = lens.undistort(det->pixel);
+            const Eigen::Vector2d e = ideal ? Eigen::Vector2d(*ideal - centre) : err;
+            // From the previous command, not the reading: the reading carries encoder noise of
+            // about a pixel, which would keep the loop from settling.
+            command.pitch_rad += std::atan(e.y() / in.fy);
+            command.yaw_rad -= std::atan(e.x() / in.fx);
+        }
+        if (!centred)
+            return makeError("closed loop: the " + toString(cam) + " camera did not centre the mark within " +
+                             std::to_string(tolerance_px) + " px in " + std::to_string(max_iterations) +
+                             " iterations");
+    }
+    auto result = combineOffsetSamples(model, samples);
+    if (!result)
+        return result;
+    result->loop_iterations_bottom = iterations[0];
+    result->loop_iterations_top = iterations[1];
+    return result;
+}
+
+} // namespace hm

@@ -1,0 +1,647 @@
+#include "hm/core/corner_detector.h"
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/imgcodecs.hpp> // DEBUG
+#include <cstdlib> // DEBUG
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+namespace hm {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Spacing of centre-line samples along an arm. A few pixels: dense enough for a line fit, sparse
+// enough that neighbouring samples' noise (through the blur) is nearly independent.
+constexpr double kTraceStepPx = 3.0;
+// Profile sampling step across the paint, px.
+constexpr double kProfileStepPx = 0.5;
+// A trace stops after this many consecutive profiles without a clean pair of edges (the paint ends,
+// another line crosses, an occluder).
+constexpr int kTraceMaxMisses = 3;
+
+struct Segment {
+    Eigen::Vector2d a, b;
+};
+
+// A straight line grouped from collinear Hough segments: a point, a unit direction, the extent of
+// its segments along the direction and a paint width estimate.
+struct LineGroup {
+    Eigen::Vector2d point = Eigen::Vector2d::Zero();
+    Eigen::Vector2d dir = Eigen::Vector2d::UnitX();
+    double t_min = 0.0;
+    double t_max = 0.0;
+    std::vector<Eigen::Vector2d> ends;
+    double length() const { return t_max - t_min; }
+};
+
+double sampleBilinear(const cv::Mat &img, double x, double y)
+{
+    const int x0 = int(std::floor(x));
+    const int y0 = int(std::floor(y));
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows)
+        return std::numeric_limits<double>::quiet_NaN();
+    const double fx = x - x0;
+    const double fy = y - y0;
+    const float *r0 = img.ptr<float>(y0);
+    const float *r1 = img.ptr<float>(y0 + 1);
+    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
+           fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+bool maskAt(const cv::Mat &mask, const Eigen::Vector2d &p)
+{
+    const int x = int(std::lround(p.x()));
+    const int y = int(std::lround(p.y()));
+    if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows)
+        return false;
+    return mask.at<std::uint8_t>(y, x) != 0;
+}
+
+bool insideImage(const cv::Mat &img, const Eigen::Vector2d &p, double margin)
+{
+    return p.x() >= margin && p.y() >= margin && p.x() <= img.cols - 1 - margin &&
+           p.y() <= img.rows - 1 - margin;
+}
+
+// Zhang-Suen thinning of a 0/255 mask into a one-pixel skeleton (the paint's centre lines).
+cv::Mat thin(const cv::Mat &mask)
+{
+    cv::Mat img;
+    cv::threshold(mask, img, 0, 1, cv::THRESH_BINARY);
+    cv::copyMakeBorder(img, img, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+    std::vector<cv::Point> remove;
+    bool changed = true;
+    while (changed) {
+        changed = false;
+        for (int pass = 0; pass < 2; ++pass) {
+            remove.clear();
+            for (int y = 1; y < img.rows - 1; ++y) {
+                const std::uint8_t *up = img.ptr<std::uint8_t>(y - 1);
+                const std::uint8_t *row = img.ptr<std::uint8_t>(y);
+                const std::uint8_t *dn = img.ptr<std::uint8_t>(y + 1);
+                for (int x = 1; x < img.cols - 1; ++x) {
+                    if (!row[x])
+                        continue;
+                    const int p2 = up[x], p3 = up[x + 1], p4 = row[x + 1], p5 = dn[x + 1],
+                              p6 = dn[x], p7 = dn[x - 1], p8 = row[x - 1], p9 = up[x - 1];
+                    const int b = p2 + p3 + p4 + p5 + p6 + p7 + p8 + p9;
+                    if (b < 2 || b > 6)
+                        continue;
+                    const int a = (!p2 && p3) + (!p3 && p4) + (!p4 && p5) + (!p5 && p6) +
+                                  (!p6 && p7) + (!p7 && p8) + (!p8 && p9) + (!p9 && p2);
+                    if (a != 1)
+                        continue;
+                    if (pass == 0 ? (p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0)
+                                  : (p2 * p4 * p8 == 0 && p2 * p6 * p8 == 0))
+                        remove.emplace_back(x, y);
+                }
+            }
+            for (const cv::Point &p : remove)
+                img.at<std::uint8_t>(p) = 0;
+            changed = changed || !remove.empty();
+        }
+    }
+    return img(cv::Rect(1, 1, mask.cols, mask.rows)) * 255;
+}
+
+// Paint mask: bright relative to the local background (white top-hat) and unsaturated (white,
+// not the yellow of a goal or the green of the carpet).
+cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorOptions &options)
+{
+    const int k = 2 * int(options.max_width_px) + 1;
+    cv::Mat opened, tophat;
+    cv::morphologyEx(grey, opened, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    tophat = grey - opened;
+    // The threshold follows the image's contrast: a fraction of the brightest paint, so a dim
+    // real frame and a crisp rendered one both work.
+    cv::Mat flat = tophat.reshape(1, 1).clone();
+    std::vector<float> values(flat.begin<float>(), flat.end<float>());
+    const std::size_t nth = std::size_t(0.995 * double(values.size() - 1));
+    std::nth_element(values.begin(), values.begin() + long(nth), values.end());
+    const double threshold = std::max(options.min_contrast, 0.4 * double(values[nth]));
+
+    cv::Mat mask(grey.size(), CV_8UC1, cv::Scalar(0));
+    for (int y = 0; y < grey.rows; ++y) {
+        const float *t = tophat.ptr<float>(y);
+        const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
+        std::uint8_t *m = mask.ptr<std::uint8_t>(y);
+        for (int x = 0; x < grey.cols; ++x) {
+            const int hi = std::max({c[x][0], c[x][1], c[x][2]});
+            const int lo = std::min({c[x][0], c[x][1], c[x][2]});
+            // White paint in shade stays white: judge the spread relative to the brightness.
+            const bool unsaturated = hi - lo < 40 + hi / 4;
+            m[x] = (t[x] > threshold && unsaturated) ? 255 : 0;
+        }
+    }
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2, 2)));
+    return mask;
+}
+
+std::vector<LineGroup> groupSegments(std::vector<Segment> segments)
+{
+    std::sort(segments.begin(), segments.end(), [](const Segment &l, const Segment &r) {
+        return (l.b - l.a).squaredNorm() > (r.b - r.a).squaredNorm();
+    });
+    constexpr double kAngleTol = 0.09; // rad: lens curvature bends a long line by a few degrees
+    constexpr double kOffsetTol = 3.0; // px
+    constexpr double kGapTol = 25.0;   // px along the line
+    std::vector<LineGroup> groups;
+    auto refit = [](LineGroup &g) {
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (const auto &p : g.ends)
+            mean += p;
+        mean /= double(g.ends.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (const auto &p : g.ends)
+            cov += (p - mean) * (p - mean).transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        g.point = mean;
+        g.dir = es.eigenvectors().col(1);
+        g.t_min = 1e18;
+        g.t_max = -1e18;
+        for (const auto &p : g.ends) {
+            const double t = g.dir.dot(p - mean);
+            g.t_min = std::min(g.t_min, t);
+            g.t_max = std::max(g.t_max, t);
+        }
+    };
+    for (const Segment &s : segments) {
+        const Eigen::Vector2d d = (s.b - s.a).normalized();
+        bool merged = false;
+        for (LineGroup &g : groups) {
+            if (std::abs(d.x() * g.dir.y() - d.y() * g.dir.x()) > std::sin(kAngleTol))
+                continue;
+            const Eigen::Vector2d n(-g.dir.y(), g.dir.x());
+            if (std::abs(n.dot(s.a - g.point)) > kOffsetTol ||
+                std::abs(n.dot(s.b - g.point)) > kOffsetTol)
+                continue;
+            const double ta = g.dir.dot(s.a - g.point);
+            const double tb = g.dir.dot(s.b - g.point);
+            if (std::min(ta, tb) > g.t_max + kGapTol || std::max(ta, tb) < g.t_min - kGapTol)
+                continue;
+            g.ends.push_back(s.a);
+            g.ends.push_back(s.b);
+            refit(g);
+            merged = true;
+            break;
+        }
+        if (!merged) {
+            LineGroup g;
+            g.ends = {s.a, s.b};
+            refit(g);
+            groups.push_back(g);
+        }
+    }
+    return groups;
+}
+
+// Width of the paint run through p across direction n, from the mask (coarse; for gating).
+double maskRunWidth(const cv::Mat &mask, const Eigen::Vector2d &p, const Eigen::Vector2d &n,
+                    double max_px)
+{
+    if (!maskAt(mask, p))
+        return 0.0;
+    double w = 1.0;
+    for (double sign : {-1.0, 1.0}) {
+        for (double s = 1.0; s < max_px; s += 1.0) {
+            if (!maskAt(mask, p + sign * s * n))
+                break;
+            w += 1.0;
+        }
+    }
+    return w;
+}
+
+// Fraction of samples along a ray from x (distances s0..s1) that lie on paint, allowing the
+// centre to wander by tol px sideways (the line is not exactly where the coarse estimate says).
+double paintFraction(const cv::Mat &mask, const Eigen::Vector2d &x, const Eigen::Vector2d &d,
+                     double s0, double s1, double tol)
+{
+    const Eigen::Vector2d n(-d.y(), d.x());
+    int on = 0, total = 0;
+    for (double s = s0; s <= s1; s += 1.5) {
+        const Eigen::Vector2d p = x + s * d;
+        if (!insideImage(mask, p, 1.0))
+            break;
+        ++total;
+        bool hit = false;
+        for (double o = -tol; o <= tol && !hit; o += 1.0)
+            hit = maskAt(mask, p + o * n);
+        on += hit ? 1 : 0;
+    }
+    if (total < 4)
+        return 0.0;
+    return double(on) / double(total);
+}
+
+struct ProfileHit {
+    bool ok = false;
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    double width = 0.0;
+};
+
+// Both edges of the paint on a profile across the line through p (normal n), sub-pixel. The
+// edges are searched only near where a line of the expected width centred on p would have them,
+// so a neighbouring line in an acute corner does not capture the profile.
+ProfileHit profileEdges(const cv::Mat &grey, const Eigen::Vector2d &p, const Eigen::Vector2d &n,
+                        double width, double min_edge)
+{
+    ProfileHit hit;
+    const double half_range = 0.5 * width + 6.0;
+    const int count = int(2.0 * half_range / kProfileStepPx) + 1;
+    std::vector<double> v(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i) {
+        const double o = -half_range + i * kProfileStepPx;
+        const Eigen::Vector2d q = p + o * n;
+        v[std::size_t(i)] = sampleBilinear(grey, q.x(), q.y());
+        if (std::isnan(v[std::size_t(i)]))
+            return hit;
+    }
+    // Central-difference gradient over +-1 px, smoothing the sensor noise a little.
+    std::vector<double> g(std::size_t(count), 0.0);
+    for (int i = 2; i + 2 < count; ++i)
+        g[std::size_t(i)] = (v[std::size_t(i + 2)] - v[std::size_t(i - 2)]) / (4.0 * kProfileStepPx);
+    auto index = [&](double offset) {
+        return std::clamp(int(std::lround((offset + half_range) / kProfileStepPx)), 2, count - 3);
+    };
+    const double slack = std::max(2.5, 0.3 * width);
+    int imax = -1, imin = -1;
+    for (int i = index(-0.5 * width - slack); i <= index(-0.5 * width + slack); ++i)
+        if (imax < 0 || g[std::size_t(i)] > g[std::size_t(imax)])
+            imax = i;
+    for (int i = index(0.5 * width - slack); i <= index(0.5 * width + slack); ++i)
+        if (imin < 0 || g[std::size_t(i)] < g[std::size_t(imin)])
+            imin = i;
+    if (imax < 3 || imin < 3 || imax + 3 >= count || imin + 3 >= count || imin <= imax)
+        return hit;
+    if (g[std::size_t(imax)] < min_edge || -g[std::size_t(imin)] < min_edge)
+        return hit;
+    auto refine = [&](int i) {
+        const double a = g[std::size_t(i - 1)], b = g[std::size_t(i)], c = g[std::size_t(i + 1)];
+        const double den = a - 2.0 * b + c;
+        const double off = std::abs(den) > 1e-12 ? 0.5 * (a - c) / den : 0.0;
+        return -half_range + (i + std::clamp(off, -0.5, 0.5)) * kProfileStepPx;
+    };
+    const double e0 = refine(imax);
+    const double e1 = refine(imin);
+    hit.ok = e1 > e0;
+    hit.centre = p + 0.5 * (e0 + e1) * n;
+    hit.width = e1 - e0;
+    return hit;
+}
+
+// Traces the paint's centre line from x along d, starting s0 px out.
+JunctionArm traceArm(const cv::Mat &grey, const Eigen::Vector2d &x, Eigen::Vector2d d, double s0,
+                     double width, double min_edge, double max_len, double max_width)
+{
+    JunctionArm arm;
+    arm.direction = d;
+    arm.width_px = width;
+    Eigen::Vector2d pred = x + s0 * d;
+    int misses = 0;
+    double w = width;
+    int accepted = 0;
+    // Near the junction the other line's paint may still spoil profiles (acute corners): misses
+    // there do not end the trace.
+    const double grace_px = s0 + 4.0 * width + 10.0;
+    while (misses < kTraceMaxMisses || (arm.points_px.empty() && (pred - x).norm() < grace_px)) {
+        if ((pred - x).norm() > max_len)
+            break;
+        const Eigen::Vector2d n(-d.y(), d.x());
+        const double half = 0.5 * w + 6.0;
+        if (!insideImage(grey, pred + half * n, 1.0) || !insideImage(grey, pred - half * n, 1.0))
+            break;
+        const ProfileHit h = profileEdges(grey, pred, n, w, min_edge);
+        const bool good = h.ok && h.width > 0.5 * w && h.width < 1.7 * w + 2.0 &&
+                          h.width < max_width && (h.centre - pred).norm() < std::max(2.0, 0.35 * w);
+        if (good) {
+            arm.points_px.push_back(h.centre);
+            ++accepted;
+            w = accepted < 3 ? h.width : 0.8 * w + 0.2 * h.width;
+            misses = 0;
+            // Direction from the recent points: follows the lens's bending of long lines.
+            const std::size_t n_pts = arm.points_px.size();
+            if (n_pts >= 4) {
+                const std::size_t from = n_pts > 12 ? n_pts - 12 : 0;
+                const Eigen::Vector2d chord = arm.points_px.back() - arm.points_px[from];
+                if (chord.norm() > 6.0) {
+                    const Eigen::Vector2d nd = chord.normalized();
+                    if (nd.dot(d) > 0.9)
+                        d = nd;
+                }
+            }
+            pred = h.centre + kTraceStepPx * d;
+        } else {
+            ++misses;
+            pred += kTraceStepPx * d;
+        }
+    }
+    if (!arm.points_px.empty())
+        arm.width_px = w;
+    return arm;
+}
+
+// Fit s = a + b t + c t^2 in the frame (origin o, tangent d, normal n) to points.
+struct CurveFit {
+    Eigen::Vector2d o, d, n;
+    Eigen::Vector3d coef = Eigen::Vector3d::Zero();
+    double sigma_a = 1.0;  ///< standard error of a (px)
+    double scatter = 0.0;  ///< residual RMS of the points (px)
+    bool ok = false;
+
+    Eigen::Vector2d at(double t) const
+    {
+        return o + t * d + (coef[0] + coef[1] * t + coef[2] * t * t) * n;
+    }
+    Eigen::Vector2d tangent(double t) const
+    {
+        return (d + (coef[1] + 2.0 * coef[2] * t) * n).normalized();
+    }
+};
+
+CurveFit fitCurve(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d &o,
+                  const Eigen::Vector2d &d)
+{
+    CurveFit f;
+    f.o = o;
+    f.d = d;
+    f.n = Eigen::Vector2d(-d.y(), d.x());
+    if (pts.size() < 4)
+        return f;
+    double tmin = 1e18, tmax = -1e18;
+    for (const auto &p : pts) {
+        const double t = d.dot(p - o);
+        tmin = std::min(tmin, t);
+        tmax = std::max(tmax, t);
+    }
+    // The curvature term only where the points span enough to measure it; over short spans it
+    // would just add noise to the extrapolation to the junction.
+    const int terms = (pts.size() >= 10 && tmax - tmin > 40.0) ? 3 : 2;
+    Eigen::MatrixXd A(long(pts.size()), terms);
+    Eigen::VectorXd b(long(pts.size()));
+    const double scale = std::max(1.0, std::max(std::abs(tmin), std::abs(tmax)));
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const double t = d.dot(pts[i] - o) / scale;
+        A(long(i), 0) = 1.0;
+        A(long(i), 1) = t;
+        if (terms == 3)
+            A(long(i), 2) = t * t;
+        b(long(i)) = f.n.dot(pts[i] - o);
+    }
+    const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd r = A * x - b;
+    const long dof = std::max<long>(1, long(pts.size()) - terms);
+    f.scatter = std::sqrt(r.squaredNorm() / double(dof));
+    const Eigen::MatrixXd cov = (A.transpose() * A).inverse() * f.scatter * f.scatter;
+    f.sigma_a = std::sqrt(std::max(0.0, cov(0, 0)));
+    f.coef[0] = x[0];
+    f.coef[1] = x[1] / scale;
+    if (terms == 3)
+        f.coef[2] = x[2] / (scale * scale);
+    f.ok = true;
+    return f;
+}
+
+struct Candidate {
+    Eigen::Vector2d x;
+    std::array<Eigen::Vector2d, 2> dir; ///< line directions
+    std::array<std::array<bool, 2>, 2> arm; ///< [line][+/-]
+    std::array<double, 2> width;
+    int arms = 0;
+};
+
+} // namespace
+
+std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
+                                              const CornerDetectorOptions &options)
+{
+    std::vector<DetectedJunction> out;
+    if (bgr.empty() || bgr.type() != CV_8UC3)
+        return out;
+    cv::Mat grey8, grey;
+    cv::cvtColor(bgr, grey8, cv::COLOR_BGR2GRAY);
+    grey8.convertTo(grey, CV_32F);
+    const cv::Mat mask = paintMask(bgr, grey, options);
+    const cv::Mat skeleton = thin(mask);
+    if (std::getenv("HM_DEBUG_CORNERS")) { cv::imwrite("/tmp/i4/scratch/mask.png", mask); cv::imwrite("/tmp/i4/scratch/skel.png", skeleton); } // DEBUG
+
+    std::vector<cv::Vec4i> raw;
+    cv::HoughLinesP(skeleton, raw, 1.0, kPi / 180.0, 12, 12.0, 3.0);
+    std::vector<Segment> segments;
+    for (const cv::Vec4i &l : raw)
+        segments.push_back({Eigen::Vector2d(l[0], l[1]), Eigen::Vector2d(l[2], l[3])});
+    const std::vector<LineGroup> lines = groupSegments(segments);
+
+    // Edge strength a profile must show: a fraction of the paint's contrast threshold per pixel.
+    const double min_edge = 0.25 * options.min_contrast;
+
+    std::vector<Candidate> candidates;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+        for (std::size_t j = i + 1; j < lines.size(); ++j) {
+            const LineGroup &a = lines[i];
+            const LineGroup &b = lines[j];
+            if (a.length() < 15.0 || b.length() < 15.0)
+                continue;
+            const double sin_angle = std::abs(a.dir.x() * b.dir.y() - a.dir.y() * b.dir.x());
+            if (sin_angle < std::sin(options.min_angle_rad))
+                continue;
+            // Intersection of the two lines.
+            Eigen::Matrix2d m;
+            m.col(0) = a.dir;
+            m.col(1) = -b.dir;
+            const Eigen::Vector2d ts = m.inverse() * (b.point - a.point);
+            const Eigen::Vector2d x = a.point + ts[0] * a.dir;
+            if (!insideImage(grey, x, 2.0))
+                continue;
+            constexpr double kReach = 20.0; // px a junction may lie beyond a segment's end
+            if (ts[0] < a.t_min - kReach || ts[0] > a.t_max + kReach)
+                continue;
+            const double tb = b.dir.dot(x - b.point);
+            if (tb < b.t_min - kReach || tb > b.t_max + kReach)
+                continue;
+
+            Candidate c;
+            c.x = x;
+            c.dir = {a.dir, b.dir};
+            for (int k = 0; k < 2; ++k) {
+                const LineGroup &g = k == 0 ? a : b;
+                const double t_mid = 0.5 * (g.t_min + g.t_max);
+                const Eigen::Vector2d n(-g.dir.y(), g.dir.x());
+                c.width[std::size_t(k)] =
+                    std::max(2.0, maskRunWidth(mask, g.point + t_mid * g.dir, n,
+                                               options.max_width_px));
+            }
+            if (std::max(c.width[0], c.width[1]) >= options.max_width_px)
+                continue;
+            // An arm starts where the other line's paint ends.
+            c.arms = 0;
+            for (int k = 0; k < 2; ++k) {
+                const double other_half = 0.5 * c.width[std::size_t(1 - k)];
+                const double s0 = other_half / sin_angle + 3.0;
+                for (int s = 0; s < 2; ++s) {
+                    const Eigen::Vector2d d = (s == 0 ? 1.0 : -1.0) * c.dir[std::size_t(k)];
+                    const bool present = paintFraction(mask, x, d, s0, s0 + 18.0, 2.0) > 0.8;
+                    c.arm[std::size_t(k)][std::size_t(s)] = present;
+                    c.arms += present ? 1 : 0;
+                }
+            }
+            const bool both_lines = (c.arm[0][0] || c.arm[0][1]) && (c.arm[1][0] || c.arm[1][1]);
+            if (!both_lines)
+                continue;
+            // Between the arms there must be carpet: a white robot, goal or ball fills it.
+            bool clutter = false;
+            for (int s0i = 0; s0i < 2 && !clutter; ++s0i) {
+                for (int s1i = 0; s1i < 2 && !clutter; ++s1i) {
+                    const Eigen::Vector2d d0 = (s0i == 0 ? 1.0 : -1.0) * c.dir[0];
+                    const Eigen::Vector2d d1 = (s1i == 0 ? 1.0 : -1.0) * c.dir[1];
+                    const Eigen::Vector2d bis = (d0 + d1).normalized();
+                    const double half_angle = 0.5 * std::acos(std::clamp(d0.dot(d1), -1.0, 1.0));
+                    const double h = 0.5 * std::max(c.width[0], c.width[1]);
+                    const double s = (h + 3.0) / std::max(0.1, std::sin(half_angle)) + 2.0;
+                    if (paintFraction(mask, x, bis, s, s + 8.0, 0.0) > 0.34)
+                        clutter = true;
+                }
+            }
+            if (clutter)
+                continue;
+            candidates.push_back(c);
+        }
+    }
+
+    // One candidate per place: the most arms, then the longest lines (found first).
+    std::vector<bool> dropped(candidates.size(), false);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+        for (std::size_t j = 0; j < candidates.size(); ++j) {
+            if (i == j || dropped[j] || dropped[i])
+                continue;
+            const double tol = 0.5 * std::max(candidates[i].width[0], candidates[i].width[1]) + 6.0;
+            if ((candidates[i].x - candidates[j].x).norm() < tol &&
+                (candidates[j].arms > candidates[i].arms ||
+                 (candidates[j].arms == candidates[i].arms && j < i)))
+                dropped[i] = true;
+        }
+    }
+
+    for (std::size_t ci = 0; ci < candidates.size(); ++ci) {
+        if (dropped[ci])
+            continue;
+        const Candidate &c = candidates[ci];
+        const double sin_angle =
+            std::abs(c.dir[0].x() * c.dir[1].y() - c.dir[0].y() * c.dir[1].x());
+        // Trace every present arm, then fit each line from its arms' points near the junction.
+        std::array<std::vector<JunctionArm>, 2> arms_of;
+        std::array<std::vector<Eigen::Vector2d>, 2> near;
+        bool lost = false;
+        for (int k = 0; k < 2 && !lost; ++k) {
+            // Profiles start where the other line's paint (and its blur) is clear of this line's
+            // profile window: in an acute corner that is far from the junction, and points closer
+            // would pull the fitted centre line towards the other line.
+            const double s0 =
+                (0.5 * c.width[std::size_t(1 - k)] + 0.5 * c.width[std::size_t(k)] + 5.0) /
+                sin_angle;
+            for (int s = 0; s < 2; ++s) {
+                if (!c.arm[std::size_t(k)][std::size_t(s)])
+                    continue;
+                const Eigen::Vector2d d = (s == 0 ? 1.0 : -1.0) * c.dir[std::size_t(k)];
+                const double max_len = options.max_trace_px > 0.0 ? options.max_trace_px : 1e9;
+                JunctionArm arm = traceArm(grey, c.x, d, s0, c.width[std::size_t(k)], min_edge,
+                                           max_len, options.max_width_px);
+                if (arm.points_px.size() < 4) {
+                    lost = true;
+                    break;
+                }
+                for (const auto &p : arm.points_px)
+                    if ((p - c.x).norm() <= options.fit_length_px + s0)
+                        near[std::size_t(k)].push_back(p);
+                arms_of[std::size_t(k)].push_back(std::move(arm));
+            }
+        }
+        if (lost)
+            continue;
+        std::array<CurveFit, 2> fit;
+        for (int k = 0; k < 2; ++k) {
+            if (near[std::size_t(k)].size() < 4)
+                lost = true;
+            else
+                fit[std::size_t(k)] = fitCurve(near[std::size_t(k)], c.x, c.dir[std::size_t(k)]);
+            lost = lost || !fit[std::size_t(k)].ok;
+        }
+        if (lost)
+            continue;
+        // Newton on (t0, t1): curve0(t0) = curve1(t1).
+        Eigen::Vector2d t(0.0, 0.0);
+        for (int it = 0; it < 8; ++it) {
+            const Eigen::Vector2d r = fit[0].at(t[0]) - fit[1].at(t[1]);
+            Eigen::Matrix2d J;
+            J.col(0) = fit[0].d + (fit[0].coef[1] + 2 * fit[0].coef[2] * t[0]) * fit[0].n;
+            J.col(1) = -(fit[1].d + (fit[1].coef[1] + 2 * fit[1].coef[2] * t[1]) * fit[1].n);
+            t -= J.inverse() * r;
+        }
+        DetectedJunction dj;
+        dj.pixel = fit[0].at(t[0]);
+        if (!std::isfinite(dj.pixel.x()) || (dj.pixel - c.x).norm() > 10.0)
+            continue;
+        // Covariance of the intersection from each line's offset uncertainty along its normal.
+        Eigen::Matrix2d N;
+        N.row(0) = fit[0].n.transpose();
+        N.row(1) = fit[1].n.transpose();
+        const Eigen::Matrix2d Ni = N.inverse();
+        const Eigen::Matrix2d cov =
+            Ni * Eigen::Vector2d(fit[0].sigma_a * fit[0].sigma_a, fit[1].sigma_a * fit[1].sigma_a)
+                     .asDiagonal() *
+            Ni.transpose();
+        dj.sigma_px = std::sqrt(0.5 * cov.trace());
+        const Eigen::Vector2d tan0 = fit[0].tangent(t[0]);
+        const Eigen::Vector2d tan1 = fit[1].tangent(t[1]);
+        dj.angle_rad = std::acos(std::clamp(std::abs(tan0.dot(tan1)), 0.0, 1.0));
+        // Order: for a T the through line first.
+        int through = arms_of[0].size() >= arms_of[1].size() ? 0 : 1;
+        for (int kk = 0; kk < 2; ++kk) {
+            const int k = kk == 0 ? through : 1 - through;
+            const Eigen::Vector2d tan = k == 0 ? tan0 : tan1;
+            for (JunctionArm &arm : arms_of[std::size_t(k)]) {
+                arm.direction = tan.dot(arm.direction) >= 0.0 ? tan : Eigen::Vector2d(-tan);
+                dj.arms.push_back(std::move(arm));
+            }
+        }
+        const std::size_t n0 = arms_of[std::size_t(through)].size();
+        const std::size_t n1 = arms_of[std::size_t(1 - through)].size();
+        if (n0 == 1 && n1 == 1)
+            dj.type = JunctionType::L;
+        else if (n0 == 2 && n1 == 1)
+            dj.type = JunctionType::T;
+        else
+            dj.type = JunctionType::X;
+        out.push_back(std::move(dj));
+    }
+    return out;
+}
+
+cv::Mat drawJunctions(const cv::Mat &bgr, const std::vector<DetectedJunction> &junctions)
+{
+    cv::Mat img = bgr.clone();
+    for (const DetectedJunction &j : junctions) {
+        for (const JunctionArm &a : j.arms)
+            for (const auto &p : a.points_px)
+                cv::circle(img, cv::Point(int(std::lround(p.x())), int(std::lround(p.y()))), 1,
+                           cv::Scalar(0, 255, 0), cv::FILLED);
+        const cv::Scalar colour = j.type == JunctionType::L   ? cv::Scalar(0, 0, 255)
+                                  : j.type == JunctionType::T ? cv::Scalar(255, 0, 0)
+                                                              : cv::Scalar(255, 0, 255);
+        const cv::Point c(int(std::lround(j.pixel.x())), int(std::lround(j.pixel.y())));
+        cv::circle(img, c, 7, colour, 2);
+        cv::putText(img, toString(j.type), c + cv::Point(9, -9), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                    colour, 2);
+    }
+    return img;
+}
+
+} // namespace hm

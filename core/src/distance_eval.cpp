@@ -1,0 +1,188 @@
+#include "hm/core/distance_eval.h"
+
+#include "hm/core/line_scan.h"
+#include "hm/core/pitch_profile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace hm {
+
+namespace {
+
+constexpr double kBinHalfWidthMm = 250.0;
+constexpr double kMinIncidenceRad = 25.0 * 3.14159265358979323846 / 180.0;
+
+CameraModel lensFor(const RobotConfig &config, CameraId camera, const FrameInfo &frame)
+{
+    const CameraCalibration &cal = config.camera(camera);
+    if (cal.lens && cal.lens->intrinsics.width == frame.width &&
+        cal.lens->intrinsics.height == frame.height)
+        return CameraModel(cal.lens->intrinsics, cal.lens->distortion);
+    return CameraModel(naoV6NominalIntrinsics(frame.width, frame.height));
+}
+
+} // namespace
+
+std::string toString(ImagePosition position)
+{
+    switch (position) {
+    case ImagePosition::Centre:
+        return "centre";
+    case ImagePosition::Lower:
+        return "lower";
+    case ImagePosition::Upper:
+        return "upper";
+    }
+    return "centre";
+}
+
+double DistanceSample::rawErrorPct() const
+{
+    return 100.0 * std::abs(raw_mm - true_mm) / true_mm;
+}
+
+double DistanceSample::adjustedErrorPct() const
+{
+    return 100.0 * std::abs(adjusted_mm - true_mm) / true_mm;
+}
+
+std::vector<double> evaluationBinsMm()
+{
+    return {500, 1000, 1500, 2000, 2500, 3000};
+}
+
+Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldModel &field,
+                                             const RobotConfig &config, const HeadGeometry &nominal)
+{
+    DistanceEvaluation ev;
+    bool warned_profile[2] = {false, false};
+    int unmatched = 0;
+    int with_placement = 0;
+    for (std::size_t i = 0; i < set.frames.size(); ++i) {
+        const FrameInfo &f = set.frames[i];
+        if (!f.placement || f.placement->kind != PlacementKind::Measured)
+            continue;
+        ++with_placement;
+        auto image = set.loadBgr(f);
+        if (!image)
+            return image.error();
+        ++ev.frames;
+        const CameraModel lens = lensFor(config, f.camera, f);
+        const Intrinsics &in = lens.intrinsics();
+        const CameraView raw_view(lens, robotFromCamera(nominal, f.camera, f.head));
+        const std::optional<PitchProfile> &profile = config.camera(f.camera).pitch_profile;
+        if (!profile && !warned_profile[f.camera == CameraId::Top]) {
+            ev.warnings.push_back("the configuration has no pitch profile for the " +
+                                  toString(f.camera) + " camera: adjusted equals raw");
+            warned_profile[f.camera == CameraId::Top] = true;
+        }
+        LineScanOptions opt;
+        opt.width_tolerance = 3.5;
+        opt.expected_width_px = [&raw_view, &in](double v) {
+            const GroundPoint a = raw_view.pixelToGround({in.u0, v});
+            const GroundPoint b = raw_view.pixelToGround({in.u0, v + 1.0});
+            if (!a.onGround() || !b.onGround())
+                return 3.0;
+            const double mm = (b.robot_xy_mm - a.robot_xy_mm).norm();
+            return mm > 1e-6 ? 50.0 / mm : 3.0;
+        };
+        const Placement &measured = f.placement->placement;
+        for (const LineCrossingPx &c : scanColumnForLines(*image, in.u0, opt)) {
+            const Eigen::Vector2d px(in.u0, c.v_px);
+            const GroundPoint raw = raw_view.pixelToGround(px);
+            const GroundPoint adj = profile ? triangulate(nominal, f.camera, f.head, lens, *profile, px) : raw;
+            if (!adj.onGround())
+                continue;
+            // The true distance of the line this pixel shows: along the adjusted ray's ground
+            // track from the camera foot, the crossing nearest to the adjusted estimate.
+            const Eigen::Vector2d foot = raw_view.robotFromCamera().translation().head<2>();
+            const Eigen::Vector2d track = adj.robot_xy_mm - foot;
+            const double est = track.norm();
+            if (est < 1.0)
+                continue;
+            const Eigen::Vector2d dir = track / est;
+            const Eigen::Vector2d foot_field = measured.toField(foot);
+            const Placement from{foot_field.x(), foot_field.y(),
+                                 measured.heading_rad + std::atan2(dir.y(), dir.x())};
+            // Lines met at a grazing angle have no well-defined distance along the ray, and a
+            // crossing far from the estimate is not the line this pixel shows.
+            const LineCrossing *best = nullptr;
+            const auto crossings = field.crossingsAlongBearing(from, 0.0, 8000.0);
+            for (const LineCrossing &lc : crossings)
+                if (lc.incidence_rad >= kMinIncidenceRad &&
+                    (!best || std::abs(lc.distance_mm - est) < std::abs(best->distance_mm - est)))
+                    best = &lc;
+            if (!best || std::abs(best->distance_mm - est) > std::max(100.0, 0.08 * best->distance_mm)) {
+                ++unmatched;
+                continue;
+            }
+            DistanceSample s;
+            s.frame = int(i);
+            s.camera = f.camera;
+            s.v_px = c.v_px;
+            s.element = best->element;
+            const double third = in.height / 6.0;
+            s.position = c.v_px < in.v0 - third   ? ImagePosition::Upper
+                         : c.v_px > in.v0 + third ? ImagePosition::Lower
+                                                  : ImagePosition::Centre;
+            s.true_mm = (foot + best->distance_mm * dir).norm();
+            s.adjusted_mm = adj.distance_mm;
+            s.raw_mm = raw.onGround() ? raw.distance_mm : 1e9;
+            if (s.true_mm < evaluationBinsMm().front() - kBinHalfWidthMm ||
+                s.true_mm > evaluationBinsMm().back() + kBinHalfWidthMm)
+                continue;
+            if (!raw.onGround()) {
+                // Raw triangulation saw the line above the horizon: infinitely wrong. Count it
+                // as 100 % (the paper's worst cases were above that).
+                s.raw_mm = 2.0 * s.true_mm;
+            }
+            ev.samples.push_back(s);
+        }
+    }
+    if (unmatched > 0)
+        ev.warnings.push_back(std::to_string(unmatched) +
+                              " detections matched no field line (grazing lines, clutter)");
+    if (with_placement == 0)
+        return makeError(set.dir + ": no frame carries a measured placement; the evaluation needs "
+                                   "a validation set (placement kind=\"measured\")");
+    if (ev.samples.empty())
+        return makeError(set.dir + ": no field line was measured 250-3250 mm away on any frame's "
+                                   "centre column");
+    // Bins and totals.
+    std::map<std::pair<int, int>, std::vector<const DistanceSample *>> groups;
+    const auto bins = evaluationBinsMm();
+    for (const DistanceSample &s : ev.samples) {
+        int b = 0;
+        for (std::size_t k = 1; k < bins.size(); ++k)
+            if (std::abs(s.true_mm - bins[k]) < std::abs(s.true_mm - bins[std::size_t(b)]))
+                b = int(k);
+        groups[{b, int(s.position)}].push_back(&s);
+    }
+    double raw_sum = 0, adj_sum = 0;
+    for (const DistanceSample &s : ev.samples) {
+        raw_sum += s.rawErrorPct();
+        adj_sum += s.adjustedErrorPct();
+        ev.raw_max_pct = std::max(ev.raw_max_pct, s.rawErrorPct());
+        ev.adjusted_max_pct = std::max(ev.adjusted_max_pct, s.adjustedErrorPct());
+    }
+    ev.raw_mean_pct = raw_sum / double(ev.samples.size());
+    ev.adjusted_mean_pct = adj_sum / double(ev.samples.size());
+    for (const auto &[key, list] : groups) {
+        DistanceBin bin;
+        bin.distance_mm = bins[std::size_t(key.first)];
+        bin.position = ImagePosition(key.second);
+        bin.samples = int(list.size());
+        for (const DistanceSample *s : list) {
+            bin.raw_mean_pct += s->rawErrorPct() / double(list.size());
+            bin.adjusted_mean_pct += s->adjustedErrorPct() / double(list.size());
+            bin.raw_max_pct = std::max(bin.raw_max_pct, s->rawErrorPct());
+            bin.adjusted_max_pct = std::max(bin.adjusted_max_pct, s->adjustedErrorPct());
+        }
+        ev.bins.push_back(bin);
+    }
+    return ev;
+}
+
+} // namespace hm

@@ -1,0 +1,196 @@
+#include "hm/core/extrinsic_calibration.h"
+
+#include "hm/core/field_model.h"
+#include "hm/core/imageset.h"
+#include "hm/core/pitch_profile.h"
+#include "hm/core/units.h"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+namespace hm {
+
+namespace {
+
+CameraModel lensOf(const RobotConfig *config, CameraId camera, int width, int height)
+{
+    if (config) {
+        const CameraCalibration &c = config->camera(camera);
+        if (c.lens && c.lens->intrinsics.width == width && c.lens->intrinsics.height == height)
+            return CameraModel(c.lens->intrinsics, c.lens->distortion);
+    }
+    return CameraModel(naoV6NominalIntrinsics(width, height));
+}
+
+bool samePlace(const Placement &a, const Placement &b)
+{
+    return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) < 1.0 &&
+           std::abs(std::remainder(a.heading_rad - b.heading_rad, 2 * kPi)) < 1e-3;
+}
+
+std::optional<Placement> placementOf(const ImageSet &set, Purpose purpose)
+{
+    for (const FrameInfo &f : set.frames)
+        if (f.purpose == purpose && f.placement)
+            return f.placement->placement;
+    return std::nullopt;
+}
+
+} // namespace
+
+std::string utcNowIso()
+{
+    const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::string> &dirs,
+                                                        const RobotConfig *existing,
+                                                        const ExtrinsicRunOptions &options)
+{
+    if (dirs.empty())
+        return makeError("fit extrinsic: no image set given");
+    std::vector<ImageSet> sets;
+    for (const std::string &d : dirs) {
+        auto s = ImageSet::read(d);
+        if (!s)
+            return s.error();
+        sets.push_back(std::move(*s));
+    }
+    const std::string preset = sets.front().field_preset;
+    for (const ImageSet &s : sets)
+        if (s.field_preset != preset)
+            return makeError("fit extrinsic: " + s.dir + " was taken on field '" + s.field_preset +
+                             "', " + sets.front().dir + " on '" + preset + "'");
+    auto field = FieldModel::preset(preset);
+    if (!field)
+        return field.error();
+    const HeadGeometry nominal = HeadGeometry::naoNominal();
+
+    ExtrinsicCalibration out;
+    std::vector<SweepMeasurement> sweeps;
+    for (const ImageSet &s : sets) {
+        bool has_sweep = false;
+        int w = 640, h = 480;
+        for (const FrameInfo &f : s.frames)
+            if (f.purpose == Purpose::PitchSweep) {
+                has_sweep = true;
+                w = f.width;
+                h = f.height;
+            }
+        if (!has_sweep)
+            continue;
+        const SweepLenses lenses{lensOf(existing, CameraId::Top, w, h),
+                                 lensOf(existing, CameraId::Bottom, w, h)};
+        auto m = measurePitchSweep(s, lenses, nominal, [&](int done, int total) {
+            if (options.progress)
+                options.progress("measuring " + s.dir, done, total);
+        });
+        if (!m)
+            return m.error();
+        sweeps.push_back(std::move(*m));
+    }
+    if (sweeps.empty())
+        return makeError("fit extrinsic: none of the sets has pitch-sweep frames");
+    if (options.progress)
+        options.progress("fitting profile and placement", 0, 1);
+    auto fit = fitExtrinsic(sweeps, *field, nominal, options.fit);
+    if (!fit)
+        return fit.error();
+    out.fit = std::move(*fit);
+    if (options.progress)
+        options.progress("fitting profile and placement", 1, 1);
+
+    // Top/bottom offset from offset frames, with the refined placement of a sweep taken at the
+    // same spot (else the offset set's own nominal placement).
+    for (const ImageSet &s : sets) {
+        auto spot = placementOf(s, Purpose::Offset);
+        if (!spot)
+            continue;
+        int w = 640, h = 480;
+        for (const FrameInfo &f : s.frames)
+            if (f.purpose == Purpose::Offset) {
+                w = f.width;
+                h = f.height;
+            }
+        OffsetModel model;
+        model.nominal = nominal;
+        model.top_lens = lensOf(existing, CameraId::Top, w, h);
+        model.bottom_lens = lensOf(existing, CameraId::Bottom, w, h);
+        model.bottom_profile = out.fit.bottom_angle;
+        model.placement = *spot;
+        for (std::size_t k = 0; k < sweeps.size(); ++k)
+            if (samePlace(sweeps[k].nominal_placement, *spot))
+                model.placement = out.fit.placements[k];
+        auto off = offsetFromImageSet(s, *field, model);
+        if (!off)
+            return off.error();
+        out.offset = *off;
+        for (const std::string &w2 : off->warnings)
+            out.warnings.push_back(s.dir + ": " + w2);
+        break;
+    }
+
+    // The configuration.
+    RobotConfig cfg = existing ? *existing : RobotConfig{};
+    if (cfg.robot_id.empty())
+        cfg.robot_id = sets.front().robot_id;
+    cfg.top.pitch_profile = out.fit.top;
+    cfg.bottom.pitch_profile = out.fit.bottom;
+    cfg.calibration_placement = out.fit.placements.front();
+    if (out.offset) {
+        CameraOffset o;
+        o.pitch_rad = out.offset->pitch_rad;
+        o.yaw_rad = out.offset->yaw_rad;
+        o.pitch_std_rad = out.offset->pitch_std_rad;
+        o.yaw_std_rad = out.offset->yaw_std_rad;
+        o.samples = int(out.offset->samples.size());
+        cfg.offset = o;
+    } else if (out.fit.offset_pitch_rad) {
+        CameraOffset o;
+        o.pitch_rad = *out.fit.offset_pitch_rad;
+        o.pitch_std_rad = out.fit.offset_pitch_std_rad;
+        cfg.offset = o;
+        out.warnings.push_back("no offset frames: the top/bottom pitch offset comes from the sweep "
+                               "alone and the yaw offset is not measured");
+    }
+    Provenance prov;
+    prov.fit = "extrinsic";
+    prov.tool_version = options.tool_version;
+    prov.date_utc = options.date_utc.empty() ? utcNowIso() : options.date_utc;
+    for (const ImageSet &s : sets) {
+        auto digest = imageSetDigest(s.dir);
+        if (!digest)
+            return digest.error();
+        prov.imageset_digests.push_back(*digest);
+    }
+    prov.figures["rms_residual_mm"] = out.fit.rms_residual_mm;
+    prov.figures["rms_residual_deg"] = radToDeg(out.fit.rms_residual_rad);
+    prov.figures["points"] = out.fit.points;
+    prov.figures["outliers"] = out.fit.outliers;
+    prov.figures["height_offset_mm"] = out.fit.height_offset_mm;
+    if (out.offset)
+        prov.figures["offset_pitch_std_deg"] = radToDeg(out.offset->pitch_std_rad);
+    // Replace an earlier extrinsic entry: the configuration says where its current values came from.
+    std::vector<Provenance> kept;
+    for (const Provenance &p : cfg.provenance)
+        if (p.fit != "extrinsic")
+            kept.push_back(p);
+    kept.push_back(prov);
+    cfg.provenance = kept;
+    out.config = cfg;
+
+    const std::optional<PitchProfile> &ref = out.fit.bottom_angle ? out.fit.bottom_angle : out.fit.top_angle;
+    if (ref)
+        out.pitch_bias_rad = evaluateProfilePolynomial(*ref, 0.5 * (ref->min_alpha_rad + ref->max_alpha_rad));
+    for (const std::string &w : out.fit.warnings)
+        out.warnings.push_back(w);
+    return out;
+}
+
+} // namespace hm

@@ -1,0 +1,70 @@
+#include "hm/core/pitch_profile.h"
+
+#include <cmath>
+
+namespace hm {
+
+double evaluateProfilePolynomial(const PitchProfile &profile, double x)
+{
+    const double t = (x - profile.centre_rad) / profile.scale_rad;
+    double value = 0.0;
+    for (auto it = profile.coefficients.rbegin(); it != profile.coefficients.rend(); ++it)
+        value = value * t + *it;
+    return value;
+}
+
+double correctedPitchRad(const PitchProfile &profile, double reading_rad)
+{
+    return reading_rad + evaluateProfilePolynomial(profile, reading_rad);
+}
+
+Result<double> pixelAngleBelowAxisRad(const CameraModel &lens, const Eigen::Vector2d &pixel)
+{
+    auto ideal = lens.undistort(pixel);
+    if (!ideal)
+        return ideal.error();
+    const Intrinsics &in = lens.intrinsics();
+    return std::atan((ideal->y() - in.v0) / in.fy);
+}
+
+CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
+                        const CameraModel &lens, const PitchProfile &profile)
+{
+    HeadGeometry g = nominal;
+    g.neck_height_mm += profile.height_offset_mm;
+    const HeadAngles corrected{reading.yaw_rad, correctedPitchRad(profile, reading.pitch_rad)};
+    return CameraView(lens, robotFromCamera(g, camera, corrected));
+}
+
+GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
+                        const CameraModel &lens, const PitchProfile &profile,
+                        const Eigen::Vector2d &pixel)
+{
+    if (profile.form == PitchProfile::Form::AngleCorrection)
+        return adjustedView(nominal, camera, reading, lens, profile).pixelToGround(pixel);
+
+    // Paper form: distance from the camera's foot point along the pixel's bearing.
+    const CameraView view(lens, robotFromCamera(nominal, camera, reading));
+    GroundPoint g;
+    auto ray = view.rayInRobot(pixel);
+    auto angle = pixelAngleBelowAxisRad(lens, pixel);
+    if (!ray || !angle) {
+        g.kind = GroundPoint::Kind::OutsideLens;
+        return g;
+    }
+    const double alpha = reading.pitch_rad + nominal.mount(camera).tilt_rad + *angle;
+    const double d = evaluateProfilePolynomial(profile, alpha);
+    const Eigen::Vector2d horizontal = ray->head<2>();
+    if (!(d > 0.0) || horizontal.norm() < 1e-9 || alpha <= 0.0) {
+        g.kind = GroundPoint::Kind::AboveHorizon;
+        return g;
+    }
+    const Eigen::Vector2d foot = view.robotFromCamera().translation().head<2>();
+    g.kind = GroundPoint::Kind::Ground;
+    g.robot_xy_mm = foot + d * horizontal.normalized();
+    g.distance_mm = g.robot_xy_mm.norm();
+    g.bearing_rad = std::atan2(g.robot_xy_mm.y(), g.robot_xy_mm.x());
+    return g;
+}
+
+} // namespace hm

@@ -1,0 +1,868 @@
+#include "hm/core/radial_fit.h"
+
+#include "hm/core/head_aiming.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+namespace hm {
+
+namespace {
+
+constexpr int kPinholeParams = 4;
+// Per sweep: head yaw offset, head pitch offset, pitch scale, pitch curvature, camera roll, x, y,
+// neck height, camera mount yaw. The mount yaw differs from the head yaw offset once the head
+// pitches (the axes no longer coincide); leaving it out biases u0 by many pixels.
+constexpr int kSweepParams = 9;
+constexpr int kViewParams = 2;  // yaw, pitch correction
+
+// Priors on the per-sweep corrections: what a standing Nao plausibly has. They only keep weakly
+// observed directions (the pitch scale against fy, the neck height against the placement) from
+// wandering; the data decide wherever they can.
+constexpr double kPriorOffsetRad = 0.2;      // head yaw / pitch offset (mount, servo, heading)
+constexpr double kPriorPitchScale = 0.1;     // rad/rad
+constexpr double kPriorPitchCurvature = 0.3; // rad/rad^2
+constexpr double kPriorRollRad = 0.05;
+constexpr double kPriorPlacementMm = 300.0;
+constexpr double kPriorNeckMm = 30.0;
+
+// Floor of the arm point noise: the scatter estimate of a short, clean arm can be tiny.
+constexpr double kMinArmSigmaPx = 0.05;
+constexpr double kMinCornerSigmaPx = 0.1;
+// Length along a field arm used to build the arm's image line.
+constexpr double kArmProbeMm = 250.0;
+// A prediction that falls behind the camera or off the lens gets this residual (px); the step
+// that produced it is then rejected by the cost test.
+constexpr double kInvalidResidual = 1e3;
+
+int distortionParams(DistortionModel m)
+{
+    return m == DistortionModel::Brown ? 3 : 6;
+}
+
+struct Problem {
+    const std::vector<RadialObservation> *views = nullptr;
+    RadialFitOptions options;
+    int nk = 6;
+    int sweeps = 0;
+    std::vector<int> sweep_of;          // per view: index into sweeps
+    std::vector<double> sweep_ref_pitch; // per sweep: pitch reading the servo profile centres on
+    std::vector<std::array<std::vector<Eigen::Vector2d>, 2>> arms; // subsampled arm points
+    std::vector<double> corner_sigma;
+    std::vector<std::array<double, 2>> arm_sigma;
+    std::vector<int> row_of; // first residual row of each view
+    int view_rows = 0;       // rows of all views
+    int rows = 0;            // plus priors
+
+    int n() const { return kPinholeParams + nk + kSweepParams * sweeps + kViewParams * int(views->size()); }
+    int sweepIndex(int s) const { return kPinholeParams + nk + kSweepParams * s; }
+    int viewIndex(int v) const { return kPinholeParams + nk + kSweepParams * sweeps + kViewParams * v; }
+    int priorCount() const { return kSweepParams * sweeps + kViewParams * int(views->size()); }
+};
+
+double priorSigma(const Problem &pb, int j)
+{
+    const int first_sweep = pb.sweepIndex(0);
+    const int first_view = pb.viewIndex(0);
+    if (j >= first_view)
+        return pb.options.view_angle_prior_rad;
+    switch ((j - first_sweep) % kSweepParams) {
+    case 0:
+    case 1:
+        return kPriorOffsetRad;
+    case 2:
+        return kPriorPitchScale;
+    case 3:
+        return kPriorPitchCurvature;
+    case 4:
+        return kPriorRollRad;
+    case 5:
+    case 6:
+        return kPriorPlacementMm;
+    case 7:
+        return kPriorNeckMm;
+    default:
+        return kPriorRollRad;
+    }
+}
+
+CameraModel modelFrom(const Problem &pb, const Eigen::VectorXd &p)
+{
+    Intrinsics in = pb.options.initial;
+    in.fx = p[0];
+    in.fy = p[1];
+    in.u0 = p[2];
+    in.v0 = p[3];
+    Distortion d;
+    if (pb.options.model == DistortionModel::Brown)
+        d = Distortion::brown(p[4], p[5], p[6]);
+    else
+        d = Distortion::perAxis({p[4], p[5], p[6]}, {p[7], p[8], p[9]});
+    return CameraModel(in, d);
+}
+
+// Ideal (pinhole) pixels of the corner and of a point along each arm for view v.
+struct Prediction {
+    bool ok = false;
+    Eigen::Vector2d corner = Eigen::Vector2d::Zero();
+    std::array<Eigen::Vector2d, 2> arm_point;
+};
+
+Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
+{
+    const RadialObservation &o = (*pb.views)[std::size_t(v)];
+    const int s = pb.sweep_of[std::size_t(v)];
+    const double *sw = p.data() + pb.sweepIndex(s);
+    const double *vw = p.data() + pb.viewIndex(v);
+    const double dp = o.head.pitch_rad - pb.sweep_ref_pitch[std::size_t(s)];
+    HeadAngles a;
+    a.yaw_rad = o.head.yaw_rad + sw[0] + vw[0];
+    a.pitch_rad = o.head.pitch_rad + sw[1] + sw[2] * dp + sw[3] * dp * dp + vw[1];
+    HeadGeometry g = pb.options.geometry;
+    g.neck_height_mm += sw[7];
+    g.mount(o.camera).roll_rad += sw[4];
+    g.mount(o.camera).yaw_rad += sw[8];
+    Placement pl = o.nominal_placement;
+    pl.x_mm += sw[5];
+    pl.y_mm += sw[6];
+    const Eigen::Isometry3d camera_from_robot = robotFromCamera(g, o.camera, a).inverse();
+    auto ideal = [&](const Eigen::Vector2d &field_xy, Eigen::Vector2d &out) {
+        const Eigen::Vector2d r = pl.toRobot(field_xy);
+        const Eigen::Vector3d c = camera_from_robot * Eigen::Vector3d(r.x(), r.y(), 0.0);
+        if (c.z() < 1.0)
+            return false;
+        out = Eigen::Vector2d(p[2] + p[0] * c.x() / c.z(), p[3] + p[1] * c.y() / c.z());
+        return true;
+    };
+    Prediction pr;
+    pr.ok = ideal(o.corner_field_mm, pr.corner);
+    for (int k = 0; k < 2 && pr.ok; ++k)
+        pr.ok = ideal(o.corner_field_mm + kArmProbeMm * o.arm_field_dir[std::size_t(k)],
+                      pr.arm_point[std::size_t(k)]);
+    return pr;
+}
+
+// Undistorted arm points of every view for a lens; NaN where undistortion fails.
+using Undistorted = std::vector<std::array<std::vector<Eigen::Vector2d>, 2>>;
+
+Undistorted undistortArms(const Problem &pb, const CameraModel &model)
+{
+    Undistorted u(pb.arms.size());
+    for (std::size_t v = 0; v < pb.arms.size(); ++v) {
+        for (int k = 0; k < 2; ++k) {
+            for (const Eigen::Vector2d &m : pb.arms[v][std::size_t(k)]) {
+                auto x = model.undistort(m);
+                u[v][std::size_t(k)].push_back(
+                    x ? *x : Eigen::Vector2d(std::nan(""), std::nan("")));
+            }
+        }
+    }
+    return u;
+}
+
+// Foot of an undistorted point on the ideal arm line through a and b, and the line's normal.
+void footOnLine(const Eigen::Vector2d &x, const Eigen::Vector2d &a, const Eigen::Vector2d &b,
+                Eigen::Vector2d &foot, Eigen::Vector2d &normal)
+{
+    const Eigen::Vector2d d = (b - a).normalized();
+    normal = Eigen::Vector2d(-d.y(), d.x());
+    foot = a + d * d.dot(x - a);
+}
+
+// Whitened residuals of view v into out (size: 2 + arm points).
+void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraModel &model,
+                   const Undistorted &und, int v, double *out)
+{
+    const RadialObservation &o = (*pb.views)[std::size_t(v)];
+    const Prediction pr = predict(pb, p, v);
+    const int n_arm = int(pb.arms[std::size_t(v)][0].size() + pb.arms[std::size_t(v)][1].size());
+    if (!pr.ok) {
+        for (int i = 0; i < 2 + n_arm; ++i)
+            out[i] = kInvalidResidual;
+        return;
+    }
+    const double sc = pb.corner_sigma[std::size_t(v)];
+    const Eigen::Vector2d rc = o.corner_px - model.distort(pr.corner);
+    out[0] = rc.x() / sc;
+    out[1] = rc.y() / sc;
+    int i = 2;
+    for (int k = 0; k < 2; ++k) {
+        const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
+        const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
+        for (std::size_t j = 0; j < pts.size(); ++j, ++i) {
+            const Eigen::Vector2d &x = und[std::size_t(v)][std::size_t(k)][j];
+            if (!std::isfinite(x.x())) {
+                out[i] = kInvalidResidual;
+                continue;
+            }
+            Eigen::Vector2d foot, normal;
+            footOnLine(x, pr.corner, pr.arm_point[std::size_t(k)], foot, normal);
+            out[i] = normal.dot(pts[j] - model.distort(foot)) / sa;
+        }
+    }
+}
+
+Eigen::VectorXd residuals(const Problem &pb, const Eigen::VectorXd &p, const CameraModel &model,
+                          const Undistorted &und)
+{
+    Eigen::VectorXd r(pb.rows);
+    for (int v = 0; v < int(pb.views->size()); ++v)
+        viewResiduals(pb, p, model, und, v, r.data() + pb.row_of[std::size_t(v)]);
+    const int first = pb.sweepIndex(0);
+    for (int j = 0; j < pb.priorCount(); ++j)
+        r[pb.view_rows + j] = p[first + j] / priorSigma(pb, first + j);
+    return r;
+}
+
+struct Evaluation {
+    CameraModel model;
+    Undistorted und;
+    Eigen::VectorXd r;
+    double cost = 0.0;
+};
+
+Evaluation evaluate(const Problem &pb, const Eigen::VectorXd &p)
+{
+    Evaluation e;
+    e.model = modelFrom(pb, p);
+    e.und = undistortArms(pb, e.model);
+    e.r = residuals(pb, p, e.model, e.und);
+    e.cost = e.r.squaredNorm();
+    return e;
+}
+
+double stepFor(const Problem &pb, int j, double value)
+{
+    if (j < kPinholeParams)
+        return 1e-4 * std::max(1.0, std::abs(value) * 1e-3);
+    if (j < kPinholeParams + pb.nk)
+        return 1e-7;
+    const int first_view = pb.viewIndex(0);
+    if (j >= first_view)
+        return 1e-7;
+    const int k = (j - pb.sweepIndex(0)) % kSweepParams;
+    return (k >= 5 && k <= 7) ? 1e-3 : 1e-7;
+}
+
+// Forward-difference Jacobian of the free columns, exploiting that sweep and view parameters only
+// move their own views' rows.
+Eigen::MatrixXd jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation &at,
+                         const std::vector<int> &free)
+{
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(pb.rows, long(free.size()));
+    const int first_sweep = pb.sweepIndex(0);
+    const int first_view = pb.viewIndex(0);
+    std::vector<double> buf;
+    for (std::size_t c = 0; c < free.size(); ++c) {
+        const int j = free[c];
+        const double h = stepFor(pb, j, p[j]);
+        Eigen::VectorXd q = p;
+        q[j] += h;
+        if (j < first_sweep) {
+            const Evaluation e = evaluate(pb, q);
+            J.col(long(c)) = (e.r - at.r) / h;
+            continue;
+        }
+        std::vector<int> touched;
+        if (j >= first_view) {
+            touched.push_back((j - first_view) / kViewParams);
+        } else {
+            const int s = (j - first_sweep) / kSweepParams;
+            for (int v = 0; v < int(pb.views->size()); ++v)
+                if (pb.sweep_of[std::size_t(v)] == s)
+                    touched.push_back(v);
+        }
+        for (int v : touched) {
+            const int row = pb.row_of[std::size_t(v)];
+            const int len = (v + 1 < int(pb.views->size()) ? pb.row_of[std::size_t(v + 1)]
+                                                            : pb.view_rows) - row;
+            buf.assign(std::size_t(len), 0.0);
+            viewResiduals(pb, q, at.model, at.und, v, buf.data());
+            for (int i = 0; i < len; ++i)
+                J(row + i, long(c)) = (buf[std::size_t(i)] - at.r[row + i]) / h;
+        }
+        J(pb.view_rows + (j - first_sweep), long(c)) = 1.0 / priorSigma(pb, j);
+    }
+    return J;
+}
+
+struct LmResult {
+    int iterations = 0;
+    std::string stop;
+};
+
+// Levenberg-Marquardt over the free parameters, Marquardt's diagonal scaling.
+LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::vector<int> &free,
+                            int max_iterations)
+{
+    LmResult res;
+    Evaluation cur = evaluate(pb, p);
+    double lambda = 1e-3;
+    res.stop = "iteration limit";
+    for (int it = 0; it < max_iterations; ++it) {
+        res.iterations = it + 1;
+        const Eigen::MatrixXd J = jacobian(pb, p, cur, free);
+        const Eigen::MatrixXd A = J.transpose() * J;
+        const Eigen::VectorXd g = J.transpose() * cur.r;
+        Eigen::VectorXd diag = A.diagonal().cwiseMax(1e-12);
+        bool accepted = false;
+        double decrease = 0.0;
+        while (lambda < 1e12) {
+            Eigen::MatrixXd Al = A;
+            Al.diagonal() += lambda * diag;
+            const Eigen::VectorXd delta = -Al.ldlt().solve(g);
+            Eigen::VectorXd q = p;
+            for (std::size_t c = 0; c < free.size(); ++c)
+                q[free[c]] += delta[long(c)];
+            Evaluation e = evaluate(pb, q);
+            if (std::isfinite(e.cost) && e.cost < cur.cost) {
+                decrease = (cur.cost - e.cost) / std::max(cur.cost, 1e-300);
+                p = q;
+                cur = std::move(e);
+                lambda = std::max(1e-9, lambda / 3.0);
+                accepted = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if (!accepted) {
+            res.stop = "no step lowers the cost (converged)";
+            break;
+        }
+        if (decrease < 1e-12) {
+            res.stop = "relative cost decrease below 1e-12";
+            break;
+        }
+    }
+    return res;
+}
+
+// The linear step of the alternation (eq. 1): with poses and pinhole fixed the distortion terms
+// enter linearly; solved by column-pivoting QR on column-scaled rows.
+void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p)
+{
+    const CameraModel model = modelFrom(pb, p);
+    const Undistorted und = undistortArms(pb, model);
+    const bool brown = pb.options.model == DistortionModel::Brown;
+    const double u0 = p[2], v0 = p[3], fx = p[0], fy = p[1];
+    auto powers = [&](const Eigen::Vector2d &ideal) {
+        const double x = (ideal.x() - u0) / fx;
+        const double y = (ideal.y() - v0) / fy;
+        const double r2 = x * x + y * y;
+        return brown ? Eigen::Vector3d(r2, r2 * r2, r2 * r2 * r2)
+                     : Eigen::Vector3d(r2, r2 * r2, r2 * r2 * r2 * r2);
+    };
+    std::vector<Eigen::VectorXd> rows;
+    std::vector<double> rhs;
+    for (int v = 0; v < int(pb.views->size()); ++v) {
+        const RadialObservation &o = (*pb.views)[std::size_t(v)];
+        const Prediction pr = predict(pb, p, v);
+        if (!pr.ok)
+            continue;
+        const double sc = pb.corner_sigma[std::size_t(v)];
+        const Eigen::Vector3d pw = powers(pr.corner);
+        for (int axis = 0; axis < 2; ++axis) {
+            Eigen::VectorXd row = Eigen::VectorXd::Zero(pb.nk);
+            const double c = axis == 0 ? pr.corner.x() - u0 : pr.corner.y() - v0;
+            const int off = (brown || axis == 0) ? 0 : 3;
+            row.segment<3>(off) += c * pw / sc;
+            rows.push_back(row);
+            rhs.push_back((o.corner_px[axis] - pr.corner[axis]) / sc);
+        }
+        for (int k = 0; k < 2; ++k) {
+            const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
+            const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
+            for (std::size_t j = 0; j < pts.size(); ++j) {
+                const Eigen::Vector2d &x = und[std::size_t(v)][std::size_t(k)][j];
+                if (!std::isfinite(x.x()))
+                    continue;
+                Eigen::Vector2d foot, n;
+                footOnLine(x, pr.corner, pr.arm_point[std::size_t(k)], foot, n);
+                const Eigen::Vector3d pwf = powers(foot);
+                Eigen::VectorXd row = Eigen::VectorXd::Zero(pb.nk);
+                row.segment<3>(0) += n.x() * (foot.x() - u0) * pwf / sa;
+                row.segment<3>(brown ? 0 : 3) += n.y() * (foot.y() - v0) * pwf / sa;
+                rows.push_back(row);
+                rhs.push_back(n.dot(pts[j] - foot) / sa);
+            }
+        }
+    }
+    if (rows.size() < std::size_t(pb.nk))
+        return;
+    Eigen::MatrixXd A(long(rows.size()), pb.nk);
+    Eigen::VectorXd b(long(rows.size()));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        A.row(long(i)) = rows[i].transpose();
+        b[long(i)] = rhs[i];
+    }
+    const Eigen::VectorXd scale = A.colwise().norm().transpose().cwiseMax(1e-300);
+    const Eigen::VectorXd k =
+        (A * scale.cwiseInverse().asDiagonal()).colPivHouseholderQr().solve(b).cwiseQuotient(scale);
+    p.segment(kPinholeParams, pb.nk) = k;
+}
+
+// Residual scatter of an arm's points about a cubic in the arm's own frame: the detector's noise
+// across the line, free of the lens's smooth bending.
+double armScatter(const std::vector<Eigen::Vector2d> &pts)
+{
+    if (pts.size() < 8)
+        return 0.3;
+    const Eigen::Vector2d o = pts.front();
+    const Eigen::Vector2d d = (pts.back() - pts.front()).normalized();
+    const Eigen::Vector2d n(-d.y(), d.x());
+    const double len = std::max(1.0, (pts.back() - pts.front()).norm());
+    Eigen::MatrixXd A(long(pts.size()), 4);
+    Eigen::VectorXd b(long(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const double t = d.dot(pts[i] - o) / len;
+        A.row(long(i)) << 1.0, t, t * t, t * t * t;
+        b[long(i)] = n.dot(pts[i] - o);
+    }
+    const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
+    return std::sqrt((A * x - b).squaredNorm() / double(std::max<long>(1, long(pts.size()) - 4)));
+}
+
+struct Solution {
+    Eigen::VectorXd p;
+    RadialFit fit;
+};
+
+std::string num(double v)
+{
+    std::ostringstream s;
+    s.precision(4);
+    s << v;
+    return s.str();
+}
+
+Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
+                            const RadialFitOptions &options)
+{
+    Problem pb;
+    pb.views = &views;
+    pb.options = options;
+    pb.nk = distortionParams(options.model);
+    if (options.initial.fx <= 0.0 || options.initial.fy <= 0.0)
+        return makeError("intrinsic fit: the starting pinhole has no focal length");
+    std::map<int, int> sweep_index;
+    std::vector<std::vector<double>> sweep_pitches;
+    for (const RadialObservation &o : views) {
+        if (o.camera != options.camera)
+            return makeError("intrinsic fit: view " + o.frame + " is from the " +
+                             toString(o.camera) + " camera, the fit is for the " +
+                             toString(options.camera) + " camera");
+        auto it = sweep_index.find(o.sweep);
+        if (it == sweep_index.end()) {
+            it = sweep_index.emplace(o.sweep, int(sweep_index.size())).first;
+            sweep_pitches.emplace_back();
+        }
+        pb.sweep_of.push_back(it->second);
+        sweep_pitches[std::size_t(it->second)].push_back(o.head.pitch_rad);
+    }
+    pb.sweeps = int(sweep_index.size());
+    for (auto &ps : sweep_pitches) {
+        std::sort(ps.begin(), ps.end());
+        pb.sweep_ref_pitch.push_back(ps[ps.size() / 2]);
+    }
+    int row = 0;
+    for (const RadialObservation &o : views) {
+        std::array<std::vector<Eigen::Vector2d>, 2> arms;
+        std::array<double, 2> sig{0.3, 0.3};
+        if (options.use_arms) {
+            for (int k = 0; k < 2; ++k) {
+                const auto &src = o.arm_px[std::size_t(k)];
+                sig[std::size_t(k)] = std::max(kMinArmSigmaPx, armScatter(src));
+                const std::size_t keep = std::min(src.size(), std::size_t(options.max_arm_points));
+                for (std::size_t i = 0; i < keep; ++i)
+                    arms[std::size_t(k)].push_back(
+                        src[keep > 1 ? i * (src.size() - 1) / (keep - 1) : 0]);
+            }
+        }
+        pb.row_of.push_back(row);
+        row += 2 + int(arms[0].size() + arms[1].size());
+        pb.arms.push_back(std::move(arms));
+        pb.arm_sigma.push_back(sig);
+        pb.corner_sigma.push_back(std::max(kMinCornerSigmaPx, o.corner_sigma_px));
+    }
+    pb.view_rows = row;
+    pb.rows = row + pb.priorCount();
+    return pb;
+}
+
+Result<Solution> solve(const std::vector<RadialObservation> &views, const RadialFitOptions &options)
+{
+    if (int(views.size()) < options.min_views)
+        return makeError("intrinsic fit: " + std::to_string(views.size()) +
+                         " views of the L corner, at least " + std::to_string(options.min_views) +
+                         " are needed");
+    auto problem = makeProblem(views, options);
+    if (!problem)
+        return problem.error();
+    const Problem &pb = *problem;
+
+    RadialFit fit;
+    fit.model = options.model;
+    fit.views = int(views.size());
+    std::vector<Eigen::Vector2d> pixels;
+    for (const RadialObservation &o : views)
+        pixels.push_back(o.corner_px);
+    fit.coverage = radialCoverage(pixels, options.initial);
+    fit.warnings = fit.coverage.warnings;
+    for (const auto &a : pb.arms)
+        fit.arm_points += int(a[0].size() + a[1].size());
+
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(pb.n());
+    p[0] = options.initial.fx;
+    p[1] = options.initial.fy;
+    p[2] = options.initial.u0;
+    p[3] = options.initial.v0;
+
+    // Free sets: everything but the distortion (pinhole + poses) and everything.
+    std::vector<int> no_k, all(std::size_t(pb.n()));
+    std::iota(all.begin(), all.end(), 0);
+    for (int j = 0; j < pb.n(); ++j)
+        if (j < kPinholeParams || j >= kPinholeParams + pb.nk)
+            no_k.push_back(j);
+
+    // Poses first: the placement's heading error alone can put the corner 50 px off.
+    (void)levenbergMarquardt(pb, p, no_k, 20);
+    double cost = evaluate(pb, p).cost;
+    int alternations = 0;
+    for (; alternations < options.max_alternations; ++alternations) {
+        solveDistortionLinear(pb, p);
+        (void)levenbergMarquardt(pb, p, no_k, 6);
+        const double next = evaluate(pb, p).cost;
+        const bool falling = next < cost * (1.0 - 1e-6);
+        cost = std::min(cost, next);
+        if (!falling) {
+            ++alternations;
+            break;
+        }
+    }
+    fit.alternation_iterations = alternations;
+    fit.cost_after_alternation = cost;
+
+    const LmResult lm = levenbergMarquardt(pb, p, all, options.max_lm_iterations);
+    const Evaluation e = evaluate(pb, p);
+    fit.cost_after_lm = e.cost;
+    fit.lm_iterations = lm.iterations;
+    fit.stop_reason = lm.stop;
+    fit.lm_gain = e.cost > 0.0 ? fit.cost_after_alternation / e.cost : 1.0;
+
+    const CameraModel model = e.model;
+    fit.intrinsics = model.intrinsics();
+    fit.distortion = model.distortion();
+
+    // Covariance from the Jacobian at the solution, scaled by the residual variance.
+    const Eigen::MatrixXd J = jacobian(pb, p, e, all);
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const int dof = std::max(1, pb.rows - pb.n());
+    const double s2 = e.cost / dof;
+    const Eigen::MatrixXd cov = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n())) * s2;
+    for (int i = 0; i < kPinholeParams; ++i)
+        fit.intrinsics_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(i, i)));
+    for (int i = 0; i < 3; ++i) {
+        fit.k_u_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(4 + i, 4 + i)));
+        const int iv = pb.nk == 6 ? 7 + i : 4 + i;
+        fit.k_v_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(iv, iv)));
+    }
+    // Condition number of the lens and pinhole block after eliminating the pose terms (their
+    // Schur complement), on unit-scaled columns: how well the sweep determines the lens.
+    {
+        const int nl = kPinholeParams + pb.nk;
+        const int np = pb.n() - nl;
+        const Eigen::MatrixXd All = A.topLeftCorner(nl, nl);
+        const Eigen::MatrixXd Alp = A.topRightCorner(nl, np);
+        const Eigen::MatrixXd App = A.bottomRightCorner(np, np);
+        Eigen::MatrixXd S = All - Alp * App.ldlt().solve(Alp.transpose());
+        const Eigen::VectorXd d = S.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+        S = d.asDiagonal() * S * d.asDiagonal();
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+        const double lo = std::max(es.eigenvalues().minCoeff(), 1e-300);
+        fit.condition_number = std::sqrt(es.eigenvalues().maxCoeff() / lo);
+    }
+
+    // Residuals in pixels, and what the detector's noise predicts for them.
+    double sum_c = 0.0, sum_a = 0.0, exp_c = 0.0, exp_a = 0.0;
+    int n_c = 0, n_a = 0;
+    for (int v = 0; v < int(views.size()); ++v) {
+        const int row = pb.row_of[std::size_t(v)];
+        const double sc = pb.corner_sigma[std::size_t(v)];
+        RadialResidual rr;
+        rr.frame = views[std::size_t(v)].frame;
+        rr.corner_px = views[std::size_t(v)].corner_px;
+        rr.residual_px = Eigen::Vector2d(e.r[row], e.r[row + 1]) * sc;
+        const Prediction pr = predict(pb, p, v);
+        const Intrinsics &in = fit.intrinsics;
+        rr.radius = std::hypot((pr.corner.x() - in.u0) / in.fx, (pr.corner.y() - in.v0) / in.fy);
+        sum_c += rr.residual_px.squaredNorm();
+        exp_c += 2.0 * sc * sc;
+        n_c += 2;
+        double arm_sq = 0.0;
+        int arm_n = 0;
+        int i = row + 2;
+        for (int k = 0; k < 2; ++k) {
+            const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
+            for (std::size_t j = 0; j < pb.arms[std::size_t(v)][std::size_t(k)].size(); ++j, ++i) {
+                const double r = e.r[i] * sa;
+                arm_sq += r * r;
+                exp_a += sa * sa;
+                ++arm_n;
+            }
+        }
+        sum_a += arm_sq;
+        n_a += arm_n;
+        rr.arm_rms_px = arm_n > 0 ? std::sqrt(arm_sq / arm_n) : 0.0;
+        fit.residuals.push_back(rr);
+    }
+    // Each view's two head corrections absorb about two of its equations; the lens, pinhole and
+    // sweep terms a few more. The expectation scales the noise by the remaining fraction.
+    const double dof_fraction = double(dof) / double(pb.rows);
+    fit.rms_px = std::sqrt(sum_c / std::max(1, n_c));
+    fit.arm_rms_px = n_a > 0 ? std::sqrt(sum_a / n_a) : 0.0;
+    fit.expected_rms_px = std::sqrt((exp_c + exp_a) / std::max(1, n_c + n_a) * dof_fraction);
+    const double rms_all = std::sqrt((sum_c + sum_a) / std::max(1, n_c + n_a));
+    if (rms_all > 2.0 * fit.expected_rms_px)
+        fit.warnings.push_back("residual RMS " + num(rms_all) + " px is more than twice the " +
+                               num(fit.expected_rms_px) +
+                               " px the detection noise predicts: wrong model or bad detections");
+    if (fit.condition_number > 1e8)
+        fit.warnings.push_back("the lens terms are nearly degenerate (condition number " +
+                               num(fit.condition_number) + "): add views at the outer radii");
+
+    if (!model.monotonicOverImage())
+        return makeError("intrinsic fit: the fitted " + toString(options.model) +
+                         " distortion is not monotonic over the image (k_u " +
+                         num(fit.distortion.k_u[0]) + ", " + num(fit.distortion.k_u[1]) + ", " +
+                         num(fit.distortion.k_u[2]) +
+                         "): failed calibration, as OpenCV's rule has it");
+    Solution sol;
+    sol.p = p;
+    sol.fit = std::move(fit);
+    return sol;
+}
+
+// Held-out residual RMS (px) of views predicted by a trained solution: only each held-out view's
+// own head corrections are estimated.
+double heldOutRms(const std::vector<RadialObservation> &train,
+                  const std::vector<RadialObservation> &test, const Solution &trained,
+                  const RadialFitOptions &options)
+{
+    auto tp = makeProblem(train, options);
+    if (!tp)
+        return -1.0;
+    // The trained sweep parameters by sweep id.
+    std::map<int, Eigen::Matrix<double, kSweepParams, 1>> sweep_params;
+    {
+        std::map<int, int> seen;
+        for (std::size_t v = 0; v < train.size(); ++v) {
+            const int s = tp->sweep_of[v];
+            if (!seen.count(train[v].sweep)) {
+                seen[train[v].sweep] = s;
+                sweep_params[train[v].sweep] = trained.p.segment<kSweepParams>(tp->sweepIndex(s));
+            }
+        }
+    }
+    double sum = 0.0;
+    int n = 0;
+    for (const RadialObservation &o : test) {
+        std::vector<RadialObservation> one{o};
+        RadialFitOptions opt = options;
+        auto pb = makeProblem(one, opt);
+        if (!pb || !sweep_params.count(o.sweep))
+            continue;
+        Eigen::VectorXd p = Eigen::VectorXd::Zero(pb->n());
+        p.head(kPinholeParams + pb->nk) = trained.p.head(kPinholeParams + pb->nk);
+        p.segment<kSweepParams>(pb->sweepIndex(0)) = sweep_params[o.sweep];
+        // The servo profile's reference pitch must be the training sweep's.
+        for (std::size_t v = 0; v < train.size(); ++v)
+            if (train[v].sweep == o.sweep)
+                pb->sweep_ref_pitch[0] = tp->sweep_ref_pitch[std::size_t(tp->sweep_of[v])];
+        const std::vector<int> free{pb->viewIndex(0), pb->viewIndex(0) + 1};
+        (void)levenbergMarquardt(*pb, p, free, 20);
+        const Evaluation e = evaluate(*pb, p);
+        const double sc = pb->corner_sigma[0];
+        sum += (e.r[0] * sc) * (e.r[0] * sc) + (e.r[1] * sc) * (e.r[1] * sc);
+        n += 2;
+        int i = 2;
+        for (int k = 0; k < 2; ++k)
+            for (std::size_t j = 0; j < pb->arms[0][std::size_t(k)].size(); ++j, ++i) {
+                const double r = e.r[i] * pb->arm_sigma[0][std::size_t(k)];
+                sum += r * r;
+                ++n;
+            }
+    }
+    return n > 0 ? std::sqrt(sum / n) : -1.0;
+}
+
+} // namespace
+
+RadialCoverage radialCoverage(const std::vector<Eigen::Vector2d> &pixels, const Intrinsics &in)
+{
+    RadialCoverage c;
+    constexpr int kRings = 4;
+    constexpr int kSectors = 8;
+    const double corner = std::hypot(std::max(in.u0 + 0.5, in.width - 0.5 - in.u0),
+                                     std::max(in.v0 + 0.5, in.height - 0.5 - in.v0));
+    std::vector<bool> cell(kRings * kSectors, false);
+    bool centre = false;
+    for (const Eigen::Vector2d &p : pixels) {
+        const Eigen::Vector2d d(p.x() - in.u0, p.y() - in.v0);
+        const double f = d.norm() / corner;
+        c.max_radius_fraction = std::max(c.max_radius_fraction, f);
+        if (f > 0.7)
+            ++c.outer_views;
+        if (f < 0.1) {
+            centre = true;
+            continue;
+        }
+        const int ring = std::min(kRings - 1, int((f - 0.1) / 0.9 * kRings));
+        const double a = std::atan2(d.y(), d.x()) + 3.14159265358979323846;
+        const int sector = std::min(kSectors - 1, int(a / (2.0 * 3.14159265358979323846) * kSectors));
+        cell[std::size_t(ring * kSectors + sector)] = true;
+    }
+    const int filled = int(std::count(cell.begin(), cell.end(), true)) + (centre ? 1 : 0);
+    c.score = double(filled) / double(kRings * kSectors + 1);
+    if (!centre)
+        c.warnings.push_back("no view has the corner near the image centre");
+    if (c.outer_views < 4)
+        c.warnings.push_back("only " + std::to_string(c.outer_views) +
+                             " views beyond 70 % of the corner radius: the r^4 and r^8 terms "
+                             "are barely observable");
+    if (c.max_radius_fraction < 0.5)
+        c.warnings.push_back("views only near the centre (largest radius " +
+                             std::to_string(int(std::lround(100 * c.max_radius_fraction))) +
+                             " % of the corner radius): the distortion is not observable");
+    return c;
+}
+
+Result<std::vector<HeadAngles>> planRadialSweep(const HeadGeometry &geometry,
+                                                const CameraModel &model, CameraId camera,
+                                                const Eigen::Vector3d &p_robot_mm)
+{
+    const Intrinsics &in = model.intrinsics();
+    std::vector<Eigen::Vector2d> targets{{in.u0, in.v0}};
+    // Rings out to 92 % of the half-size along each direction, so that the arms still show.
+    for (double f : {0.3, 0.55, 0.75, 0.92}) {
+        for (int k = 0; k < 8; ++k) {
+            const double a = k * 3.14159265358979323846 / 4.0;
+            const double cu = std::cos(a), cv = std::sin(a);
+            // Scale each direction to the image rectangle, not a circle, to reach the corners.
+            const double s = std::min(std::abs(cu) > 1e-9 ? 0.5 * in.width / std::abs(cu) : 1e18,
+                                      std::abs(cv) > 1e-9 ? 0.5 * in.height / std::abs(cv) : 1e18);
+            targets.emplace_back(in.u0 + f * s * cu, in.v0 + f * s * cv);
+        }
+    }
+    std::vector<HeadAngles> shots;
+    HeadAngles start{std::atan2(p_robot_mm.y(), p_robot_mm.x()), 0.0};
+    for (const Eigen::Vector2d &t : targets) {
+        auto a = aimCamera(geometry, model, camera, p_robot_mm, t, start);
+        if (a) {
+            shots.push_back(*a);
+            if (shots.size() == 1)
+                start = *a;
+        }
+    }
+    if (shots.empty())
+        return makeError("radial sweep: no head angles bring the corner into the " +
+                         toString(camera) + " camera");
+    return shots;
+}
+
+Result<RadialFit> fitRadialDistortion(const std::vector<RadialObservation> &views,
+                                      const RadialFitOptions &options)
+{
+    auto s = solve(views, options);
+    if (!s)
+        return s.error();
+    return s->fit;
+}
+
+Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObservation> &views,
+                                                 RadialFitOptions options, int folds)
+{
+    RadialModelChoice choice;
+    std::array<DistortionModel, 2> models{DistortionModel::PerAxisRadial, DistortionModel::Brown};
+    std::array<Result<Solution>, 2> full{Result<Solution>(makeError("")),
+                                        Result<Solution>(makeError(""))};
+    for (int m = 0; m < 2; ++m) {
+        options.model = models[std::size_t(m)];
+        full[std::size_t(m)] = solve(views, options);
+        if (!full[std::size_t(m)])
+            continue;
+        // Folds by view index: every fold keeps views across the whole image.
+        double sum = 0.0;
+        int counted = 0;
+        for (int f = 0; f < folds; ++f) {
+            std::vector<RadialObservation> train, test;
+            for (std::size_t i = 0; i < views.size(); ++i)
+                (int(i) % folds == f ? test : train).push_back(views[i]);
+            RadialFitOptions o = options;
+            o.min_views = std::min(o.min_views, int(train.size()));
+            auto s = solve(train, o);
+            if (!s)
+                continue;
+            const double r = heldOutRms(train, test, *s, o);
+            if (r >= 0.0) {
+                sum += r * r;
+                ++counted;
+            }
+        }
+        full[std::size_t(m)]->fit.cv_rms_px = counted > 0 ? std::sqrt(sum / counted) : -1.0;
+    }
+    if (!full[0] && !full[1])
+        return makeError(full[0].message() + "; Brown model: " + full[1].message());
+    if (full[0])
+        choice.per_axis = full[0]->fit;
+    if (full[1])
+        choice.brown = full[1]->fit;
+    const bool take_brown =
+        !full[0] || (full[1] && full[1]->fit.cv_rms_px >= 0.0 &&
+                     full[1]->fit.cv_rms_px < full[0]->fit.cv_rms_px);
+    choice.chosen = take_brown ? choice.brown : choice.per_axis;
+    if (!full[0])
+        choice.chosen.warnings.push_back("the per-axis model failed: " + full[0].message());
+    if (!full[1])
+        choice.chosen.warnings.push_back("the Brown model failed: " + full[1].message());
+    return choice;
+}
+
+Result<Eigen::Vector2d> distortionField(const CameraModel &model, const Eigen::Vector2d &px)
+{
+    auto ideal = model.undistort(px);
+    if (!ideal)
+        return ideal.error();
+    return Eigen::Vector2d(px - *ideal);
+}
+
+FieldError distortionFieldError(const CameraModel &estimate, const CameraModel &truth,
+                                int grid_step_px)
+{
+    FieldError e;
+    const Intrinsics &in = truth.intrinsics();
+    double sum = 0.0;
+    for (int v = 0; v <= in.height - 1; v += grid_step_px) {
+        for (int u = 0; u <= in.width - 1; u += grid_step_px) {
+            const Eigen::Vector2d px(u, v);
+            auto a = distortionField(estimate, px);
+            auto b = distortionField(truth, px);
+            if (!a || !b) {
+                e.max_px = std::numeric_limits<double>::infinity();
+                continue;
+            }
+            const double d = (*a - *b).norm();
+            sum += d * d;
+            e.max_px = std::max(e.max_px, d);
+            ++e.samples;
+        }
+    }
+    e.rms_px = e.samples > 0 ? std::sqrt(sum / e.samples) : 0.0;
+    return e;
+}
+
+} // namespace hm

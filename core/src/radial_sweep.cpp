@@ -1,0 +1,250 @@
+#include "hm/core/radial_sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace hm {
+
+namespace {
+
+// Along a field arm, the image direction is measured over this length (mm): long enough to be
+// well defined, short enough to stay near the corner where the detector fits the arms.
+constexpr double kArmProbeMm = 200.0;
+// Detected arm directions must agree with the predicted ones to within this angle.
+constexpr double kArmAngleTolRad = 0.45;
+// Spacing of simulated arm samples in the image, like the detector's trace step.
+constexpr double kSimArmSpacingPx = 3.0;
+// The detector fits arms only from where the other line's paint is clear; the simulation skips
+// the same neighbourhood of the corner.
+constexpr double kSimArmStartPx = 15.0;
+
+// Assignment of two detected arm directions to two predicted ones; -1 if they do not agree.
+std::array<int, 2> matchArms(const DetectedJunction &d, const std::array<Eigen::Vector2d, 2> &pred)
+{
+    std::array<int, 2> best{-1, -1};
+    if (d.arms.size() != 2)
+        return best;
+    auto angle = [](const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+        return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+    };
+    const double straight = angle(d.arms[0].direction, pred[0]) + angle(d.arms[1].direction, pred[1]);
+    const double crossed = angle(d.arms[1].direction, pred[0]) + angle(d.arms[0].direction, pred[1]);
+    const std::array<int, 2> order = straight <= crossed ? std::array<int, 2>{0, 1}
+                                                         : std::array<int, 2>{1, 0};
+    for (int k = 0; k < 2; ++k)
+        if (angle(d.arms[std::size_t(order[std::size_t(k)])].direction, pred[std::size_t(k)]) >
+            kArmAngleTolRad)
+            return best;
+    return order;
+}
+
+} // namespace
+
+CornerPrediction predictCorner(const CameraView &view, const Placement &placement,
+                               const Junction &corner)
+{
+    CornerPrediction p;
+    auto c = view.groundToPixel(placement.toRobot(corner.position));
+    if (!c)
+        return p;
+    p.pixel = *c;
+    for (std::size_t k = 0; k < 2 && k < corner.arms.size(); ++k) {
+        auto a = view.groundToPixel(placement.toRobot(corner.position + kArmProbeMm * corner.arms[k]));
+        if (!a)
+            return p;
+        p.arm_dir_px[k] = (*a - *c).normalized();
+    }
+    p.visible = view.inImage(p.pixel);
+    return p;
+}
+
+std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &detections,
+                             const std::vector<CornerPrediction> &predictions, double gate_px)
+{
+    std::vector<int> match(detections.size(), -1);
+    std::vector<std::size_t> matched;
+    std::vector<Eigen::Vector2d> offset(detections.size(), Eigen::Vector2d::Zero());
+    for (std::size_t v = 0; v < detections.size() && v < predictions.size(); ++v) {
+        const CornerPrediction &pr = predictions[v];
+        if (!pr.visible)
+            continue;
+        // Offset of the matched view whose prediction lies nearest: lens and servo errors vary
+        // smoothly over the image, so a neighbour's offset is the best guess.
+        Eigen::Vector2d off = Eigen::Vector2d::Zero();
+        double nearest = 1e18;
+        for (std::size_t m : matched) {
+            const double d = (predictions[m].pixel - pr.pixel).norm();
+            if (d < nearest) {
+                nearest = d;
+                off = offset[m];
+            }
+        }
+        // Before anything is matched the placement error alone may move the corner far.
+        const double gate = matched.empty() ? 2.0 * gate_px : gate_px;
+        const Eigen::Vector2d expect = pr.pixel + off;
+        double best = gate;
+        for (std::size_t i = 0; i < detections[v].size(); ++i) {
+            const DetectedJunction &d = detections[v][i];
+            if (d.type != JunctionType::L)
+                continue;
+            const double dist = (d.pixel - expect).norm();
+            if (dist < best && matchArms(d, pr.arm_dir_px)[0] >= 0) {
+                best = dist;
+                match[v] = int(i);
+            }
+        }
+        if (match[v] >= 0) {
+            offset[v] = detections[v][std::size_t(match[v])].pixel - pr.pixel;
+            matched.push_back(v);
+        }
+    }
+    return match;
+}
+
+std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
+                                    const Placement &placement)
+{
+    std::optional<Junction> best;
+    double best_d = 1e18;
+    const Intrinsics &in = first_view.model().intrinsics();
+    for (const Junction &j : field.junctions()) {
+        if (j.type != JunctionType::L)
+            continue;
+        const CornerPrediction p = predictCorner(first_view, placement, j);
+        if (!p.visible)
+            continue;
+        const double d = (p.pixel - Eigen::Vector2d(in.u0, in.v0)).norm();
+        if (d < best_d) {
+            best_d = d;
+            best = j;
+        }
+    }
+    return best;
+}
+
+Result<SweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
+                                            const FieldModel &field, int sweep_id,
+                                            const Intrinsics &nominal,
+                                            const HeadGeometry &geometry)
+{
+    SweepMeasurement m;
+    std::vector<const FrameInfo *> frames;
+    for (const FrameInfo &f : set.frames)
+        if (f.camera == camera && f.purpose == Purpose::RadialSweep)
+            frames.push_back(&f);
+    m.frames = int(frames.size());
+    if (frames.empty())
+        return m;
+    const CameraModel pinhole(nominal);
+    auto viewOf = [&](const FrameInfo &f) {
+        return CameraView(pinhole, robotFromCamera(geometry, camera, f.head));
+    };
+    for (const FrameInfo *f : frames)
+        if (!f->placement)
+            return makeError(set.dir + "/" + f->file +
+                             ": a radial-sweep frame must record the robot's placement");
+    const FrameInfo &first = *frames.front();
+    auto target = sweepTarget(field, viewOf(first), first.placement->placement);
+    if (!target)
+        return makeError(set.dir + "/" + first.file +
+                         ": no L corner of the field is in view of the first (centred) frame");
+    m.corner = *target;
+
+    std::vector<std::vector<DetectedJunction>> detections;
+    std::vector<CornerPrediction> predictions;
+    for (const FrameInfo *f : frames) {
+        auto bgr = set.loadBgr(*f);
+        if (!bgr) {
+            m.problems.push_back(f->file + ": " + bgr.message());
+            detections.emplace_back();
+        } else {
+            detections.push_back(detectJunctions(*bgr));
+        }
+        predictions.push_back(predictCorner(viewOf(*f), f->placement->placement, m.corner));
+    }
+    const std::vector<int> match = trackCorner(detections, predictions);
+    for (std::size_t v = 0; v < frames.size(); ++v) {
+        const FrameInfo &f = *frames[v];
+        if (!predictions[v].visible) {
+            m.problems.push_back(f.file + ": the corner is predicted outside the image");
+            continue;
+        }
+        if (match[v] < 0) {
+            m.problems.push_back(f.file + ": lost the L corner (no L junction near " +
+                                 std::to_string(int(predictions[v].pixel.x())) + ", " +
+                                 std::to_string(int(predictions[v].pixel.y())) + ")");
+            continue;
+        }
+        const DetectedJunction &d = detections[v][std::size_t(match[v])];
+        const std::array<int, 2> arms = matchArms(d, predictions[v].arm_dir_px);
+        RadialObservation o;
+        o.frame = set.dir + "/" + f.file;
+        o.sweep = sweep_id;
+        o.camera = camera;
+        o.head = f.head;
+        o.nominal_placement = f.placement->placement;
+        o.corner_field_mm = m.corner.position;
+        o.arm_field_dir = {m.corner.arms[0], m.corner.arms[1]};
+        o.corner_px = d.pixel;
+        o.corner_sigma_px = d.sigma_px;
+        for (int k = 0; k < 2; ++k)
+            o.arm_px[std::size_t(k)] = d.arms[std::size_t(arms[std::size_t(k)])].points_px;
+        m.views.push_back(std::move(o));
+    }
+    return m;
+}
+
+std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
+                                                          const FieldModel &field, CameraId camera,
+                                                          const Junction &corner,
+                                                          const std::vector<HeadAngles> &commands,
+                                                          double sigma_px, std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::vector<RadialObservation> out;
+    int index = 0;
+    for (const HeadAngles &command : commands) {
+        const CameraView view = truth.trueView(camera, command);
+        RadialObservation o;
+        o.frame = "sim-" + std::to_string(index++);
+        o.camera = camera;
+        o.head = command;
+        o.head.yaw_rad += truth.encoder_noise_rad * noise(rng);
+        o.head.pitch_rad += truth.encoder_noise_rad * noise(rng);
+        o.nominal_placement = truth.nominal_placement;
+        o.corner_field_mm = corner.position;
+        o.arm_field_dir = {corner.arms[0], corner.arms[1]};
+        auto c = view.groundToPixel(truth.placement.toRobot(corner.position));
+        if (!c || !view.inImage(*c, 3.0))
+            continue;
+        o.corner_px = *c + sigma_px * Eigen::Vector2d(noise(rng), noise(rng));
+        o.corner_sigma_px = sigma_px;
+        bool ok = true;
+        for (int k = 0; k < 2; ++k) {
+            Eigen::Vector2d last = *c;
+            for (double s = 5.0; s < 8000.0; s += 5.0) {
+                const Eigen::Vector2d f = corner.position + s * corner.arms[std::size_t(k)];
+                if (field.signedDistanceToPaint(f) > -0.4 * field.lineWidthMm())
+                    break; // the arm's line ended
+                auto px = view.groundToPixel(truth.placement.toRobot(f));
+                if (!px || !view.inImage(*px, 3.0))
+                    break;
+                if ((*px - *c).norm() < kSimArmStartPx || (*px - last).norm() < kSimArmSpacingPx)
+                    continue;
+                last = *px;
+                o.arm_px[std::size_t(k)].push_back(*px + sigma_px * Eigen::Vector2d(noise(rng), noise(rng)));
+            }
+            // An arm that leaves the image at once carries nothing; the corner still counts.
+            if (o.arm_px[std::size_t(k)].size() < 4)
+                o.arm_px[std::size_t(k)].clear();
+        }
+        ok = true;
+        if (ok)
+            out.push_back(std::move(o));
+    }
+    return out;
+}
+
+} // namespace hm

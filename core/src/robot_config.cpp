@@ -1,0 +1,885 @@
+#include "hm/core/robot_config.h"
+
+#include "hm/core/imageset.h"
+
+#include "xml_util.h"
+
+#include <tinyxml2.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace hm {
+
+namespace {
+
+using tinyxml2::XMLElement;
+using xml::ElementReader;
+using xml::formatDouble;
+using xml::lineOf;
+
+constexpr const char *kRootName = "hmanager-config";
+constexpr const char *kManifestName = "manifest.xml";
+/// Source name of the XML validate() generates; it shows up in its messages.
+constexpr const char *kGeneratedSource = "generated XML";
+
+constexpr const char *kKuNames[3] = {"k1u", "k2u", "k3u"};
+constexpr const char *kKvNames[3] = {"k1v", "k2v", "k3v"};
+constexpr const char *kKuStdNames[3] = {"k1u_std", "k2u_std", "k3u_std"};
+constexpr const char *kKvStdNames[3] = {"k1v_std", "k2v_std", "k3v_std"};
+constexpr const char *kIntrinsicsStdNames[4] = {"fx_std_px", "fy_std_px", "u0_std_px", "v0_std_px"};
+
+// ---- SHA-256 (FIPS 180-4) -----------------------------------------------------------------------
+
+// Our own, small: hm_core must not pull in OpenSSL for one digest, and OpenCV has none.
+class Sha256
+{
+public:
+    void update(const void *data, std::size_t size)
+    {
+        const auto *bytes = static_cast<const std::uint8_t *>(data);
+        m_length_bytes += size;
+        while (size > 0) {
+            const std::size_t take = std::min(size, m_buffer.size() - m_buffered);
+            std::memcpy(m_buffer.data() + m_buffered, bytes, take);
+            m_buffered += take;
+            bytes += take;
+            size -= take;
+            if (m_buffered == m_buffer.size()) {
+                compress(m_buffer.data());
+                m_buffered = 0;
+            }
+        }
+    }
+
+    /// Pads, finishes and returns the digest as lower-case hex. The object is spent afterwards.
+    std::string hexDigest()
+    {
+        const std::uint64_t length_bits = m_length_bytes * 8;
+        const std::uint8_t one = 0x80;
+        update(&one, 1);
+        const std::uint8_t zero = 0;
+        while (m_buffered != 56)
+            update(&zero, 1);
+        std::uint8_t length[8];
+        for (int i = 0; i < 8; ++i)
+            length[i] = static_cast<std::uint8_t>(length_bits >> (56 - 8 * i));
+        update(length, 8);
+
+        static const char kHex[] = "0123456789abcdef";
+        std::string hex;
+        hex.reserve(64);
+        for (std::uint32_t word : m_state)
+            for (int shift = 28; shift >= 0; shift -= 4)
+                hex += kHex[(word >> shift) & 0xf];
+        return hex;
+    }
+
+private:
+    static std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
+
+    void compress(const std::uint8_t *block)
+    {
+        static constexpr std::uint32_t kK[64] = {
+            0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+            0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+            0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+            0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+            0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+            0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+            0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+            0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+            0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+            0xc67178f2,
+        };
+        std::uint32_t w[64];
+        for (int i = 0; i < 16; ++i)
+            w[i] = std::uint32_t(block[4 * i]) << 24 | std::uint32_t(block[4 * i + 1]) << 16 |
+                   std::uint32_t(block[4 * i + 2]) << 8 | std::uint32_t(block[4 * i + 3]);
+        for (int i = 16; i < 64; ++i) {
+            const std::uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
+            const std::uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
+            w[i] = w[i - 16] + s0 + w[i - 7] + s1;
+        }
+        std::uint32_t a = m_state[0], b = m_state[1], c = m_state[2], d = m_state[3];
+        std::uint32_t e = m_state[4], f = m_state[5], g = m_state[6], h = m_state[7];
+        for (int i = 0; i < 64; ++i) {
+            const std::uint32_t s1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
+            const std::uint32_t ch = (e & f) ^ (~e & g);
+            const std::uint32_t t1 = h + s1 + ch + kK[i] + w[i];
+            const std::uint32_t s0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
+            const std::uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
+            const std::uint32_t t2 = s0 + maj;
+            h = g;
+            g = f;
+            f = e;
+            e = d + t1;
+            d = c;
+            c = b;
+            b = a;
+            a = t1 + t2;
+        }
+        m_state[0] += a;
+        m_state[1] += b;
+        m_state[2] += c;
+        m_state[3] += d;
+        m_state[4] += e;
+        m_state[5] += f;
+        m_state[6] += g;
+        m_state[7] += h;
+    }
+
+    std::array<std::uint32_t, 8> m_state{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                         0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+    std::array<std::uint8_t, 64> m_buffer{};
+    std::size_t m_buffered = 0;
+    std::uint64_t m_length_bytes = 0;
+};
+
+/// Streams a file into the digest, so that a large image set never sits in memory whole.
+std::optional<Error> hashFileInto(Sha256 &sha, const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        return makeError(path + ": cannot open for reading: " + std::strerror(errno));
+    char buffer[1 << 16];
+    while (in) {
+        in.read(buffer, sizeof buffer);
+        sha.update(buffer, static_cast<std::size_t>(in.gcount()));
+    }
+    if (in.bad())
+        return makeError(path + ": read error");
+    return std::nullopt;
+}
+
+// ---- checks shared by the reader ----------------------------------------------------------------
+
+bool isSha256Hex(const std::string &text)
+{
+    if (text.size() != 64)
+        return false;
+    for (char c : text)
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f')))
+            return false;
+    return true;
+}
+
+/// YYYY-MM-DDTHH:MM:SS[.fraction]Z, UTC only: a local time would make "which fit is newer"
+/// depend on where the laptop was.
+bool isUtcTimestamp(const std::string &text)
+{
+    auto digits = [&](std::size_t at, std::size_t count, int lo, int hi) {
+        if (at + count > text.size())
+            return false;
+        int value = 0;
+        for (std::size_t i = at; i < at + count; ++i) {
+            if (text[i] < '0' || text[i] > '9')
+                return false;
+            value = value * 10 + (text[i] - '0');
+        }
+        return value >= lo && value <= hi;
+    };
+    auto is = [&](std::size_t at, char c) { return at < text.size() && text[at] == c; };
+    if (!(digits(0, 4, 0, 9999) && is(4, '-') && digits(5, 2, 1, 12) && is(7, '-') &&
+          digits(8, 2, 1, 31) && is(10, 'T') && digits(11, 2, 0, 23) && is(13, ':') &&
+          digits(14, 2, 0, 59) && is(16, ':') && digits(17, 2, 0, 60)))
+        return false;
+    std::size_t at = 19;
+    if (is(at, '.')) {
+        ++at;
+        const std::size_t first = at;
+        while (at < text.size() && text[at] >= '0' && text[at] <= '9')
+            ++at;
+        if (at == first)
+            return false;
+    }
+    return at + 1 == text.size() && text[at] == 'Z';
+}
+
+/// A referenced file must stay inside the configuration's folder on the robot.
+bool isSafeRelativePath(const std::string &path)
+{
+    if (path.empty() || path.front() == '/')
+        return false;
+    std::size_t start = 0;
+    while (start <= path.size()) {
+        const std::size_t slash = std::min(path.find('/', start), path.size());
+        if (path.compare(start, slash - start, "..") == 0 && slash - start == 2)
+            return false;
+        start = slash + 1;
+    }
+    return true;
+}
+
+std::optional<Error> requirePositive(const ElementReader &r, const char *name, double value)
+{
+    if (!(value > 0.0))
+        return r.attributeError(name, std::string(name) + " " + formatDouble(value) +
+                                          " must be positive");
+    return std::nullopt;
+}
+
+std::optional<Error> requireNonNegative(const ElementReader &r, const char *name, double value)
+{
+    if (value < 0.0)
+        return r.attributeError(name, std::string(name) + " " + formatDouble(value) +
+                                          " is negative");
+    return std::nullopt;
+}
+
+std::optional<Error> requireNonNegative(const ElementReader &r, const char *name, int value)
+{
+    if (value < 0)
+        return r.attributeError(name, std::string(name) + " " + std::to_string(value) +
+                                          " is negative");
+    return std::nullopt;
+}
+
+Error unknownElement(const std::string &source, const XMLElement *child,
+                     const ElementReader &parent)
+{
+    return makeError(lineOf(source, child->GetLineNum()) + "unknown element <" + child->Name() +
+                     "> in " + parent.describe());
+}
+
+Error repeatedElement(const std::string &source, const XMLElement *child,
+                      const ElementReader &parent, int first_line)
+{
+    const ElementReader reader(source, child);
+    return makeError(lineOf(source, child->GetLineNum()) + reader.describe() +
+                     " appears more than once in " + parent.describe() + " (first on line " +
+                     std::to_string(first_line) + ")");
+}
+
+/// Attributes consumed, no text, no child elements.
+std::optional<Error> finishLeaf(const std::string &source, const ElementReader &r)
+{
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+    if (const XMLElement *child = r.element()->FirstChildElement())
+        return unknownElement(source, child, r);
+    return std::nullopt;
+}
+
+// ---- reading ------------------------------------------------------------------------------------
+
+std::optional<Error> readIntrinsics(const std::string &source, const XMLElement *e,
+                                    LensCalibration &lens)
+{
+    ElementReader r(source, e);
+    Intrinsics &in = lens.intrinsics;
+    HM_XML_TRY(r.integer("width_px", in.width));
+    HM_XML_TRY(r.integer("height_px", in.height));
+    if (in.width <= 0)
+        return r.attributeError("width_px", "width_px " + std::to_string(in.width) +
+                                                " must be positive");
+    if (in.height <= 0)
+        return r.attributeError("height_px", "height_px " + std::to_string(in.height) +
+                                                 " must be positive");
+    HM_XML_TRY(r.number("fx_px", in.fx));
+    HM_XML_TRY(requirePositive(r, "fx_px", in.fx));
+    HM_XML_TRY(r.number("fy_px", in.fy));
+    HM_XML_TRY(requirePositive(r, "fy_px", in.fy));
+    HM_XML_TRY(r.number("u0_px", in.u0));
+    HM_XML_TRY(r.number("v0_px", in.v0));
+    for (int i = 0; i < 4; ++i) {
+        HM_XML_TRY(r.optionalNumber(kIntrinsicsStdNames[i], lens.intrinsics_std[i]));
+        HM_XML_TRY(requireNonNegative(r, kIntrinsicsStdNames[i], lens.intrinsics_std[i]));
+    }
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readDistortion(const std::string &source, const XMLElement *e,
+                                    LensCalibration &lens)
+{
+    ElementReader r(source, e);
+    Distortion &d = lens.distortion;
+    std::string model;
+    HM_XML_TRY(r.text("model", model));
+    const std::optional<DistortionModel> parsed = distortionModelFromString(model);
+    if (!parsed)
+        return r.attributeError("model", "unknown model '" + model +
+                                             "' (expected none, per-axis-radial or brown)");
+    d.model = *parsed;
+    for (int i = 0; i < 3; ++i)
+        HM_XML_TRY(r.number(kKuNames[i], d.k_u[i]));
+    for (int i = 0; i < 3; ++i)
+        HM_XML_TRY(r.number(kKvNames[i], d.k_v[i]));
+    for (int i = 0; i < 3; ++i) {
+        HM_XML_TRY(r.optionalNumber(kKuStdNames[i], lens.k_u_std[i]));
+        HM_XML_TRY(requireNonNegative(r, kKuStdNames[i], lens.k_u_std[i]));
+    }
+    for (int i = 0; i < 3; ++i) {
+        HM_XML_TRY(r.optionalNumber(kKvStdNames[i], lens.k_v_std[i]));
+        HM_XML_TRY(requireNonNegative(r, kKvStdNames[i], lens.k_v_std[i]));
+    }
+    // The two contradictions a camera model would otherwise resolve silently, one way or other.
+    for (int i = 0; i < 3; ++i) {
+        if (d.model == DistortionModel::Brown && d.k_v[i] != d.k_u[i])
+            return r.attributeError(kKvNames[i], std::string("model brown shares k1..k3 between "
+                                                             "the axes, but ") +
+                                                     kKvNames[i] + " differs from " + kKuNames[i]);
+        if (d.model == DistortionModel::None && (d.k_u[i] != 0.0 || d.k_v[i] != 0.0))
+            return r.attributeError(d.k_u[i] != 0.0 ? kKuNames[i] : kKvNames[i],
+                                    std::string("model none has a non-zero coefficient ") +
+                                        (d.k_u[i] != 0.0 ? kKuNames[i] : kKvNames[i]));
+    }
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readLens(const std::string &source, const XMLElement *e,
+                              LensCalibration &lens)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.optionalNumber("rms_px", lens.rms_px));
+    HM_XML_TRY(requireNonNegative(r, "rms_px", lens.rms_px));
+    HM_XML_TRY(r.optionalInteger("views", lens.views));
+    HM_XML_TRY(requireNonNegative(r, "views", lens.views));
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+
+    const XMLElement *intrinsics = nullptr;
+    const XMLElement *distortion = nullptr;
+    for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        const XMLElement **slot = nullptr;
+        if (std::strcmp(c->Name(), "intrinsics") == 0)
+            slot = &intrinsics;
+        else if (std::strcmp(c->Name(), "distortion") == 0)
+            slot = &distortion;
+        else
+            return unknownElement(source, c, r);
+        if (*slot)
+            return repeatedElement(source, c, r, (*slot)->GetLineNum());
+        *slot = c;
+    }
+    if (!intrinsics)
+        return r.error("has no <intrinsics> element");
+    if (!distortion)
+        return r.error("has no <distortion> element");
+    HM_XML_TRY(readIntrinsics(source, intrinsics, lens));
+    return readDistortion(source, distortion, lens);
+}
+
+std::optional<Error> readPitchProfile(const std::string &source, const XMLElement *e,
+                                      PitchProfile &p)
+{
+    ElementReader r(source, e);
+    std::string form;
+    HM_XML_TRY(r.text("form", form));
+    const std::optional<PitchProfile::Form> parsed = pitchProfileFormFromString(form);
+    if (!parsed)
+        return r.attributeError("form", "unknown form '" + form +
+                                            "' (expected polynomial or angle-correction)");
+    p.form = *parsed;
+    HM_XML_TRY(r.integer("degree", p.degree));
+    if (p.degree < 0)
+        return r.attributeError("degree", "degree " + std::to_string(p.degree) + " is negative");
+    if (p.degree > PitchProfile::kMaxDegree)
+        return r.attributeError("degree", "degree " + std::to_string(p.degree) +
+                                              " is above the maximum " +
+                                              std::to_string(PitchProfile::kMaxDegree));
+    HM_XML_TRY(r.number("centre_rad", p.centre_rad));
+    HM_XML_TRY(r.number("scale_rad", p.scale_rad));
+    // t = (alpha - centre) / scale: zero would divide by zero, negative only mirrors the
+    // coefficients and is surely a mistake.
+    HM_XML_TRY(requirePositive(r, "scale_rad", p.scale_rad));
+    HM_XML_TRY(r.number("min_alpha_rad", p.min_alpha_rad));
+    HM_XML_TRY(r.number("max_alpha_rad", p.max_alpha_rad));
+    if (p.min_alpha_rad > p.max_alpha_rad)
+        return r.attributeError("max_alpha_rad", "max_alpha_rad " +
+                                                     formatDouble(p.max_alpha_rad) +
+                                                     " is below min_alpha_rad " +
+                                                     formatDouble(p.min_alpha_rad));
+    HM_XML_TRY(r.optionalNumber("height_offset_mm", p.height_offset_mm));
+    HM_XML_TRY(r.optionalNumber("rms_residual_mm", p.rms_residual_mm));
+    HM_XML_TRY(requireNonNegative(r, "rms_residual_mm", p.rms_residual_mm));
+    HM_XML_TRY(r.optionalInteger("points", p.points));
+    HM_XML_TRY(requireNonNegative(r, "points", p.points));
+    HM_XML_TRY(r.optionalInteger("outliers", p.outliers));
+    HM_XML_TRY(requireNonNegative(r, "outliers", p.outliers));
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+
+    const std::size_t count = static_cast<std::size_t>(p.degree) + 1;
+    // The count first: for a profile of the wrong length "needs 3" says more than the index
+    // error the surplus coefficient would give.
+    std::size_t listed = 0;
+    for (const XMLElement *c = e->FirstChildElement("coefficient"); c;
+         c = c->NextSiblingElement("coefficient"))
+        ++listed;
+    if (listed != count)
+        return r.error("has " + std::to_string(listed) + " coefficients; degree " +
+                       std::to_string(p.degree) + " needs " + std::to_string(count));
+    std::vector<int> line_of_index(count, 0);
+    p.coefficients.assign(count, 0.0);
+    std::vector<double> std_errors(count, 0.0);
+    std::size_t with_std = 0;
+    for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::strcmp(c->Name(), "coefficient") != 0)
+            return unknownElement(source, c, r);
+        ElementReader cr(source, c);
+        int index = 0;
+        HM_XML_TRY(cr.integer("index", index));
+        if (index < 0 || index > p.degree)
+            return cr.attributeError("index", "index " + std::to_string(index) +
+                                                  " is outside 0.." + std::to_string(p.degree) +
+                                                  " (degree " + std::to_string(p.degree) + ")");
+        const std::size_t i = static_cast<std::size_t>(index);
+        if (line_of_index[i] != 0)
+            return cr.attributeError("index", "index " + std::to_string(index) +
+                                                  " appears more than once (first on line " +
+                                                  std::to_string(line_of_index[i]) + ")");
+        line_of_index[i] = c->GetLineNum();
+        HM_XML_TRY(cr.number("value", p.coefficients[i]));
+        if (cr.has("std_error")) {
+            HM_XML_TRY(cr.number("std_error", std_errors[i]));
+            HM_XML_TRY(requireNonNegative(cr, "std_error", std_errors[i]));
+            ++with_std;
+        }
+        HM_XML_TRY(finishLeaf(source, cr));
+    }
+    // All or none: a partial set of standard errors would pair values with the wrong uncertainty.
+    if (with_std != 0 && with_std != count)
+        return r.error("has std_error on " + std::to_string(with_std) + " of " +
+                       std::to_string(count) + " coefficients; give it on all or none");
+    if (with_std == count)
+        p.std_errors = std::move(std_errors);
+    else
+        p.std_errors.clear();
+    return std::nullopt;
+}
+
+std::optional<Error> readCamera(const std::string &source, ElementReader &r,
+                                CameraCalibration &camera)
+{
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+    int lens_line = 0;
+    int profile_line = 0;
+    for (const XMLElement *c = r.element()->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::strcmp(c->Name(), "lens") == 0) {
+            if (lens_line)
+                return repeatedElement(source, c, r, lens_line);
+            lens_line = c->GetLineNum();
+            LensCalibration lens;
+            HM_XML_TRY(readLens(source, c, lens));
+            camera.lens = lens;
+        } else if (std::strcmp(c->Name(), "pitch-profile") == 0) {
+            if (profile_line)
+                return repeatedElement(source, c, r, profile_line);
+            profile_line = c->GetLineNum();
+            PitchProfile profile;
+            HM_XML_TRY(readPitchProfile(source, c, profile));
+            camera.pitch_profile = std::move(profile);
+        } else {
+            return unknownElement(source, c, r);
+        }
+    }
+    return std::nullopt;
+}
+
+std::optional<Error> readOffset(const std::string &source, const XMLElement *e, CameraOffset &o)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.number("pitch_rad", o.pitch_rad));
+    HM_XML_TRY(r.number("yaw_rad", o.yaw_rad));
+    HM_XML_TRY(r.optionalNumber("pitch_std_rad", o.pitch_std_rad));
+    HM_XML_TRY(requireNonNegative(r, "pitch_std_rad", o.pitch_std_rad));
+    HM_XML_TRY(r.optionalNumber("yaw_std_rad", o.yaw_std_rad));
+    HM_XML_TRY(requireNonNegative(r, "yaw_std_rad", o.yaw_std_rad));
+    HM_XML_TRY(r.optionalInteger("samples", o.samples));
+    HM_XML_TRY(requireNonNegative(r, "samples", o.samples));
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readPlacement(const std::string &source, const XMLElement *e, Placement &p)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.number("x_mm", p.x_mm));
+    HM_XML_TRY(r.number("y_mm", p.y_mm));
+    HM_XML_TRY(r.number("heading_rad", p.heading_rad));
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readSha256(ElementReader &r, std::string &out)
+{
+    HM_XML_TRY(r.text("sha256", out));
+    if (!isSha256Hex(out))
+        return r.attributeError("sha256", "sha256 '" + out +
+                                              "' is not 64 lower-case hexadecimal digits");
+    return std::nullopt;
+}
+
+std::optional<Error> readFileReference(const std::string &source, const XMLElement *e,
+                                       FileReference &f)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.nonEmptyText("path", f.path));
+    if (!isSafeRelativePath(f.path))
+        return r.attributeError("path", "path '" + f.path +
+                                            "' must be relative to the configuration's folder "
+                                            "and must not contain '..'");
+    HM_XML_TRY(readSha256(r, f.sha256));
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readProvenance(const std::string &source, const XMLElement *e,
+                                    Provenance &p)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.nonEmptyText("fit", p.fit));
+    HM_XML_TRY(r.nonEmptyText("tool_version", p.tool_version));
+    HM_XML_TRY(r.text("date_utc", p.date_utc));
+    if (!isUtcTimestamp(p.date_utc))
+        return r.attributeError("date_utc", "date_utc '" + p.date_utc +
+                                                "' is not a UTC time like 2026-12-14T10:00:00Z");
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+
+    std::map<std::string, int> figure_lines;
+    for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        ElementReader cr(source, c);
+        if (std::strcmp(c->Name(), "imageset") == 0) {
+            std::string digest;
+            HM_XML_TRY(readSha256(cr, digest));
+            HM_XML_TRY(finishLeaf(source, cr));
+            p.imageset_digests.push_back(std::move(digest));
+        } else if (std::strcmp(c->Name(), "figure") == 0) {
+            std::string name;
+            double value = 0.0;
+            HM_XML_TRY(cr.nonEmptyText("name", name));
+            HM_XML_TRY(cr.number("value", value));
+            HM_XML_TRY(finishLeaf(source, cr));
+            const auto [it, inserted] = figure_lines.emplace(name, c->GetLineNum());
+            if (!inserted)
+                return cr.error("appears more than once in " + r.describe() +
+                                " (first on line " + std::to_string(it->second) + ")");
+            p.figures[name] = value;
+        } else {
+            return unknownElement(source, c, r);
+        }
+    }
+    return std::nullopt;
+}
+
+std::optional<Error> readDocument(const std::string &source, ElementReader &root,
+                                  RobotConfig &config)
+{
+    HM_XML_TRY(root.nonEmptyText("robot", config.robot_id));
+    HM_XML_TRY(root.finishAttributes());
+    HM_XML_TRY(root.noText());
+
+    // Line of the first occurrence of each element that may appear once ("camera top", ...).
+    std::map<std::string, int> first_line;
+    auto once = [&](const std::string &key, const XMLElement *c) -> std::optional<Error> {
+        const auto [it, inserted] = first_line.emplace(key, c->GetLineNum());
+        if (!inserted)
+            return repeatedElement(source, c, root, it->second);
+        return std::nullopt;
+    };
+
+    for (const XMLElement *c = root.element()->FirstChildElement(); c;
+         c = c->NextSiblingElement()) {
+        const std::string name = c->Name();
+        if (name == "camera") {
+            ElementReader cr(source, c);
+            std::string camera_name;
+            HM_XML_TRY(cr.text("name", camera_name));
+            const std::optional<CameraId> id = cameraIdFromString(camera_name);
+            if (!id)
+                return cr.attributeError("name", "unknown camera '" + camera_name +
+                                                     "' (expected top or bottom)");
+            HM_XML_TRY(once("camera " + camera_name, c));
+            HM_XML_TRY(readCamera(source, cr, config.camera(*id)));
+        } else if (name == "offset") {
+            HM_XML_TRY(once(name, c));
+            CameraOffset offset;
+            HM_XML_TRY(readOffset(source, c, offset));
+            config.offset = offset;
+        } else if (name == "calibration-placement") {
+            HM_XML_TRY(once(name, c));
+            Placement placement;
+            HM_XML_TRY(readPlacement(source, c, placement));
+            config.calibration_placement = placement;
+        } else if (name == "lut" || name == "landmark-profiles") {
+            HM_XML_TRY(once(name, c));
+            FileReference reference;
+            HM_XML_TRY(readFileReference(source, c, reference));
+            (name == "lut" ? config.lut : config.landmark_profiles) = std::move(reference);
+        } else if (name == "provenance") {
+            Provenance provenance;
+            HM_XML_TRY(readProvenance(source, c, provenance));
+            config.provenance.push_back(std::move(provenance));
+        } else {
+            return unknownElement(source, c, root);
+        }
+    }
+    return std::nullopt;
+}
+
+// ---- writing ------------------------------------------------------------------------------------
+
+void setNumber(XMLElement *e, const char *name, double value)
+{
+    e->SetAttribute(name, formatDouble(value).c_str());
+}
+
+void writeLens(XMLElement *camera, const LensCalibration &lens)
+{
+    XMLElement *e = camera->InsertNewChildElement("lens");
+    setNumber(e, "rms_px", lens.rms_px);
+    e->SetAttribute("views", lens.views);
+
+    XMLElement *in = e->InsertNewChildElement("intrinsics");
+    in->SetAttribute("width_px", lens.intrinsics.width);
+    in->SetAttribute("height_px", lens.intrinsics.height);
+    setNumber(in, "fx_px", lens.intrinsics.fx);
+    setNumber(in, "fy_px", lens.intrinsics.fy);
+    setNumber(in, "u0_px", lens.intrinsics.u0);
+    setNumber(in, "v0_px", lens.intrinsics.v0);
+    for (int i = 0; i < 4; ++i)
+        setNumber(in, kIntrinsicsStdNames[i], lens.intrinsics_std[i]);
+
+    XMLElement *d = e->InsertNewChildElement("distortion");
+    d->SetAttribute("model", toString(lens.distortion.model).c_str());
+    for (int i = 0; i < 3; ++i)
+        setNumber(d, kKuNames[i], lens.distortion.k_u[i]);
+    for (int i = 0; i < 3; ++i)
+        setNumber(d, kKvNames[i], lens.distortion.k_v[i]);
+    for (int i = 0; i < 3; ++i)
+        setNumber(d, kKuStdNames[i], lens.k_u_std[i]);
+    for (int i = 0; i < 3; ++i)
+        setNumber(d, kKvStdNames[i], lens.k_v_std[i]);
+}
+
+void writePitchProfile(XMLElement *camera, const PitchProfile &p)
+{
+    XMLElement *e = camera->InsertNewChildElement("pitch-profile");
+    e->SetAttribute("form", toString(p.form).c_str());
+    e->SetAttribute("degree", p.degree);
+    setNumber(e, "centre_rad", p.centre_rad);
+    setNumber(e, "scale_rad", p.scale_rad);
+    setNumber(e, "min_alpha_rad", p.min_alpha_rad);
+    setNumber(e, "max_alpha_rad", p.max_alpha_rad);
+    setNumber(e, "height_offset_mm", p.height_offset_mm);
+    setNumber(e, "rms_residual_mm", p.rms_residual_mm);
+    e->SetAttribute("points", p.points);
+    e->SetAttribute("outliers", p.outliers);
+    // Written as held, even when inconsistent with degree: validate() then reports the mismatch
+    // with the reader's words instead of this function hiding it.
+    for (std::size_t i = 0; i < p.coefficients.size(); ++i) {
+        XMLElement *c = e->InsertNewChildElement("coefficient");
+        c->SetAttribute("index", static_cast<int>(i));
+        setNumber(c, "value", p.coefficients[i]);
+        if (i < p.std_errors.size())
+            setNumber(c, "std_error", p.std_errors[i]);
+    }
+}
+
+void writeFileReference(XMLElement *root, const char *name, const FileReference &f)
+{
+    XMLElement *e = root->InsertNewChildElement(name);
+    e->SetAttribute("path", f.path.c_str());
+    e->SetAttribute("sha256", f.sha256.c_str());
+}
+
+} // namespace
+
+// ---- names --------------------------------------------------------------------------------------
+
+std::string toString(PitchProfile::Form form)
+{
+    return form == PitchProfile::Form::Polynomial ? "polynomial" : "angle-correction";
+}
+
+std::optional<PitchProfile::Form> pitchProfileFormFromString(const std::string &name)
+{
+    if (name == "polynomial")
+        return PitchProfile::Form::Polynomial;
+    if (name == "angle-correction")
+        return PitchProfile::Form::AngleCorrection;
+    return std::nullopt;
+}
+
+// ---- RobotConfig --------------------------------------------------------------------------------
+
+Result<RobotConfig> RobotConfig::read(const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        return makeError(path + ": cannot open: " + std::strerror(errno));
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad())
+        return makeError(path + ": read error");
+    return parse(bytes, path);
+}
+
+Result<RobotConfig> RobotConfig::parse(const std::string &xml, const std::string &source_name)
+{
+    tinyxml2::XMLDocument doc;
+    if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
+        return xml::malformedXmlError(source_name, doc);
+    const XMLElement *root = doc.RootElement();
+    if (!root)
+        return makeError(source_name + ": no root element");
+    if (std::strcmp(root->Name(), kRootName) != 0)
+        return makeError(lineOf(source_name, root->GetLineNum()) + "root element is <" +
+                         root->Name() + ">, expected <" + kRootName + ">");
+    if (const XMLElement *second = root->NextSiblingElement())
+        return makeError(lineOf(source_name, second->GetLineNum()) + "second root element <" +
+                         second->Name() + ">");
+
+    // The version comes first and alone: a newer file is refused before any of it is read, so
+    // that no caller ever sees a configuration with the parts this version understood.
+    ElementReader reader(source_name, root);
+    const char *version_text = reader.raw("version");
+    if (!version_text)
+        return reader.error("is missing attribute 'version'");
+    int version = 0;
+    if (!xml::parseInt(version_text, version) || version < 1)
+        return reader.attributeError("version", std::string("version '") + version_text +
+                                                    "' is not a positive integer");
+    if (version > kVersion)
+        return makeError(source_name + ": version " + std::to_string(version) +
+                         " is newer than this hmanager supports (" + std::to_string(kVersion) +
+                         ")");
+
+    RobotConfig config;
+    if (std::optional<Error> error = readDocument(source_name, reader, config))
+        return std::move(*error);
+    return config;
+}
+
+std::string RobotConfig::toXml() const
+{
+    tinyxml2::XMLDocument doc;
+    doc.InsertEndChild(doc.NewDeclaration());
+    doc.InsertEndChild(doc.NewComment(" hmanager robot configuration; format: docs/config.md "));
+    XMLElement *root = doc.NewElement(kRootName);
+    doc.InsertEndChild(root);
+    root->SetAttribute("version", kVersion);
+    root->SetAttribute("robot", robot_id.c_str());
+
+    // Fixed order (the schema's): the same configuration always gives the same bytes, so a
+    // digest or a diff of two files means something.
+    for (CameraId id : {CameraId::Top, CameraId::Bottom}) {
+        const CameraCalibration &calibration = camera(id);
+        if (!calibration.lens && !calibration.pitch_profile)
+            continue;
+        XMLElement *e = root->InsertNewChildElement("camera");
+        e->SetAttribute("name", hm::toString(id).c_str());
+        if (calibration.lens)
+            writeLens(e, *calibration.lens);
+        if (calibration.pitch_profile)
+            writePitchProfile(e, *calibration.pitch_profile);
+    }
+    if (offset) {
+        XMLElement *e = root->InsertNewChildElement("offset");
+        setNumber(e, "pitch_rad", offset->pitch_rad);
+        setNumber(e, "yaw_rad", offset->yaw_rad);
+        setNumber(e, "pitch_std_rad", offset->pitch_std_rad);
+        setNumber(e, "yaw_std_rad", offset->yaw_std_rad);
+        e->SetAttribute("samples", offset->samples);
+    }
+    if (calibration_placement) {
+        XMLElement *e = root->InsertNewChildElement("calibration-placement");
+        setNumber(e, "x_mm", calibration_placement->x_mm);
+        setNumber(e, "y_mm", calibration_placement->y_mm);
+        setNumber(e, "heading_rad", calibration_placement->heading_rad);
+    }
+    if (lut)
+        writeFileReference(root, "lut", *lut);
+    if (landmark_profiles)
+        writeFileReference(root, "landmark-profiles", *landmark_profiles);
+    for (const Provenance &p : provenance) {
+        XMLElement *e = root->InsertNewChildElement("provenance");
+        e->SetAttribute("fit", p.fit.c_str());
+        e->SetAttribute("tool_version", p.tool_version.c_str());
+        e->SetAttribute("date_utc", p.date_utc.c_str());
+        for (const std::string &digest : p.imageset_digests)
+            e->InsertNewChildElement("imageset")->SetAttribute("sha256", digest.c_str());
+        for (const auto &[name, value] : p.figures) { // std::map: sorted by name
+            XMLElement *f = e->InsertNewChildElement("figure");
+            f->SetAttribute("name", name.c_str());
+            setNumber(f, "value", value);
+        }
+    }
+
+    tinyxml2::XMLPrinter printer;
+    doc.Print(&printer);
+    return std::string(printer.CStr());
+}
+
+Status RobotConfig::validate() const
+{
+    for (CameraId id : {CameraId::Top, CameraId::Bottom}) {
+        const std::optional<PitchProfile> &p = camera(id).pitch_profile;
+        // The one inconsistency toXml() cannot show: it writes std_error only beside a value.
+        if (p && p->std_errors.size() > p->coefficients.size())
+            return makeError("camera " + hm::toString(id) + ": pitch profile has " +
+                             std::to_string(p->std_errors.size()) + " std errors for " +
+                             std::to_string(p->coefficients.size()) + " coefficients");
+    }
+    // Everything else is checked by reading back what would be written: the writer can then
+    // never produce a file the reader refuses, and the checks live in one place.
+    const Result<RobotConfig> back = parse(toXml(), kGeneratedSource);
+    if (!back)
+        return back.error();
+    return Status::success();
+}
+
+Status RobotConfig::write(const std::string &path) const
+{
+    if (path.empty())
+        return makeError("no path given for the robot configuration");
+    const Status valid = validate();
+    if (!valid)
+        return makeError(path + ": refusing to write an invalid configuration: " +
+                         valid.message());
+    return xml::writeFileAtomically(path, toXml());
+}
+
+// ---- digests ------------------------------------------------------------------------------------
+
+std::string sha256Hex(const std::string &bytes)
+{
+    Sha256 sha;
+    sha.update(bytes.data(), bytes.size());
+    return sha.hexDigest();
+}
+
+Result<std::string> sha256File(const std::string &path)
+{
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+        return makeError(path + ": is a folder, not a file");
+    Sha256 sha;
+    if (std::optional<Error> error = hashFileInto(sha, path))
+        return std::move(*error);
+    return sha.hexDigest();
+}
+
+Result<std::string> imageSetDigest(const std::string &dir)
+{
+    // read() checks that every frame exists and stays inside the folder before we hash anything.
+    Result<ImageSet> set = ImageSet::read(dir);
+    if (!set)
+        return set.error();
+    Sha256 sha;
+    if (std::optional<Error> error = hashFileInto(sha, (fs::path(dir) / kManifestName).string()))
+        return std::move(*error);
+    for (const FrameInfo &frame : set->frames)
+        if (std::optional<Error> error = hashFileInto(sha, (fs::path(dir) / frame.file).string()))
+            return std::move(*error);
+    return sha.hexDigest();
+}
+
+} // namespace hm

@@ -1,0 +1,237 @@
+#include "hm/net/robot_server.h"
+
+#include "hm/net/config_watcher.h"
+#include "hm/net/sim_robot.h"
+
+#include <QTcpServer>
+#include <QTcpSocket>
+#include <QTimer>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace hm::net {
+
+namespace {
+int index(CameraId c) { return c == CameraId::Top ? 0 : 1; }
+} // namespace
+
+struct RobotServer::Stream {
+    bool active = false;
+    ImageFormat format = ImageFormat::Yuyv;
+    QTimer *timer = nullptr; ///< owned by the socket
+    bool waiting = false;    ///< a tick found no frame; the next render is sent
+};
+
+struct RobotServer::Connection {
+    QTcpSocket *socket = nullptr; ///< deleteLater'd on close
+    QString peer;
+    FrameDecoder decoder;
+    struct Pending {
+        std::uint32_t request_id;
+        ImageFormat format;
+    };
+    std::array<std::vector<Pending>, 2> pending; ///< image requests per camera
+    std::array<Stream, 2> streams;
+    bool closing = false;
+};
+
+RobotServer::RobotServer(SimRobot *robot, ConfigWatcher *config, QObject *parent)
+    : QObject(parent), m_robot(robot), m_config(config), m_server(new QTcpServer(this))
+{
+    m_server->setMaxPendingConnections(kMaxConnections);
+    connect(m_server, &QTcpServer::newConnection, this, [this] { onNewConnection(); });
+    connect(m_robot, &SimRobot::frameRendered, this,
+            [this](CameraId camera, std::shared_ptr<const SimFrame> frame) { onFrameRendered(camera, frame); });
+    connect(m_robot, &SimRobot::headSettled, this, [this](const HeadState &s) { broadcast(s); });
+    if (m_config)
+        connect(m_config, &ConfigWatcher::statusChanged, this,
+                [this](const ConfigStatus &s) { broadcast(s); });
+}
+
+RobotServer::~RobotServer()
+{
+    for (auto &c : m_connections)
+        if (c->socket)
+            c->socket->disconnect(this);
+}
+
+bool RobotServer::listen(const QHostAddress &address, quint16 port)
+{
+    return m_server->listen(address, port);
+}
+
+QString RobotServer::errorString() const { return m_server->errorString(); }
+quint16 RobotServer::serverPort() const { return m_server->serverPort(); }
+QHostAddress RobotServer::serverAddress() const { return m_server->serverAddress(); }
+
+int RobotServer::connectionCount() const
+{
+    return int(std::count_if(m_connections.begin(), m_connections.end(),
+                             [](const auto &c) { return !c->closing; }));
+}
+
+void RobotServer::onNewConnection()
+{
+    while (QTcpSocket *socket = m_server->nextPendingConnection()) {
+        const QString peer = QStringLiteral("%1:%2").arg(socket->peerAddress().toString()).arg(socket->peerPort());
+        if (connectionCount() >= kMaxConnections) {
+            std::fprintf(stderr, "hm-robot-sim: refusing %s: %d connections already\n",
+                         qPrintable(peer), kMaxConnections);
+            socket->write(encodeMessageBytes(ErrorMessage{ErrorMessage::Busy, 0,
+                                                          QStringLiteral("too many connections")}));
+            socket->disconnectFromHost();
+            connect(socket, &QTcpSocket::disconnected, socket, &QObject::deleteLater);
+            continue;
+        }
+        auto conn = std::make_unique<Connection>();
+        Connection *c = conn.get();
+        c->socket = socket;
+        c->peer = peer;
+        socket->setSocketOption(QAbstractSocket::LowDelayOption, 1);
+        m_connections.push_back(std::move(conn));
+        connect(socket, &QTcpSocket::readyRead, this, [this, c] { onReadyRead(c); });
+        connect(socket, &QTcpSocket::disconnected, this, [this, c] { close(c, QStringLiteral("peer disconnected")); });
+        for (CameraId camera : {CameraId::Top, CameraId::Bottom}) {
+            auto *timer = new QTimer(socket);
+            timer->setTimerType(Qt::PreciseTimer);
+            connect(timer, &QTimer::timeout, this, [this, c, camera] { onStreamTick(c, camera); });
+            c->streams[std::size_t(index(camera))].timer = timer;
+        }
+        send(c, m_robot->hello());
+        if (m_config)
+            send(c, m_config->status());
+    }
+}
+
+void RobotServer::onReadyRead(Connection *c)
+{
+    if (c->closing)
+        return;
+    c->decoder.feed(c->socket->readAll());
+    while (auto frame = c->decoder.next()) {
+        auto message = decodeMessage(*frame);
+        if (!message) {
+            close(c, QString::fromStdString(message.message()));
+            return;
+        }
+        handle(c, *message);
+        if (c->closing)
+            return;
+    }
+    if (c->decoder.failed())
+        close(c, c->decoder.error());
+}
+
+void RobotServer::handle(Connection *c, const Message &m)
+{
+    if (auto *req = std::get_if<ImageRequest>(&m)) {
+        if (auto frame = m_robot->cachedFrame(req->camera)) {
+            send(c, m_robot->makeImage(*frame, req->format, req->request_id));
+        } else {
+            c->pending[std::size_t(index(req->camera))].push_back({req->request_id, req->format});
+            m_robot->requestRender(req->camera);
+        }
+    } else if (auto *start = std::get_if<StreamStart>(&m)) {
+        Stream &s = c->streams[std::size_t(index(start->camera))];
+        s.active = true;
+        s.format = start->format;
+        s.timer->start(std::max(1, int(std::lround(1000.0 / start->rate_hz))));
+        onStreamTick(c, start->camera); // first frame now, not one period later
+    } else if (auto *stop = std::get_if<StreamStop>(&m)) {
+        Stream &s = c->streams[std::size_t(index(stop->camera))];
+        s.active = false;
+        s.waiting = false;
+        s.timer->stop();
+    } else if (auto *cmd = std::get_if<HeadCommand>(&m)) {
+        if (auto error = m_robot->commandHead(*cmd))
+            send(c, *error);
+    } else if (std::holds_alternative<HeadStateRequest>(m)) {
+        send(c, m_robot->headState());
+    } else if (std::holds_alternative<ConfigStatusRequest>(m)) {
+        if (m_config)
+            send(c, m_config->status());
+        else
+            send(c, ErrorMessage{ErrorMessage::Unsupported, 0,
+                                 QStringLiteral("this robot runs without a configuration directory")});
+    } else {
+        // Hello, Image, HeadState, ConfigStatus only travel robot -> client.
+        close(c, QStringLiteral("unexpected %1 message from a client").arg(toString(typeOf(m))));
+    }
+}
+
+void RobotServer::onStreamTick(Connection *c, CameraId camera)
+{
+    Stream &s = c->streams[std::size_t(index(camera))];
+    if (!s.active || c->closing)
+        return;
+    if (c->socket->bytesToWrite() > kMaxQueuedBytes) {
+        ++m_dropped; // the peer is behind: skip this frame rather than queue without bound
+        return;
+    }
+    if (auto frame = m_robot->cachedFrame(camera)) {
+        s.waiting = false;
+        send(c, m_robot->makeImage(*frame, s.format, 0));
+    } else {
+        s.waiting = true;
+        m_robot->requestRender(camera);
+    }
+}
+
+void RobotServer::onFrameRendered(CameraId camera, const std::shared_ptr<const SimFrame> &frame)
+{
+    const auto i = std::size_t(index(camera));
+    for (auto &conn : m_connections) {
+        Connection *c = conn.get();
+        if (c->closing)
+            continue;
+        auto pending = std::move(c->pending[i]);
+        c->pending[i].clear();
+        for (const auto &p : pending)
+            send(c, m_robot->makeImage(*frame, p.format, p.request_id));
+        Stream &s = c->streams[i];
+        if (s.active && s.waiting) {
+            s.waiting = false;
+            send(c, m_robot->makeImage(*frame, s.format, 0));
+        }
+    }
+}
+
+void RobotServer::send(Connection *c, const Message &m)
+{
+    if (!c->closing)
+        c->socket->write(encodeMessageBytes(m));
+}
+
+void RobotServer::broadcast(const Message &m)
+{
+    const QByteArray bytes = encodeMessageBytes(m);
+    for (auto &c : m_connections)
+        if (!c->closing)
+            c->socket->write(bytes);
+}
+
+void RobotServer::close(Connection *c, const QString &reason)
+{
+    if (c->closing)
+        return;
+    c->closing = true;
+    std::fprintf(stderr, "hm-robot-sim: closing connection from %s: %s\n", qPrintable(c->peer),
+                 qPrintable(reason));
+    emit connectionClosed(c->peer, reason);
+    QTcpSocket *socket = c->socket;
+    socket->disconnect(this);
+    for (auto &s : c->streams)
+        s.timer->stop();
+    socket->abort();
+    socket->deleteLater();
+    // The Connection may be on the call stack (onReadyRead): free it from the event loop.
+    QTimer::singleShot(0, this, [this, c] {
+        m_connections.erase(std::remove_if(m_connections.begin(), m_connections.end(),
+                                           [c](const auto &p) { return p.get() == c; }),
+                            m_connections.end());
+    });
+}
+
+} // namespace hm::net

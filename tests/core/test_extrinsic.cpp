@@ -1,0 +1,290 @@
+// Extrinsic adjust against synthetic ground truth: render a random robot's pitch sweep, offset
+// frames and a validation set, fit, and compare with the hidden truth. Tolerances follow from the
+// noise: encoder 0.1 deg per reading, pixel noise of the renderer, and the spec of the issue.
+#include "hm/core/camera_offset.h"
+#include "hm/core/distance_eval.h"
+#include "hm/core/extrinsic_calibration.h"
+#include "hm/core/extrinsic_fit.h"
+#include "hm/core/line_scan.h"
+#include "hm/core/pitch_profile.h"
+#include "hm/core/renderer.h"
+#include "hm/core/simulated_camera_head.h"
+#include "hm/core/simulation.h"
+#include "hm/core/units.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <unistd.h>
+
+using namespace hm;
+namespace fs = std::filesystem;
+
+namespace {
+
+FieldModel spl2012()
+{
+    auto f = FieldModel::preset("spl2012");
+    EXPECT_TRUE(f.ok());
+    return *f;
+}
+
+// One simulated robot, rendered once for the whole suite (rendering dominates the run time).
+struct Scenario {
+    SimTruth truth;
+    fs::path dir;
+    /// After an intrinsic calibration: the lens is known (here: the truth's).
+    std::optional<ExtrinsicCalibration> calibration;
+    /// With the nominal lens: the lens errors are absorbed by profile and placement.
+    std::optional<ExtrinsicCalibration> nominal_lens;
+    std::string error;
+};
+
+Scenario &scenario()
+{
+    static Scenario s = [] {
+        Scenario sc;
+        const FieldModel field = spl2012();
+        sc.truth = SimTruth::random(5, field);
+        sc.dir = fs::temp_directory_path() / ("hm_test_extrinsic_" + std::to_string(::getpid()));
+        fs::remove_all(sc.dir);
+        SimulateOptions o;
+        o.seed = 5;
+        for (Plan p : {Plan::PitchSweep, Plan::Offset, Plan::Validation}) {
+            auto r = simulateImageSet(sc.truth, p, (sc.dir / toString(p)).string(), o);
+            if (!r) {
+                sc.error = r.message();
+                return sc;
+            }
+        }
+        ExtrinsicRunOptions ro;
+        ro.tool_version = "test";
+        ro.date_utc = "2026-01-01T00:00:00Z";
+        RobotConfig lens;
+        lens.robot_id = sc.truth.robot_id;
+        for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+            LensCalibration l;
+            l.intrinsics = sc.truth.camera(c).intrinsics;
+            l.distortion = sc.truth.camera(c).distortion;
+            lens.camera(c).lens = l;
+        }
+        const std::vector<std::string> sets = {(sc.dir / "pitch-sweep").string(),
+                                               (sc.dir / "offset").string()};
+        auto cal = calibrateExtrinsicFromSets(sets, &lens, ro);
+        auto nom = calibrateExtrinsicFromSets(sets, nullptr, ro);
+        if (!cal || !nom) {
+            sc.error = !cal ? cal.message() : nom.message();
+            return sc;
+        }
+        sc.calibration = *cal;
+        sc.nominal_lens = *nom;
+        return sc;
+    }();
+    return s;
+}
+
+} // namespace
+
+TEST(LineScan, FindsRenderedLinesOnTheCentreColumnToSubPixel)
+{
+    const FieldModel field = spl2012();
+    const SimTruth truth = SimTruth::nominal(field);
+    const Renderer renderer(field);
+    RenderOptions opt;
+    opt.degrade = false;
+    const HeadAngles head{0.0, degToRad(-20.0)};
+    const RenderedFrame f = renderer.render(truth, CameraId::Bottom, head, 1, opt);
+    const CameraView view = truth.trueView(CameraId::Bottom, head);
+    const double u0 = view.model().intrinsics().u0;
+    const auto found = scanColumnForLines(f.bgr, u0);
+    // Expected: each line crossing straight ahead projects to a row on the centre column.
+    int matched = 0;
+    for (const LineCrossing &c : field.crossingsAlongBearing(truth.placement, 0.0, 6000.0)) {
+        auto px = view.groundToPixel({c.distance_mm, 0.0});
+        auto next = view.groundToPixel({c.distance_mm + field.lineWidthMm(), 0.0});
+        // Lines at least 3 px wide and clear of the image border must be found.
+        if (!px || !next || !view.inImage(*px, 10.0) || std::abs(next->y() - px->y()) < 3.0)
+            continue;
+        double best = 1e9;
+        for (const LineCrossingPx &l : found)
+            best = std::min(best, std::abs(l.v_px - px->y()));
+        EXPECT_LT(best, 0.3) << c.element << " at " << c.distance_mm << " mm";
+        ++matched;
+    }
+    EXPECT_GE(matched, 2);
+}
+
+TEST(LineScan, RejectsAWhiteRobotStandingOnTheColumn)
+{
+    const FieldModel field = spl2012();
+    SimTruth truth = SimTruth::nominal(field);
+    truth.distractors = {{Distractor::Kind::Robot, truth.placement.toField({900.0, 0.0}), 280.0}};
+    const Renderer renderer(field);
+    RenderOptions opt;
+    opt.labels = true;
+    const HeadAngles head{0.0, degToRad(12.0)};
+    const RenderedFrame f = renderer.render(truth, CameraId::Top, head, 1, opt);
+    const double u0 = truth.top.intrinsics.u0;
+    for (const LineCrossingPx &l : scanColumnForLines(f.bgr, u0)) {
+        const int v = int(std::lround(l.v_px));
+        EXPECT_NE(f.labels.at<std::uint8_t>(v, int(u0)), std::uint8_t(Label::Robot))
+            << "a crossing at row " << l.v_px << " lies on the robot";
+    }
+}
+
+TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const ExtrinsicFit &fit = s.calibration->fit;
+    const SimTruth &t = s.truth;
+    // The search starts up to 150 mm / 5 degrees off; it must land close to the truth. The
+    // heading absorbs the servo's yaw error (they rotate the view identically).
+    const Placement &p = fit.placements.front();
+    EXPECT_LT(std::hypot(p.x_mm - t.placement.x_mm, p.y_mm - t.placement.y_mm), 30.0);
+    // The cameras' mount yaw errors rotate the view too; one heading serves both cameras.
+    const double mount_yaw = 0.5 * (t.top.mount.yaw_rad + t.bottom.mount.yaw_rad);
+    const double mount_spread = 0.5 * std::abs(t.top.mount.yaw_rad - t.bottom.mount.yaw_rad);
+    EXPECT_LT(std::abs(p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - mount_yaw),
+              degToRad(0.3) + mount_spread);
+    EXPECT_NEAR(fit.height_offset_mm, t.neck_height_mm - t.nominal_geometry.neck_height_mm, 5.0);
+    // Profile: the servo error plus the camera's tilt error, over the swept range.
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+        ASSERT_TRUE(prof.has_value());
+        const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+        double worst = 0.0;
+        for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25))
+            worst = std::max(worst, std::abs(evaluateProfilePolynomial(*prof, q) -
+                                             (t.pitch_error.errorRad(q) + dtilt)));
+        EXPECT_LT(radToDeg(worst), 0.2) << toString(cam);
+        // The reported uncertainty is honest: the constant term's standard error is small but not
+        // absurdly so for 0.1-degree encoder noise.
+        EXPECT_GT(radToDeg(prof->std_errors.at(0)), 0.001);
+        EXPECT_LT(radToDeg(prof->std_errors.at(0)), 0.1);
+    }
+    EXPECT_GT(fit.points, 200);
+    EXPECT_FALSE(fit.stop_reason.empty());
+    EXPECT_FALSE(fit.candidates.empty());
+}
+
+TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    ASSERT_TRUE(s.calibration->offset.has_value());
+    const SimTruth &t = s.truth;
+    EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(t.offsetPitchRad()), 0.1);
+    EXPECT_NEAR(radToDeg(s.calibration->offset->yaw_rad),
+                radToDeg(t.bottom.mount.yaw_rad - t.top.mount.yaw_rad), 0.15);
+    ASSERT_TRUE(s.calibration->config.offset.has_value());
+}
+
+TEST(ExtrinsicFit, ClosedLoopCentringMeasuresTheOffset)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const FieldModel field = spl2012();
+    SimulatedCameraHead robot(s.truth, field, 77);
+    OffsetModel model;
+    model.top_lens = s.truth.top.model();
+    model.bottom_lens = s.truth.bottom.model();
+    model.bottom_profile = s.calibration->fit.bottom_angle;
+    model.placement = s.calibration->fit.placements.front();
+    auto target = offsetTargetMark(field, model.placement);
+    ASSERT_TRUE(target.has_value());
+    auto r = centreAndMeasureOffset(robot, field, model, *target);
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
+    EXPECT_GE(r->loop_iterations_bottom, 1);
+    EXPECT_LE(r->loop_iterations_bottom, 12);
+}
+
+TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnHeldOutFrames)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto set = ImageSet::read((s.dir / "validation").string());
+    ASSERT_TRUE(set.ok()) << set.message();
+    // Both with the lens known and with the nominal lens: the spec holds either way.
+    for (const ExtrinsicCalibration *cal : {&*s.calibration, &*s.nominal_lens}) {
+    auto ev = evaluateDistances(*set, spl2012(), cal->config);
+    ASSERT_TRUE(ev.ok()) << ev.message();
+    EXPECT_GT(ev->samples.size(), 100u);
+    EXPECT_LE(ev->adjusted_mean_pct, 2.0);
+    EXPECT_LE(ev->adjusted_max_pct, 5.0);
+    // Raw triangulation from the servo readings is much worse on the same frames.
+    EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
+    // Every distance bin of the paper's figure is populated.
+    std::set<double> bins;
+    for (const DistanceBin &b : ev->bins)
+        bins.insert(b.distance_mm);
+    EXPECT_GE(bins.size(), 5u);
+    }
+}
+
+TEST(DistanceEvaluation, RefusesASetWithoutMeasuredPlacement)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto set = ImageSet::read((s.dir / "pitch-sweep").string());
+    ASSERT_TRUE(set.ok());
+    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
+    ASSERT_FALSE(ev.ok());
+    EXPECT_NE(ev.message().find("measured placement"), std::string::npos);
+}
+
+TEST(ExtrinsicFit, TooFewPointsAndNoAngleSpreadAreClearErrors)
+{
+    const FieldModel field = spl2012();
+    const HeadGeometry g = HeadGeometry::naoNominal();
+    SweepMeasurement m;
+    m.nominal_placement = SimTruth::nominal(field).nominal_placement;
+    for (int i = 0; i < 3; ++i) {
+        SweepFrame f;
+        f.frame = i;
+        f.reading = {0.0, degToRad(-10.0 + i)};
+        f.camera_height_mm = 480.0;
+        f.v_px = {200.0};
+        f.pixel_angle_rad = {0.0};
+        m.frames.push_back(f);
+    }
+    auto few = fitExtrinsic({m}, field, g);
+    ASSERT_FALSE(few.ok());
+    EXPECT_NE(few.message().find("line points"), std::string::npos) << few.message();
+
+    // Enough points but all at one head pitch.
+    for (int i = 0; i < 40; ++i) {
+        SweepFrame f = m.frames.front();
+        f.v_px = {100.0, 200.0, 300.0};
+        f.pixel_angle_rad = {-0.2, 0.0, 0.2};
+        m.frames.push_back(f);
+    }
+    auto flat = fitExtrinsic({m}, field, g);
+    ASSERT_FALSE(flat.ok());
+    EXPECT_NE(flat.message().find("spans only"), std::string::npos) << flat.message();
+    EXPECT_FALSE(fitExtrinsic({}, field, g).ok());
+}
+
+TEST(ExtrinsicFit, SetsWithoutPitchSweepAreRefused)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    ExtrinsicRunOptions ro;
+    auto r = calibrateExtrinsicFromSets({(s.dir / "offset").string()}, nullptr, ro);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.message().find("pitch-sweep"), std::string::npos) << r.message();
+}
+
+TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
+{
+    const FieldModel field = spl2012();
+    const auto advice = adviseSweepPlacements(field, HeadGeometry::naoNominal(), naoV6NominalIntrinsics(), 3);
+    ASSERT_EQ(advice.size(), 3u);
+    EXPECT_GE(advice[0].score, advice[1].score);
+    EXPECT_GE(advice[0].crossings, 4);
+    EXPECT_LT(advice[0].bottom_min_pitch_rad, advice[0].bottom_max_pitch_rad);
+}
