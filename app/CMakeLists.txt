@@ -4,9 +4,11 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Core)
 add_executable(hmanager-cli
     cli/main.cpp
     cli/cli_common.cpp
+    cli/cmd_calibrate.cpp
     cli/cmd_evaluate.cpp
     cli/cmd_fit.cpp
     cli/cmd_fit_extrinsic.cpp
+    cli/cmd_fit_intrinsic.cpp
     cli/cmd_info.cpp
     cli/cmd_pull.cpp
     cli/cmd_push.cpp

@@ -22,6 +22,7 @@ add_library(hm_core STATIC
     src/field_model.cpp
     src/line_scan.cpp
     src/pitch_profile.cpp
+    src/profile_plot.cpp
     src/simulated_camera_head.cpp
     src/head_aiming.cpp
     src/imageset.cpp
@@ -33,6 +34,7 @@ add_library(hm_core STATIC
     src/robot_config.cpp
     src/sim_truth.cpp
     src/simulation.cpp
+    src/capture_plan.cpp
     src/yuyv.cpp
 )
 add_library(hm::core ALIAS hm_core)

@@ -32,6 +32,10 @@ hm_add_test(test_core_colour
     SOURCES core/test_lut.cpp core/test_segmentation.cpp core/test_lut_seed.cpp
     LIBS hm::core)
 
+hm_add_test(test_core_intrinsic
+    SOURCES core/test_intrinsic.cpp
+    LIBS hm::core)
+
 add_test(NAME core_has_no_qt
     COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${CMAKE_SOURCE_DIR}/core
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_has_no_qt.cmake)

@@ -1,12 +1,16 @@
 // hmanager-cli fit extrinsic DIR... --out CONFIG.xml [--config EXISTING.xml] [--json]
 #include "cli_common.h"
+#include "extrinsic_json.h"
 
 #include "hm/core/extrinsic_calibration.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/profile_plot.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
 
 #include <QJsonArray>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -76,6 +80,61 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
 
 } // namespace
 
+QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration)
+{
+    const hm::ExtrinsicFit &f = calibration.fit;
+    const hm::Placement &pl = f.placements.front();
+    QJsonObject o;
+    o["pitch_bias_deg"] = hm::radToDeg(calibration.pitch_bias_rad);
+    if (calibration.config.offset) {
+        o["offset_pitch_deg"] = hm::radToDeg(calibration.config.offset->pitch_rad);
+        o["offset_yaw_deg"] = hm::radToDeg(calibration.config.offset->yaw_rad);
+        o["offset_pitch_std_deg"] = hm::radToDeg(calibration.config.offset->pitch_std_rad);
+        o["offset_yaw_std_deg"] = hm::radToDeg(calibration.config.offset->yaw_std_rad);
+    }
+    if (f.offset_pitch_rad)
+        o["sweep_offset_pitch_deg"] = hm::radToDeg(*f.offset_pitch_rad);
+    QJsonObject p;
+    p["x_mm"] = pl.x_mm;
+    p["y_mm"] = pl.y_mm;
+    p["heading_deg"] = hm::radToDeg(pl.heading_rad);
+    o["placement"] = p;
+    o["form"] = qstr(hm::toString(f.form));
+    o["degree"] = f.degree;
+    o["rms_residual_mm"] = f.rms_residual_mm;
+    o["rms_residual_deg"] = hm::radToDeg(f.rms_residual_rad);
+    o["points"] = f.points;
+    o["outliers"] = f.outliers;
+    o["height_offset_mm"] = f.height_offset_mm;
+    o["condition_number"] = f.condition_number;
+    o["stop_reason"] = qstr(f.stop_reason);
+    QJsonArray cands;
+    for (const hm::ProfileCandidate &c : f.candidates) {
+        QJsonObject co;
+        co["form"] = qstr(hm::toString(c.form));
+        co["degree"] = c.degree;
+        co["cv_mean_pct"] = c.cv_mean_pct;
+        co["cv_max_pct"] = c.cv_max_pct;
+        cands.append(co);
+    }
+    o["cross_validation"] = cands;
+    QJsonObject profiles;
+    if (f.bottom_angle)
+        profiles["bottom_angle_correction"] = profileJson(*f.bottom_angle);
+    if (f.top_angle)
+        profiles["top_angle_correction"] = profileJson(*f.top_angle);
+    if (f.bottom_polynomial)
+        profiles["bottom_polynomial"] = profileJson(*f.bottom_polynomial);
+    if (f.top_polynomial)
+        profiles["top_polynomial"] = profileJson(*f.top_polynomial);
+    o["profiles"] = profiles;
+    QJsonArray warnings;
+    for (const std::string &w : calibration.warnings)
+        warnings.append(qstr(w));
+    o["warnings"] = warnings;
+    return o;
+}
+
 int runFitExtrinsic(const QStringList &args)
 {
     QCommandLineParser parser;
@@ -89,7 +148,9 @@ int runFitExtrinsic(const QStringList &args)
     const QCommandLineOption formOpt("form", "Force the form: angle-correction or polynomial.", "FORM");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
-    parser.addOptions({outOpt, configOpt, degreeOpt, formOpt, jsonOpt, quietOpt});
+    const QCommandLineOption plotOpt("plot-dir", "Write the paper's Fig. 4 (profile and its error) "
+                                                 "per camera as PNG into DIR.", "DIR");
+    parser.addOptions({outOpt, configOpt, degreeOpt, formOpt, jsonOpt, quietOpt, plotOpt});
     int exit = kOk;
     if (!parseCommand(parser, args, "fit extrinsic",
                       "Fit the pitch profile, the placement and the top/bottom offset.", exit))
@@ -134,6 +195,16 @@ int runFitExtrinsic(const QStringList &args)
     progress.finish();
     if (!cal)
         return fail("fit extrinsic", qstr(cal.message()));
+    if (parser.isSet(plotOpt)) {
+        const std::filesystem::path dir = str(parser.value(plotOpt));
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+            const auto file = dir / ("pitch-profile-" + hm::toString(cam) + ".png");
+            if (!cv::imwrite(file.string(), hm::plotPitchProfile(cal->fit, cam)))
+                return fail("fit extrinsic", "cannot write " + qstr(file.string()));
+        }
+    }
     const hm::Status saved = cal->config.write(str(parser.value(outOpt)));
     if (!saved)
         return fail("fit extrinsic", qstr(saved.message()));
@@ -141,55 +212,8 @@ int runFitExtrinsic(const QStringList &args)
     const hm::ExtrinsicFit &f = cal->fit;
     const hm::Placement &pl = f.placements.front();
     if (parser.isSet(jsonOpt)) {
-        QJsonObject o;
+        QJsonObject o = extrinsicCalibrationJson(*cal);
         o["config"] = parser.value(outOpt);
-        o["pitch_bias_deg"] = hm::radToDeg(cal->pitch_bias_rad);
-        if (cal->config.offset) {
-            o["offset_pitch_deg"] = hm::radToDeg(cal->config.offset->pitch_rad);
-            o["offset_yaw_deg"] = hm::radToDeg(cal->config.offset->yaw_rad);
-            o["offset_pitch_std_deg"] = hm::radToDeg(cal->config.offset->pitch_std_rad);
-            o["offset_yaw_std_deg"] = hm::radToDeg(cal->config.offset->yaw_std_rad);
-        }
-        if (f.offset_pitch_rad)
-            o["sweep_offset_pitch_deg"] = hm::radToDeg(*f.offset_pitch_rad);
-        QJsonObject p;
-        p["x_mm"] = pl.x_mm;
-        p["y_mm"] = pl.y_mm;
-        p["heading_deg"] = hm::radToDeg(pl.heading_rad);
-        o["placement"] = p;
-        o["form"] = qstr(hm::toString(f.form));
-        o["degree"] = f.degree;
-        o["rms_residual_mm"] = f.rms_residual_mm;
-        o["rms_residual_deg"] = hm::radToDeg(f.rms_residual_rad);
-        o["points"] = f.points;
-        o["outliers"] = f.outliers;
-        o["height_offset_mm"] = f.height_offset_mm;
-        o["condition_number"] = f.condition_number;
-        o["stop_reason"] = qstr(f.stop_reason);
-        QJsonArray cands;
-        for (const hm::ProfileCandidate &c : f.candidates) {
-            QJsonObject co;
-            co["form"] = qstr(hm::toString(c.form));
-            co["degree"] = c.degree;
-            co["cv_mean_pct"] = c.cv_mean_pct;
-            co["cv_max_pct"] = c.cv_max_pct;
-            cands.append(co);
-        }
-        o["cross_validation"] = cands;
-        QJsonObject profiles;
-        if (f.bottom_angle)
-            profiles["bottom_angle_correction"] = profileJson(*f.bottom_angle);
-        if (f.top_angle)
-            profiles["top_angle_correction"] = profileJson(*f.top_angle);
-        if (f.bottom_polynomial)
-            profiles["bottom_polynomial"] = profileJson(*f.bottom_polynomial);
-        if (f.top_polynomial)
-            profiles["top_polynomial"] = profileJson(*f.top_polynomial);
-        o["profiles"] = profiles;
-        QJsonArray warnings;
-        for (const std::string &w : cal->warnings)
-            warnings.append(qstr(w));
-        o["warnings"] = warnings;
         const QJsonObject truth = truthCheck(paths.front(), *cal);
         if (!truth.isEmpty())
             o["truth_check"] = truth;

@@ -17,6 +17,7 @@ int runPull(const QStringList &args);
 int runRollback(const QStringList &args);
 int runLut(const QStringList &args);
 int runSegment(const QStringList &args);
+int runCalibrate(const QStringList &args);
 } // namespace hmcli
 
 namespace {
@@ -31,10 +32,11 @@ const std::map<QString, Command> &commands()
     static const std::map<QString, Command> table = {
         {"simulate", {"render the image set a simulated robot produces for a plan", hmcli::runSimulate}},
         {"info", {"summarise and validate an image set", hmcli::runInfo}},
-        {"fit", {"fit calibrations from image sets (fit extrinsic)", hmcli::runFit}},
+        {"fit", {"fit calibrations from image sets (fit extrinsic, fit intrinsic)", hmcli::runFit}},
         {"evaluate", {"the distance error table (paper Fig. 7) of a configuration", hmcli::runEvaluate}},
         {"push", {"install a configuration on a robot over SSH (atomic, with backup)", hmcli::runPush}},
         {"pull", {"fetch a robot's configuration over SSH", hmcli::runPull}},
+        {"calibrate", {"calibrate a live robot over the network (sweeps, offset, fits)", hmcli::runCalibrate}},
         {"rollback", {"restore a backup of a robot's configuration", hmcli::runRollback}},
         {"lut", {"seed, describe and merge colour tables", hmcli::runLut}},
         {"segment", {"segment a frame with a colour table into an overlay", hmcli::runSegment}},

@@ -107,8 +107,11 @@ int main(int argc, char *argv[])
     const QCommandLineOption variantsOpt("noise-variants", "Renders of a still head served in turn "
                                                            "(0: render every frame).", "N", "8");
     const QCommandLineOption seedOpt("seed", "Seed of sensor and encoder noise.", "N", "1");
+    const QCommandLineOption writeTruthOpt("write-truth", "Write the robot's hidden truth to FILE "
+                                                          "(for tests that compare a calibration "
+                                                          "with it) before serving.", "FILE");
     parser.addOptions({truthOpt, randomOpt, fieldOpt, yawOpt, pitchOpt, snapOpt, bindOpt, portOpt,
-                       configOpt, configNameOpt, variantsOpt, seedOpt});
+                       configOpt, configNameOpt, variantsOpt, seedOpt, writeTruthOpt});
     parser.process(app);
 
     auto fail = [](const std::string &why) {
@@ -132,6 +135,11 @@ int main(int argc, char *argv[])
     auto field = hm::FieldModel::preset(truth.field_preset);
     if (!field)
         return fail(field.message());
+    if (parser.isSet(writeTruthOpt)) {
+        const hm::Status written = hm::writeTruth(parser.value(writeTruthOpt).toStdString(), truth);
+        if (!written)
+            return fail(written.message());
+    }
     const hm::HeadAngles head{hm::degToRad(parser.value(yawOpt).toDouble()),
                               hm::degToRad(parser.value(pitchOpt).toDouble())};
     if (!parser.isSet(snapOpt))

@@ -2,8 +2,6 @@
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/imgcodecs.hpp> // DEBUG
-#include <cstdlib> // DEBUG
 
 #include <algorithm>
 #include <array>
@@ -431,7 +429,6 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
     grey8.convertTo(grey, CV_32F);
     const cv::Mat mask = paintMask(bgr, grey, options);
     const cv::Mat skeleton = thin(mask);
-    if (std::getenv("HM_DEBUG_CORNERS")) { cv::imwrite("/tmp/i4/scratch/mask.png", mask); cv::imwrite("/tmp/i4/scratch/skel.png", skeleton); } // DEBUG
 
     std::vector<cv::Vec4i> raw;
     cv::HoughLinesP(skeleton, raw, 1.0, kPi / 180.0, 12, 12.0, 3.0);

@@ -45,7 +45,8 @@ std::string fmt(double v, int digits = 3)
 // Observations and association
 
 struct Crossing {
-    double distance_mm; ///< from the camera foot along the ray
+    double distance_mm;      ///< from the camera foot along the ray, to the paint's centre
+    double half_along_mm;    ///< half the paint's extent along the ray
     const std::string *element;
 };
 
@@ -56,6 +57,11 @@ struct Obs {
     double q;  ///< head pitch reading
     double a0; ///< reading + nominal tilt + pixel angle: the depression the nominal model predicts
     double h;  ///< camera height from the kinematics
+    // How the camera centre moves when the true pitch differs from the reading: the centre sits
+    // 80-90 mm from the neck axis, so a 5-degree servo error moves it by 7 mm, 1 % of a short
+    // distance. Height and forward shift per radian of pitch, from the nominal chain.
+    double dh_dpitch = 0.0;
+    double dfoot_dpitch = 0.0;
 };
 
 struct Problem {
@@ -110,7 +116,9 @@ void fillCrossings(const Problem &pb, const std::vector<Placement> &placements, 
                  pb.field->crossingsAlongBearing(from, 0.0, kMaxCrossingMm)) {
                 if (c.distance_mm < kMinCrossingMm || c.incidence_rad < kMinIncidenceRad)
                     continue;
-                out.push_back({c.distance_mm, intern(cache, c.element)});
+                out.push_back({c.distance_mm,
+                               0.5 * pb.field->lineWidthMm() / std::sin(c.incidence_rad),
+                               intern(cache, c.element)});
             }
         }
     }
@@ -150,7 +158,14 @@ Assoc associate(const Problem &pb, const CrossingCache &cache, const Obs &o, dou
     double best_abs = std::numeric_limits<double>::infinity();
     const auto &cr = cache.per_sweep[std::size_t(o.sweep)][std::size_t(o.frame)];
     for (std::size_t k = 0; k < cr.size(); ++k) {
-        const double beta = std::atan2(o.h + dh, cr[k].distance_mm);
+        // The detector reports the midpoint of the paint's two edges in the image; perspective
+        // puts that slightly nearer than the image of the centre line (0.03 degrees at 0.6 m),
+        // so predict the same midpoint.
+        const double corr = predicted - o.a0; // the profile's pitch correction at this frame
+        const double h = o.h + dh + o.dh_dpitch * corr;
+        const double g = cr[k].distance_mm - o.dfoot_dpitch * corr;
+        const double beta = 0.5 * (std::atan2(h, g - cr[k].half_along_mm) +
+                                   std::atan2(h, g + cr[k].half_along_mm));
         const double r = beta - predicted;
         if (std::abs(r) < best_abs) {
             best_abs = std::abs(r);
@@ -712,11 +727,19 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             pb.present[std::size_t(c)] = true;
             pb.q_min[std::size_t(c)] = std::min(pb.q_min[std::size_t(c)], fr.reading.pitch_rad);
             pb.q_max[std::size_t(c)] = std::max(pb.q_max[std::size_t(c)], fr.reading.pitch_rad);
+            constexpr double kStep = 1e-4;
+            const HeadAngles up{fr.reading.yaw_rad, fr.reading.pitch_rad + kStep};
+            const HeadAngles down{fr.reading.yaw_rad, fr.reading.pitch_rad - kStep};
+            const Eigen::Vector3d cu = robotFromCamera(nominal, fr.camera, up).translation();
+            const Eigen::Vector3d cd = robotFromCamera(nominal, fr.camera, down).translation();
+            const Eigen::Vector2d view_dir(std::cos(fr.reading.yaw_rad), std::sin(fr.reading.yaw_rad));
+            const double dz = (cu.z() - cd.z()) / (2 * kStep);
+            const double dx = (cu - cd).head<2>().dot(view_dir) / (2 * kStep);
             for (std::size_t k = 0; k < fr.v_px.size(); ++k)
                 pb.obs.push_back({int(s), int(f), fr.camera, fr.reading.pitch_rad,
                                   fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad +
                                       fr.pixel_angle_rad[k],
-                                  fr.camera_height_mm});
+                                  fr.camera_height_mm, dz, dx});
         }
     }
     const int max_degree = options.degree ? *options.degree : options.max_degree;
@@ -750,6 +773,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 
     // 1. Coarse grid per sweep: placement candidates scored by the best constant bias.
     std::vector<Placement> best_grid(S);
+    std::vector<std::pair<double, Placement>> ranked; // first sweep's grid, for multi-start
     for (std::size_t s = 0; s < S; ++s) {
         const Placement nom = sweeps[s].nominal_placement;
         double best = std::numeric_limits<double>::infinity();
@@ -779,7 +803,24 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         best = cost;
                         best_grid[s] = trial[s];
                     }
+                    if (s == 0)
+                        ranked.push_back({cost, trial[s]});
                 }
+    }
+    // Heading and lateral offset can trade against each other; several starts guard against the
+    // simplex settling in the wrong basin. Distinct starts: at least one grid step apart.
+    std::sort(ranked.begin(), ranked.end(),
+              [](const auto &a, const auto &b) { return a.first < b.first; });
+    std::vector<Placement> starts;
+    for (const auto &[c, pl] : ranked) {
+        bool distinct = true;
+        for (const Placement &o : starts)
+            distinct = distinct && (std::hypot(pl.x_mm - o.x_mm, pl.y_mm - o.y_mm) > 0.3 * options.search_xy_mm ||
+                                    std::abs(pl.heading_rad - o.heading_rad) > 0.3 * options.search_heading_rad);
+        if (distinct)
+            starts.push_back(pl);
+        if (starts.size() >= (S == 1 ? 4u : 1u))
+            break;
     }
 
     // 2. Simplex refinement of all placements and the height offset, profile solved inside.
@@ -805,7 +846,22 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     };
     int evals = 0;
     bool converged = false;
-    Vec x = nelderMead(cost, x0, step, 900, tol, evals, converged);
+    Vec x = x0;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (const Placement &start : starts) {
+        Vec xs = x0;
+        xs.segment(0, 3) << start.x_mm, start.y_mm, start.heading_rad;
+        int e = 0;
+        bool conv = false;
+        Vec xr = nelderMead(cost, xs, step, 700, tol, e, conv);
+        evals += e;
+        const double c = cost(xr);
+        if (c < best_cost) {
+            best_cost = c;
+            x = xr;
+            converged = conv;
+        }
+    }
     // A restart from the optimum guards against a simplex that collapsed early.
     int evals2 = 0;
     bool converged2 = false;

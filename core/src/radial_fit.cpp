@@ -55,6 +55,8 @@ struct Problem {
     std::vector<std::array<std::vector<Eigen::Vector2d>, 2>> arms; // subsampled arm points
     std::vector<double> corner_sigma;
     std::vector<std::array<double, 2>> arm_sigma;
+    /// Per arm point 1, or 0 once rejected as an outlier (a trace that left its line).
+    std::vector<std::array<std::vector<double>, 2>> arm_weight;
     std::vector<int> row_of; // first residual row of each view
     int view_rows = 0;       // rows of all views
     int rows = 0;            // plus priors
@@ -202,7 +204,8 @@ void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraMode
             }
             Eigen::Vector2d foot, normal;
             footOnLine(x, pr.corner, pr.arm_point[std::size_t(k)], foot, normal);
-            out[i] = normal.dot(pts[j] - model.distort(foot)) / sa;
+            out[i] = pb.arm_weight[std::size_t(v)][std::size_t(k)][j] *
+                     normal.dot(pts[j] - model.distort(foot)) / sa;
         }
     }
 }
@@ -379,7 +382,7 @@ void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p)
             const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
             for (std::size_t j = 0; j < pts.size(); ++j) {
                 const Eigen::Vector2d &x = und[std::size_t(v)][std::size_t(k)][j];
-                if (!std::isfinite(x.x()))
+                if (!std::isfinite(x.x()) || pb.arm_weight[std::size_t(v)][std::size_t(k)][j] == 0.0)
                     continue;
                 Eigen::Vector2d foot, n;
                 footOnLine(x, pr.corner, pr.arm_point[std::size_t(k)], foot, n);
@@ -485,6 +488,8 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
         }
         pb.row_of.push_back(row);
         row += 2 + int(arms[0].size() + arms[1].size());
+        pb.arm_weight.push_back({std::vector<double>(arms[0].size(), 1.0),
+                                 std::vector<double>(arms[1].size(), 1.0)});
         pb.arms.push_back(std::move(arms));
         pb.arm_sigma.push_back(sig);
         pb.corner_sigma.push_back(std::max(kMinCornerSigmaPx, o.corner_sigma_px));
@@ -492,6 +497,38 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
     pb.view_rows = row;
     pb.rows = row + pb.priorCount();
     return pb;
+}
+
+// Rejects arm points whose residual is far beyond the arms' robust spread (MAD): traces that ran
+// onto another line or an occluder's edge. Returns how many were rejected.
+int rejectArmOutliers(Problem &pb, const Evaluation &e)
+{
+    std::vector<double> abs_px;
+    for (std::size_t v = 0; v < pb.arms.size(); ++v) {
+        int i = pb.row_of[v] + 2;
+        for (int k = 0; k < 2; ++k)
+            for (std::size_t j = 0; j < pb.arms[v][std::size_t(k)].size(); ++j, ++i)
+                if (pb.arm_weight[v][std::size_t(k)][j] > 0.0)
+                    abs_px.push_back(std::abs(e.r[i]) * pb.arm_sigma[v][std::size_t(k)]);
+    }
+    if (abs_px.size() < 10)
+        return 0;
+    std::nth_element(abs_px.begin(), abs_px.begin() + long(abs_px.size() / 2), abs_px.end());
+    const double mad = abs_px[abs_px.size() / 2];
+    const double limit = std::max(1.0, 5.0 * 1.4826 * mad);
+    int rejected = 0;
+    for (std::size_t v = 0; v < pb.arms.size(); ++v) {
+        int i = pb.row_of[v] + 2;
+        for (int k = 0; k < 2; ++k)
+            for (std::size_t j = 0; j < pb.arms[v][std::size_t(k)].size(); ++j, ++i) {
+                double &w = pb.arm_weight[v][std::size_t(k)][j];
+                if (w > 0.0 && std::abs(e.r[i]) * pb.arm_sigma[v][std::size_t(k)] > limit) {
+                    w = 0.0;
+                    ++rejected;
+                }
+            }
+    }
+    return rejected;
 }
 
 Result<Solution> solve(const std::vector<RadialObservation> &views, const RadialFitOptions &options)
@@ -503,7 +540,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     auto problem = makeProblem(views, options);
     if (!problem)
         return problem.error();
-    const Problem &pb = *problem;
+    Problem &pb = *problem;
 
     RadialFit fit;
     fit.model = options.model;
@@ -543,6 +580,23 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
             ++alternations;
             break;
         }
+    }
+    // With the lens roughly known, traces that left their line stand out; drop them and let the
+    // alternation settle again.
+    const int rejected = rejectArmOutliers(pb, evaluate(pb, p));
+    if (rejected > 0) {
+        cost = evaluate(pb, p).cost;
+        for (int extra = 0; extra < options.max_alternations; ++extra, ++alternations) {
+            solveDistortionLinear(pb, p);
+            (void)levenbergMarquardt(pb, p, no_k, 6);
+            const double next = evaluate(pb, p).cost;
+            const bool falling = next < cost * (1.0 - 1e-6);
+            cost = std::min(cost, next);
+            if (!falling)
+                break;
+        }
+        fit.warnings.push_back(std::to_string(rejected) +
+                               " arm points rejected as outliers (traces off their line)");
     }
     fit.alternation_iterations = alternations;
     fit.cost_after_alternation = cost;
@@ -609,6 +663,8 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
         for (int k = 0; k < 2; ++k) {
             const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
             for (std::size_t j = 0; j < pb.arms[std::size_t(v)][std::size_t(k)].size(); ++j, ++i) {
+                if (pb.arm_weight[std::size_t(v)][std::size_t(k)][j] == 0.0)
+                    continue;
                 const double r = e.r[i] * sa;
                 arm_sq += r * r;
                 exp_a += sa * sa;
@@ -668,8 +724,7 @@ double heldOutRms(const std::vector<RadialObservation> &train,
             }
         }
     }
-    double sum = 0.0;
-    int n = 0;
+    std::vector<double> res_px;
     for (const RadialObservation &o : test) {
         std::vector<RadialObservation> one{o};
         RadialFitOptions opt = options;
@@ -687,16 +742,29 @@ double heldOutRms(const std::vector<RadialObservation> &train,
         (void)levenbergMarquardt(*pb, p, free, 20);
         const Evaluation e = evaluate(*pb, p);
         const double sc = pb->corner_sigma[0];
-        sum += (e.r[0] * sc) * (e.r[0] * sc) + (e.r[1] * sc) * (e.r[1] * sc);
-        n += 2;
+        res_px.push_back(e.r[0] * sc);
+        res_px.push_back(e.r[1] * sc);
         int i = 2;
         for (int k = 0; k < 2; ++k)
             for (std::size_t j = 0; j < pb->arms[0][std::size_t(k)].size(); ++j, ++i) {
-                const double r = e.r[i] * pb->arm_sigma[0][std::size_t(k)];
-                sum += r * r;
-                ++n;
+                res_px.push_back(e.r[i] * pb->arm_sigma[0][std::size_t(k)]);
             }
     }
+    // The same outlier rule as the fit: traces off their line would otherwise dominate.
+    if (res_px.empty())
+        return -1.0;
+    std::vector<double> a;
+    for (double r : res_px)
+        a.push_back(std::abs(r));
+    std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
+    const double limit = std::max(1.0, 5.0 * 1.4826 * a[a.size() / 2]);
+    double sum = 0.0;
+    int n = 0;
+    for (double r : res_px)
+        if (std::abs(r) <= limit) {
+            sum += r * r;
+            ++n;
+        }
     return n > 0 ? std::sqrt(sum / n) : -1.0;
 }
 

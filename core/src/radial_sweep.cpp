@@ -1,6 +1,8 @@
 #include "hm/core/radial_sweep.h"
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <random>
 
@@ -37,6 +39,24 @@ std::array<int, 2> matchArms(const DetectedJunction &d, const std::array<Eigen::
             kArmAngleTolRad)
             return best;
     return order;
+}
+
+// Pixel distance from the corner to where arm k's paint ends, minus a margin for the nominal
+// model's error; unbounded when the end is outside the image or behind the camera.
+double armReachPx(const FieldModel &field, const CameraView &view, const Placement &placement,
+                  const Junction &corner, int k, const CornerPrediction &pred)
+{
+    double len = 0.0;
+    for (double s = 10.0; s < 12000.0; s += 10.0) {
+        if (field.signedDistanceToPaint(corner.position + s * corner.arms[std::size_t(k)]) >
+            -0.4 * field.lineWidthMm())
+            break;
+        len = s;
+    }
+    auto end = view.groundToPixel(placement.toRobot(corner.position + len * corner.arms[std::size_t(k)]));
+    if (!end || !view.inImage(*end))
+        return 1e18;
+    return 0.9 * (*end - pred.pixel).norm() - 15.0;
 }
 
 } // namespace
@@ -123,12 +143,12 @@ std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &f
     return best;
 }
 
-Result<SweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
+Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
                                             const HeadGeometry &geometry)
 {
-    SweepMeasurement m;
+    RadialSweepMeasurement m;
     std::vector<const FrameInfo *> frames;
     for (const FrameInfo &f : set.frames)
         if (f.camera == camera && f.purpose == Purpose::RadialSweep)
@@ -188,8 +208,16 @@ Result<SweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera
         o.arm_field_dir = {m.corner.arms[0], m.corner.arms[1]};
         o.corner_px = d.pixel;
         o.corner_sigma_px = d.sigma_px;
-        for (int k = 0; k < 2; ++k)
-            o.arm_px[std::size_t(k)] = d.arms[std::size_t(arms[std::size_t(k)])].points_px;
+        const CameraView nominal_view = viewOf(f);
+        for (int k = 0; k < 2; ++k) {
+            // A trace may run on past the arm's end into the next line at a junction; keep only
+            // points well short of where the field says the arm's paint ends.
+            const double reach = armReachPx(field, nominal_view, f.placement->placement, m.corner, k,
+                                            predictions[v]);
+            for (const Eigen::Vector2d &p : d.arms[std::size_t(arms[std::size_t(k)])].points_px)
+                if ((p - d.pixel).norm() <= reach)
+                    o.arm_px[std::size_t(k)].push_back(p);
+        }
         m.views.push_back(std::move(o));
     }
     return m;
@@ -245,6 +273,126 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
             out.push_back(std::move(o));
     }
     return out;
+}
+
+Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> &dirs,
+                                                 const std::optional<RobotConfig> &existing,
+                                                 const std::function<void(int, int)> &progress)
+{
+    if (dirs.empty())
+        return makeError("intrinsic fit: no image set given");
+    IntrinsicCalibration cal;
+    if (existing)
+        cal.config = *existing;
+    std::vector<ImageSet> sets;
+    for (const std::string &d : dirs) {
+        auto set = ImageSet::read(d);
+        if (!set)
+            return set.error();
+        if (cal.config.robot_id.empty())
+            cal.config.robot_id = set->robot_id;
+        sets.push_back(std::move(*set));
+    }
+    int total = 0;
+    for (const ImageSet &s : sets)
+        for (const FrameInfo &f : s.frames)
+            total += f.purpose == Purpose::RadialSweep ? 1 : 0;
+    if (total == 0)
+        return makeError("intrinsic fit: none of the image sets has radial-sweep frames");
+
+    int done = 0;
+    Provenance prov;
+    prov.fit = "intrinsic";
+#ifdef HM_VERSION
+    prov.tool_version = HM_VERSION;
+#endif
+    {
+        const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+        char buf[32];
+        std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+        prov.date_utc = buf;
+    }
+    for (const std::string &d : dirs) {
+        auto digest = imageSetDigest(d);
+        if (digest)
+            prov.imageset_digests.push_back(*digest);
+    }
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        CameraIntrinsicResult res;
+        res.camera = cam;
+        std::vector<RadialObservation> views;
+        std::optional<Intrinsics> start;
+        for (std::size_t i = 0; i < sets.size(); ++i) {
+            const ImageSet &set = sets[i];
+            auto field = FieldModel::preset(set.field_preset);
+            if (!field)
+                return Error{set.dir + ": " + field.message()};
+            int w = 640, h = 480;
+            for (const FrameInfo &f : set.frames)
+                if (f.camera == cam && f.purpose == Purpose::RadialSweep) {
+                    w = f.width;
+                    h = f.height;
+                    break;
+                }
+            Intrinsics nominal = naoV6NominalIntrinsics(w, h);
+            const auto &lens = cal.config.camera(cam).lens;
+            if (lens && lens->intrinsics.width == w && lens->intrinsics.height == h)
+                nominal = lens->intrinsics;
+            if (!start)
+                start = nominal;
+            auto m = measureRadialSweep(set, cam, *field, int(i), nominal);
+            if (!m)
+                return m.error();
+            res.frames += m->frames;
+            done += m->frames;
+            if (progress && m->frames > 0)
+                progress(done, total);
+            for (auto &p : m->problems)
+                res.problems.push_back(set.dir + "/" + p);
+            for (auto &v : m->views)
+                views.push_back(std::move(v));
+        }
+        if (res.frames == 0)
+            continue;
+        RadialFitOptions options;
+        options.camera = cam;
+        options.initial = *start;
+        auto choice = fitRadialChoosingModel(views, options, 3);
+        if (!choice) {
+            cal.problems.push_back(toString(cam) + " camera: " + choice.message());
+            continue;
+        }
+        res.choice = std::move(*choice);
+        const RadialFit &fit = res.choice.chosen;
+        LensCalibration lc;
+        lc.intrinsics = fit.intrinsics;
+        lc.distortion = fit.distortion;
+        lc.intrinsics_std = fit.intrinsics_std;
+        lc.k_u_std = fit.k_u_std;
+        lc.k_v_std = fit.k_v_std;
+        lc.rms_px = fit.rms_px;
+        lc.views = fit.views;
+        cal.config.camera(cam).lens = lc;
+        prov.figures[toString(cam) + "_rms_px"] = fit.rms_px;
+        prov.figures[toString(cam) + "_arm_rms_px"] = fit.arm_rms_px;
+        prov.figures[toString(cam) + "_cv_rms_px"] = fit.cv_rms_px;
+        prov.figures[toString(cam) + "_views"] = fit.views;
+        cal.cameras.push_back(std::move(res));
+    }
+    if (cal.cameras.empty()) {
+        std::string why = "intrinsic fit: no camera could be calibrated";
+        for (const auto &p : cal.problems)
+            why += "; " + p;
+        return makeError(why);
+    }
+    // One provenance entry per fit kind: a re-fit replaces the previous intrinsic entry.
+    std::vector<Provenance> kept;
+    for (const Provenance &p : cal.config.provenance)
+        if (p.fit != "intrinsic")
+            kept.push_back(p);
+    kept.push_back(prov);
+    cal.config.provenance = kept;
+    return cal;
 }
 
 } // namespace hm

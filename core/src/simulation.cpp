@@ -1,6 +1,7 @@
 #include "hm/core/simulation.h"
 
 #include "hm/core/camera_offset.h"
+#include "hm/core/capture_plan.h"
 #include "hm/core/field_model.h"
 #include "hm/core/head_aiming.h"
 #include "hm/core/renderer.h"
@@ -15,89 +16,8 @@ namespace hm {
 
 namespace {
 
-// Ground distances at which a pitch-sweep frame is worth taking: the centre column must meet the
-// ground where field lines can be measured.
-constexpr double kSweepMinDistanceMm = 300.0;
-constexpr double kSweepMaxDistanceMm = 5000.0;
+// Pitch step of the validation plan's held-out sweeps (the calibration sweep's default step).
 constexpr double kSweepStepRad = degToRad(1.0);
-
-// Distance of the image centre's ray on the ground, nominal kinematics and pinhole.
-std::optional<double> centreDistance(const SimTruth &truth, CameraId camera, const HeadAngles &a)
-{
-    const Intrinsics &size = truth.camera(camera).intrinsics;
-    const CameraModel pinhole(naoV6NominalIntrinsics(size.width, size.height));
-    const CameraView view(pinhole, robotFromCamera(truth.nominal_geometry, camera, a));
-    const Intrinsics &in = pinhole.intrinsics();
-    const GroundPoint g = view.pixelToGround({in.u0, in.v0});
-    if (!g.onGround())
-        return std::nullopt;
-    return g.distance_mm;
-}
-
-std::vector<PlannedShot> pitchSweep(const SimTruth &truth, double yaw_rad, double offset_rad)
-{
-    const HeadLimits limits;
-    std::vector<PlannedShot> shots;
-    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
-        for (double p = limits.min_pitch_rad + offset_rad; p <= limits.max_pitch_rad;
-             p += kSweepStepRad) {
-            const HeadAngles a{yaw_rad, p};
-            const auto d = centreDistance(truth, cam, a);
-            if (d && *d >= kSweepMinDistanceMm && *d <= kSweepMaxDistanceMm)
-                shots.push_back({cam, a});
-        }
-    }
-    return shots;
-}
-
-// The junction of the wanted type nearest to the robot's line of sight, 800..3500 mm ahead, as the
-// team would pick it from the nominal placement.
-std::optional<Junction> targetJunction(const FieldModel &field, const Placement &nominal,
-                                       std::optional<JunctionType> type)
-{
-    std::optional<Junction> best;
-    double best_score = 1e18;
-    for (const Junction &j : field.junctions()) {
-        if (type && j.type != *type)
-            continue;
-        const Eigen::Vector2d r = nominal.toRobot(j.position);
-        const double d = r.norm();
-        const double bearing = std::atan2(r.y(), r.x());
-        if (d < 800.0 || d > 3500.0 || std::abs(bearing) > degToRad(100.0))
-            continue;
-        const double score = std::abs(bearing) * 2000.0 + d;
-        if (score < best_score) {
-            best_score = score;
-            best = j;
-        }
-    }
-    return best;
-}
-
-Result<std::vector<PlannedShot>> aimedGrid(const SimTruth &truth, const Junction &target,
-                                           const std::vector<Eigen::Vector2d> &fractions)
-{
-    std::vector<PlannedShot> shots;
-    const Eigen::Vector2d r = truth.nominal_placement.toRobot(target.position);
-    const Eigen::Vector3d p(r.x(), r.y(), 0.0);
-    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
-        // The planner knows the nominal camera only, as a team does before calibrating.
-        const Intrinsics &size = truth.camera(cam).intrinsics;
-        const Intrinsics in = naoV6NominalIntrinsics(size.width, size.height);
-        const CameraModel pinhole(in);
-        HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
-        for (const Eigen::Vector2d &f : fractions) {
-            const Eigen::Vector2d px(in.u0 + f.x() * 0.5 * in.width,
-                                     in.v0 + f.y() * 0.5 * in.height);
-            auto a = aimCamera(truth.nominal_geometry, pinhole, cam, p, px, start);
-            if (a)
-                shots.push_back({cam, *a});
-        }
-    }
-    if (shots.empty())
-        return makeError("no head angles bring the target junction into either camera");
-    return shots;
-}
 
 } // namespace
 
@@ -189,72 +109,23 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
     auto field = FieldModel::preset(truth.field_preset);
     if (!field)
         return field.error();
-    switch (plan) {
-    case Plan::PitchSweep: {
-        // Straight ahead at every step, and coarser sweeps looking left and right: lines met
-        // obliquely make the placement's heading and lateral offset observable.
-        auto shots = pitchSweep(truth, 0.0, 0.0);
-        for (double yaw : {degToRad(-25.0), degToRad(25.0)}) {
-            auto side = pitchSweep(truth, yaw, 0.0);
-            for (std::size_t i = 0; i < side.size(); i += 2)
-                shots.push_back(side[i]);
-        }
-        if (shots.empty())
-            return makeError("pitch-sweep: no head pitch puts the image centre on the ground");
-        return shots;
-    }
-    case Plan::Validation: {
-        // Held-out views: pitch offset by half a sweep step, looking slightly left and right too.
-        std::vector<PlannedShot> shots;
-        for (int station : {0, 1}) {
-            const SimTruth at = stationTruth(truth, station);
-            for (double yaw : {degToRad(-15.0), 0.0, degToRad(15.0)}) {
-                auto s = pitchSweep(at, yaw, 0.5 * kSweepStepRad);
-                for (std::size_t i = 0; i < s.size(); i += 3) {
-                    s[i].station = station;
-                    shots.push_back(s[i]);
-                }
+    if (plan != Plan::Validation)
+        return planCapture(plan, *field, truth.nominal_placement, truth.nominal_geometry,
+                           truth.top.intrinsics, truth.bottom.intrinsics);
+    // Held-out views: pitch offset by half a sweep step, looking slightly left and right too.
+    std::vector<PlannedShot> shots;
+    for (int station : {0, 1}) {
+        const SimTruth at = stationTruth(truth, station);
+        for (double yaw : {degToRad(-15.0), 0.0, degToRad(15.0)}) {
+            auto s = pitchSweepShots(at.nominal_geometry, at.top.intrinsics, at.bottom.intrinsics,
+                                     yaw, 0.5 * kSweepStepRad, kSweepStepRad);
+            for (std::size_t i = 0; i < s.size(); i += 3) {
+                s[i].station = station;
+                shots.push_back(s[i]);
             }
         }
-        return shots;
     }
-    case Plan::Offset: {
-        // The same field mark centred in each camera, plus the small detours a closed loop makes
-        // on its way there.
-        auto mark = offsetTargetMark(*field, truth.nominal_placement);
-        if (!mark)
-            return makeError("offset: no field mark 1-3.5 m in front of the nominal placement");
-        Junction target;
-        target.position = *mark;
-        std::vector<Eigen::Vector2d> f = {{0, 0}, {0, 0}, {0, 0}};
-        for (double fy : {-0.1, 0.0, 0.1})
-            for (double fx : {-0.1, 0.0, 0.1})
-                if (fx != 0.0 || fy != 0.0)
-                    f.emplace_back(fx, fy);
-        return aimedGrid(truth, target, f);
-    }
-    case Plan::RadialSweep: {
-        auto j = targetJunction(*field, truth.nominal_placement, JunctionType::L);
-        if (!j)
-            return makeError("radial-sweep: no L corner 0.8-3.5 m in front of the nominal placement");
-        // Centre first, then radii spread to the corners, both axes, both signs.
-        std::vector<Eigen::Vector2d> f = {{0, 0}};
-        for (double fy : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
-            for (double fx : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
-                if (fx != 0.0 || fy != 0.0)
-                    f.emplace_back(fx, fy);
-        return aimedGrid(truth, *j, f);
-    }
-    case Plan::Colour: {
-        std::vector<PlannedShot> shots;
-        for (double yaw : {-60.0, -30.0, 0.0, 30.0, 60.0})
-            for (double pitch : {-10.0, 5.0, 20.0})
-                for (CameraId cam : {CameraId::Top, CameraId::Bottom})
-                    shots.push_back({cam, {degToRad(yaw), degToRad(pitch)}});
-        return shots;
-    }
-    }
-    return makeError("unknown plan");
+    return shots;
 }
 
 Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::string &dir,

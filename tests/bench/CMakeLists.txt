@@ -4,6 +4,10 @@ add_executable(bench_renderer bench_renderer.cpp)
 target_link_libraries(bench_renderer PRIVATE hm::core benchmark::benchmark hm_warnings)
 target_compile_definitions(bench_renderer PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
 
+add_executable(bench_intrinsic bench_intrinsic.cpp)
+target_link_libraries(bench_intrinsic PRIVATE hm::core benchmark::benchmark hm_warnings)
+target_compile_definitions(bench_intrinsic PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
+
 add_executable(bench_colour bench_colour.cpp)
 target_link_libraries(bench_colour PRIVATE hm::core benchmark::benchmark hm_warnings)
 target_compile_definitions(bench_colour PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")

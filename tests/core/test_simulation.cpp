@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <unistd.h>
+
 using namespace hm;
 namespace fs = std::filesystem;
 
@@ -15,7 +17,9 @@ namespace {
 
 fs::path freshDir(const std::string &name)
 {
-    const fs::path p = fs::temp_directory_path() / ("hm_test_simulation_" + name);
+    // Unique per process: two test runs on one machine must not share folders.
+    const fs::path p = fs::temp_directory_path() /
+                       ("hm_test_simulation_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(p);
     return p;
 }

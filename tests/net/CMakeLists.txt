@@ -19,3 +19,14 @@ target_compile_definitions(test_net_ssh PRIVATE HM_CLI="$<TARGET_FILE:hmanager-c
 add_dependencies(test_net_ssh hmanager-cli)
 gtest_discover_tests(test_net_ssh DISCOVERY_TIMEOUT 60
     PROPERTIES FIXTURES_REQUIRED sshd ENVIRONMENT "HM_TEST_SSHD_DIR=${HM_SSHD_DIR}" TIMEOUT 120)
+
+# End to end: calibrate a simulated robot over the protocol, push the result over SSH, check the
+# simulator reloaded it and the fit matches its truth (about 1-2 minutes of rendering).
+add_executable(test_net_calibrate_e2e test_calibrate_e2e.cpp)
+target_link_libraries(test_net_calibrate_e2e PRIVATE hm::net hm_warnings GTest::gtest_main)
+target_compile_definitions(test_net_calibrate_e2e PRIVATE HM_CLI="$<TARGET_FILE:hmanager-cli>"
+    HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>")
+add_dependencies(test_net_calibrate_e2e hmanager-cli hm-robot-sim)
+add_test(NAME test_net_calibrate_e2e COMMAND test_net_calibrate_e2e)
+set_tests_properties(test_net_calibrate_e2e PROPERTIES FIXTURES_REQUIRED sshd RUN_SERIAL TRUE
+    TIMEOUT 300 ENVIRONMENT "HM_TEST_SSHD_DIR=${HM_SSHD_DIR};HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")

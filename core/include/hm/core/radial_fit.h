@@ -61,7 +61,7 @@ struct RadialFitOptions {
     /// Use the arms' traced centre lines (plumb-line information) besides the corner pixel.
     bool use_arms = true;
     /// Arm points kept per arm and view (evenly spaced): enough for the curvature, bounded cost.
-    int max_arm_points = 24;
+    int max_arm_points = 60;
     int min_views = 12;
 };
 

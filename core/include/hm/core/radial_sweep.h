@@ -5,9 +5,12 @@
 #include "hm/core/imageset.h"
 #include "hm/core/radial_fit.h"
 #include "hm/core/result.h"
+#include "hm/core/robot_config.h"
 #include "hm/core/sim_truth.h"
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,14 +38,14 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
 /// The radial-sweep views of one camera in an image set, measured: detection, tracking, arms
 /// matched to the field arms. Problems (lost corner, unreadable frame) are listed by frame and the
 /// view is left out.
-struct SweepMeasurement {
+struct RadialSweepMeasurement {
     std::vector<RadialObservation> views;
     std::vector<std::string> problems;
     Junction corner; ///< the field corner the sweep centred
     int frames = 0;  ///< radial-sweep frames of that camera in the set
 };
 
-Result<SweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
+Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
                                             const HeadGeometry &geometry = HeadGeometry::naoNominal());
@@ -60,5 +63,27 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
 /// prediction lies nearest the image centre of the first (centred) view.
 std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
                                     const Placement &placement);
+
+/// The intrinsic adjust of one camera from radial sweeps.
+struct CameraIntrinsicResult {
+    CameraId camera = CameraId::Bottom;
+    RadialModelChoice choice;
+    int frames = 0;                    ///< radial-sweep frames of this camera
+    std::vector<std::string> problems; ///< lost corners, unreadable frames
+};
+
+/// The intrinsic adjust from image sets: every radial-sweep frame of each camera measured
+/// (each set one sweep), both models fitted and cross-validated per camera, the chosen lens
+/// written into the configuration (over `existing`, keeping everything else). Starts from the
+/// existing configuration's pinhole when it has one for the frame size, else the nominal Nao V6.
+struct IntrinsicCalibration {
+    RobotConfig config;
+    std::vector<CameraIntrinsicResult> cameras;
+    std::vector<std::string> problems;
+};
+
+Result<IntrinsicCalibration> calibrateIntrinsics(
+    const std::vector<std::string> &dirs, const std::optional<RobotConfig> &existing,
+    const std::function<void(int, int)> &progress = {});
 
 } // namespace hm

@@ -1,0 +1,425 @@
+// hmanager-cli calibrate --robot HOST[:PORT] --placement NAME|X,Y,HEADING --out CONFIG.xml
+// [--json] [--save-set DIR] [--field PRESET] [--config EXISTING.xml] [--pitch-step DEG]
+//
+// The extrinsic adjust against a live robot, headless: the pitch sweep with the head driven over
+// the robot protocol, the top/bottom offset by closed-loop centring of a field mark (core's
+// centreAndMeasureOffset through LinkCameraHead), the radial sweep of an L corner when one is in
+// reach; every frame is saved with the robot's readings into one image set, which is then fitted
+// exactly as `fit intrinsic` and `fit extrinsic` would fit it.
+#include "cli_common.h"
+#include "extrinsic_json.h"
+
+#include "hm/core/capture_plan.h"
+#include "hm/core/extrinsic_calibration.h"
+#include "hm/core/imageset.h"
+#include "hm/core/radial_sweep.h"
+#include "hm/core/units.h"
+#include "hm/net/link_camera_head.h"
+#include "hm/net/robot_client.h"
+
+#include <QJsonArray>
+#include <QTemporaryDir>
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+
+namespace hmcli {
+
+namespace {
+
+const QString kCmd = QStringLiteral("calibrate");
+constexpr quint16 kDefaultRobotPort = 5710; // hm-robot-sim's default
+constexpr int kConnectTimeoutMs = 15000;
+
+bool parseRobot(const QString &text, QString &host, quint16 &port, QString &error)
+{
+    const int colon = text.lastIndexOf(':');
+    host = colon < 0 ? text : text.left(colon);
+    port = kDefaultRobotPort;
+    if (colon >= 0) {
+        bool ok = false;
+        const uint p = text.mid(colon + 1).toUInt(&ok);
+        if (!ok || p == 0 || p > 65535) {
+            error = "--robot " + text + ": the port must be 1..65535";
+            return false;
+        }
+        port = quint16(p);
+    }
+    if (host.isEmpty()) {
+        error = "--robot " + text + ": no host";
+        return false;
+    }
+    return true;
+}
+
+// NAME: a mark of the field file, facing the opponent goal (heading 0); or X,Y,HEADING (mm, mm,
+// degrees).
+std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
+                                            QString &error)
+{
+    const QStringList parts = text.split(',');
+    if (parts.size() == 3) {
+        bool ok[3] = {false, false, false};
+        const double x = parts[0].trimmed().toDouble(&ok[0]);
+        const double y = parts[1].trimmed().toDouble(&ok[1]);
+        const double heading = parts[2].trimmed().toDouble(&ok[2]);
+        if (!ok[0] || !ok[1] || !ok[2]) {
+            error = "--placement " + text + ": expected X_MM,Y_MM,HEADING_DEG";
+            return std::nullopt;
+        }
+        return hm::Placement{x, y, hm::degToRad(heading)};
+    }
+    QStringList names;
+    for (const hm::FieldMark &m : field.marks()) {
+        if (qstr(m.name) == text)
+            return hm::Placement{m.centre.x(), m.centre.y(), 0.0};
+        names << qstr(m.name);
+    }
+    error = "--placement " + text + ": neither X,Y,HEADING nor a mark of the field (" +
+            names.join(", ") + ")";
+    return std::nullopt;
+}
+
+// Saves every frame it is shown into the image set, as the purpose currently being captured.
+class SetRecorder
+{
+public:
+    SetRecorder(hm::ImageSetWriter &writer, const hm::Placement &nominal, std::string robot_id)
+        : m_writer(writer), m_nominal(nominal), m_robotId(std::move(robot_id))
+    {
+    }
+    void setPurpose(hm::Purpose purpose) { m_purpose = purpose; }
+    void record(const hm::net::Image &image)
+    {
+        if (!m_status)
+            return;
+        auto yuyv = hm::net::imageToYuyv(image);
+        if (!yuyv) {
+            m_status = hm::Status(yuyv.error());
+            return;
+        }
+        hm::FrameInfo info;
+        info.camera = image.camera;
+        info.head = image.head; // the robot's readings, encoder noise included
+        info.camera_height_mm = image.camera_height_mm;
+        info.timestamp_s = image.timestamp_s;
+        info.robot_id = m_robotId;
+        info.placement = hm::FramePlacement{m_nominal, hm::PlacementKind::Nominal};
+        info.purpose = m_purpose;
+        info.format = hm::ImageFormat::Yuyv;
+        m_status = m_writer.addFrame(info, *yuyv);
+        if (m_status)
+            ++m_counts[m_purpose];
+    }
+    const hm::Status &status() const { return m_status; }
+    int count(hm::Purpose purpose) const
+    {
+        auto it = m_counts.find(purpose);
+        return it == m_counts.end() ? 0 : it->second;
+    }
+
+private:
+    hm::ImageSetWriter &m_writer;
+    hm::Placement m_nominal;
+    std::string m_robotId;
+    hm::Purpose m_purpose = hm::Purpose::Free;
+    hm::Status m_status;
+    std::map<hm::Purpose, int> m_counts;
+};
+
+// Drives the head through the shots and grabs each; the recorder sees every frame. Shots with the
+// same head angles are taken one after the other so the head moves once for both cameras.
+hm::Status captureShots(hm::net::LinkCameraHead &head, std::vector<hm::PlannedShot> shots,
+                        const SetRecorder &recorder, const QString &label, bool quiet)
+{
+    std::stable_sort(shots.begin(), shots.end(), [](const hm::PlannedShot &a, const hm::PlannedShot &b) {
+        if (a.command.yaw_rad != b.command.yaw_rad)
+            return a.command.yaw_rad < b.command.yaw_rad;
+        return a.command.pitch_rad < b.command.pitch_rad;
+    });
+    Progress progress(label, quiet);
+    const int total = int(shots.size());
+    for (int i = 0; i < total; ++i) {
+        const hm::PlannedShot &shot = shots[std::size_t(i)];
+        auto moved = head.moveHead(shot.command);
+        if (!moved)
+            return hm::Status(moved.error());
+        auto grab = head.grab(shot.camera);
+        if (!grab)
+            return hm::Status(grab.error());
+        if (!recorder.status())
+            return recorder.status();
+        progress.update(i + 1, total);
+    }
+    progress.finish();
+    return {};
+}
+
+hm::CameraModel lensFor(const std::optional<hm::RobotConfig> &config, hm::CameraId camera,
+                        int width, int height)
+{
+    if (config) {
+        const auto &lens = config->camera(camera).lens;
+        if (lens && lens->intrinsics.width == width && lens->intrinsics.height == height)
+            return hm::CameraModel(lens->intrinsics, lens->distortion);
+    }
+    return hm::CameraModel(hm::naoV6NominalIntrinsics(width, height));
+}
+
+} // namespace
+
+int runCalibrate(const QStringList &args)
+{
+    QCommandLineParser parser;
+    const QCommandLineOption robotOpt("robot", "Robot to calibrate (robot protocol; default port "
+                                               "5710, hm-robot-sim's).", "HOST[:PORT]");
+    const QCommandLineOption placementOpt(
+        "placement", "Where the robot was put down: a mark of the field file (e.g. own-penalty-mark, "
+                     "facing the opponent goal) or X,Y,HEADING in mm, mm, degrees.", "NAME|X,Y,HEADING");
+    const QCommandLineOption outOpt("out", "Configuration to write.", "CONFIG.xml");
+    const QCommandLineOption saveOpt("save-set", "Save the frames used as an image set in DIR "
+                                                 "(default: a new temporary folder, kept).", "DIR");
+    const QCommandLineOption overwriteOpt("overwrite", "Replace an image set already in --save-set.");
+    const QCommandLineOption fieldOpt("field", "Field preset the robot stands on.", "PRESET", "spl2012");
+    const QCommandLineOption configOpt("config", "The robot's current configuration: its lens "
+                                                 "calibrations are used and its other parts kept.",
+                                       "EXISTING.xml");
+    const QCommandLineOption stepOpt("pitch-step", "Pitch step of the sweep in degrees (0.25..5). "
+                                                   "Coarser is faster, with fewer profile points.",
+                                     "DEG", "1");
+    const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
+    const QCommandLineOption quietOpt("quiet", "No progress output.");
+    parser.addOptions({robotOpt, placementOpt, outOpt, saveOpt, overwriteOpt, fieldOpt, configOpt,
+                       stepOpt, jsonOpt, quietOpt});
+    int exit = kOk;
+    if (!parseCommand(parser, args, kCmd,
+                      "Calibrate a live robot: pitch sweep, top/bottom offset by closed-loop "
+                      "centring and radial sweep over the robot link, then the fits.", exit))
+        return exit;
+    if (!parser.positionalArguments().isEmpty())
+        return usage(kCmd, "unexpected argument '" + parser.positionalArguments().first() + "'");
+    for (const QCommandLineOption *required : {&robotOpt, &placementOpt, &outOpt})
+        if (!parser.isSet(*required))
+            return usage(kCmd, "--" + required->names().first() + " is required");
+    QString host, error;
+    quint16 port = 0;
+    if (!parseRobot(parser.value(robotOpt), host, port, error))
+        return usage(kCmd, error);
+    bool ok = false;
+    const double step_deg = parser.value(stepOpt).toDouble(&ok);
+    if (!ok || step_deg < 0.25 || step_deg > 5.0)
+        return usage(kCmd, "--pitch-step needs 0.25..5 degrees, got '" + parser.value(stepOpt) + "'");
+    auto field = hm::FieldModel::preset(str(parser.value(fieldOpt)));
+    if (!field)
+        return usage(kCmd, qstr(field.message()));
+    const auto nominal = parsePlacement(parser.value(placementOpt), *field, error);
+    if (!nominal)
+        return usage(kCmd, error);
+    std::optional<hm::RobotConfig> existing;
+    if (parser.isSet(configOpt)) {
+        auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
+        if (!c)
+            return fail(kCmd, qstr(c.message()));
+        existing = *c;
+    }
+    const bool quiet = parser.isSet(quietOpt);
+    auto note = [quiet](const QString &line) {
+        if (!quiet)
+            std::fprintf(stderr, "calibrate: %s\n", qPrintable(line));
+    };
+    std::vector<std::string> warnings;
+
+    hm::net::RobotClient client;
+    client.connectToRobot(host, port);
+    hm::net::RobotLink link(client);
+    auto hello = link.waitConnected(kConnectTimeoutMs);
+    if (!hello)
+        return fail(kCmd, QStringLiteral("robot %1:%2: %3").arg(host).arg(port).arg(qstr(hello.message())));
+    const std::string robot_id = str(hello->robot_id);
+    hm::Intrinsics size[2]; // [0] top, [1] bottom; 640x480 unless the robot says otherwise
+    for (hm::Intrinsics &s : size) {
+        s.width = 640;
+        s.height = 480;
+    }
+    for (const hm::net::CameraInfo &c : hello->cameras) {
+        hm::Intrinsics &s = size[c.camera == hm::CameraId::Top ? 0 : 1];
+        s.width = c.width;
+        s.height = c.height;
+    }
+    // The image set: --save-set, else a temporary folder that is kept (its path is reported).
+    QString set_dir = parser.value(saveOpt);
+    if (set_dir.isEmpty()) {
+        QTemporaryDir tmp(QDir::tempPath() + "/hm-calibrate-XXXXXX");
+        if (!tmp.isValid())
+            return fail(kCmd, "cannot create a temporary folder for the image set: " + tmp.errorString());
+        tmp.setAutoRemove(false);
+        set_dir = tmp.path();
+    }
+
+    note(QStringLiteral("connected to %1 (%2:%3); frames go to %4")
+             .arg(hello->robot_id, host).arg(port).arg(set_dir));
+
+    const hm::HeadGeometry geometry = hm::HeadGeometry::naoNominal();
+    hm::CapturePlanOptions plan_options;
+    plan_options.pitch_step_rad = hm::degToRad(step_deg);
+    auto sweep = hm::planCapture(hm::Plan::PitchSweep, *field, *nominal, geometry, size[0], size[1],
+                                 plan_options);
+    if (!sweep)
+        return fail(kCmd, qstr(sweep.message()));
+    auto radial = hm::planCapture(hm::Plan::RadialSweep, *field, *nominal, geometry, size[0], size[1]);
+    if (!radial)
+        warnings.push_back(radial.message() + ": radial sweep skipped, the lens of --config (else "
+                                              "the nominal Nao V6 lens) is used");
+
+    auto writer = hm::ImageSetWriter::create(str(set_dir), str(parser.value(fieldOpt)), robot_id,
+                                             parser.isSet(overwriteOpt));
+    if (!writer)
+        return fail(kCmd, qstr(writer.message()));
+    SetRecorder recorder(*writer, *nominal, robot_id);
+    hm::net::LinkCameraHead head(link);
+    head.setFrameObserver([&recorder](const hm::net::Image &image, const cv::Mat &) { recorder.record(image); });
+
+    // 1. Pitch sweep.
+    recorder.setPurpose(hm::Purpose::PitchSweep);
+    hm::Status st = captureShots(head, *sweep, recorder, "calibrate: pitch sweep", quiet);
+    if (!st)
+        return fail(kCmd, "pitch sweep: " + qstr(st.message()));
+
+    // 2. Top/bottom offset: the closed loop on the mark ahead; every view it takes is saved, so the
+    //    fit below measures the offset from them with the refined placement and profile.
+    recorder.setPurpose(hm::Purpose::Offset);
+    hm::OffsetModel loop_model;
+    loop_model.nominal = geometry;
+    loop_model.top_lens = lensFor(existing, hm::CameraId::Top, size[0].width, size[0].height);
+    loop_model.bottom_lens = lensFor(existing, hm::CameraId::Bottom, size[1].width, size[1].height);
+    loop_model.placement = *nominal;
+    std::optional<hm::OffsetResult> live_offset;
+    const auto mark = hm::offsetTargetMark(*field, *nominal);
+    if (!mark) {
+        warnings.push_back("no field mark 1-3.5 m ahead of the placement: the top/bottom offset comes "
+                           "from the sweep alone");
+    } else {
+        note(QStringLiteral("centring the mark at (%1, %2) mm in each camera")
+                 .arg(mark->x(), 0, 'f', 0).arg(mark->y(), 0, 'f', 0));
+        auto loop = hm::centreAndMeasureOffset(head, *field, loop_model, *mark);
+        if (!recorder.status())
+            return fail(kCmd, "offset: " + qstr(recorder.status().message()));
+        if (loop) {
+            live_offset = *loop;
+        } else {
+            // The loop lost the mark (or did not converge): take the planned views around it
+            // instead; the fit centres them virtually.
+            warnings.push_back("closed loop: " + loop.message() + "; the planned offset views were "
+                                                                  "taken instead");
+            auto planned = hm::planCapture(hm::Plan::Offset, *field, *nominal, geometry, size[0], size[1]);
+            if (planned) {
+                st = captureShots(head, *planned, recorder, "calibrate: offset views", quiet);
+                if (!st)
+                    return fail(kCmd, "offset: " + qstr(st.message()));
+            }
+        }
+    }
+
+    // 3. Radial sweep of an L corner, for the intrinsic fit.
+    if (radial) {
+        recorder.setPurpose(hm::Purpose::RadialSweep);
+        st = captureShots(head, *radial, recorder, "calibrate: radial sweep", quiet);
+        if (!st)
+            return fail(kCmd, "radial sweep: " + qstr(st.message()));
+    }
+    auto set = writer->finish();
+    if (!set)
+        return fail(kCmd, qstr(set.message()));
+    client.disconnectFromRobot();
+
+    // 4. The fits, from the saved set: intrinsic first (its lens turns pixels into angles), then
+    //    extrinsic.
+    std::optional<hm::RobotConfig> lens_config = existing;
+    QJsonObject intrinsic;
+    intrinsic["radial_frames"] = recorder.count(hm::Purpose::RadialSweep);
+    if (recorder.count(hm::Purpose::RadialSweep) > 0) {
+        Progress progress("calibrate: fit intrinsic", quiet);
+        auto in = hm::calibrateIntrinsics({str(set_dir)}, existing,
+                                          [&](int done, int total) { progress.update(done, total); });
+        progress.finish();
+        if (in) {
+            lens_config = in->config;
+            intrinsic["status"] = "fitted";
+            for (const std::string &p : in->problems)
+                warnings.push_back("intrinsic: " + p);
+        } else {
+            intrinsic["status"] = "failed";
+            intrinsic["reason"] = qstr(in.message());
+            warnings.push_back("intrinsic fit failed (" + in.message() + "): the lens of --config (else "
+                                                                          "the nominal lens) is used");
+        }
+    } else {
+        intrinsic["status"] = "skipped";
+    }
+
+    hm::ExtrinsicRunOptions options;
+    options.tool_version = HM_VERSION;
+    Progress progress("calibrate: fit extrinsic", quiet);
+    options.progress = [&progress](const std::string &, int done, int total) { progress.update(done, total); };
+    auto cal = hm::calibrateExtrinsicFromSets({str(set_dir)}, lens_config ? &*lens_config : nullptr, options);
+    progress.finish();
+    if (!cal)
+        return fail(kCmd, "fit (image set " + set_dir + " kept): " + qstr(cal.message()));
+    const hm::Status saved = cal->config.write(str(parser.value(outOpt)));
+    if (!saved)
+        return fail(kCmd, qstr(saved.message()));
+    cal->warnings.insert(cal->warnings.begin(), warnings.begin(), warnings.end());
+
+    const hm::ExtrinsicFit &f = cal->fit;
+    const hm::Placement &pl = f.placements.front();
+    if (parser.isSet(jsonOpt)) {
+        QJsonObject o = extrinsicCalibrationJson(*cal);
+        o["config"] = parser.value(outOpt);
+        o["image_set"] = set_dir;
+        o["robot"] = QStringLiteral("%1:%2").arg(host).arg(port);
+        o["robot_id"] = hello->robot_id;
+        QJsonObject frames;
+        frames["pitch_sweep"] = recorder.count(hm::Purpose::PitchSweep);
+        frames["offset"] = recorder.count(hm::Purpose::Offset);
+        frames["radial_sweep"] = recorder.count(hm::Purpose::RadialSweep);
+        o["frames"] = frames;
+        o["pitch_step_deg"] = step_deg;
+        o["intrinsic"] = intrinsic;
+        if (live_offset) {
+            // The loop's own estimate, with the nominal placement and no profile (the written
+            // offset is re-measured from the same views with the fitted ones).
+            QJsonObject loop;
+            loop["iterations_bottom"] = live_offset->loop_iterations_bottom;
+            loop["iterations_top"] = live_offset->loop_iterations_top;
+            loop["samples"] = int(live_offset->samples.size());
+            loop["pitch_deg"] = hm::radToDeg(live_offset->pitch_rad);
+            loop["yaw_deg"] = hm::radToDeg(live_offset->yaw_rad);
+            o["closed_loop"] = loop;
+        }
+        printJson(o);
+    } else {
+        std::printf("wrote %s (frames in %s)\n", qPrintable(parser.value(outOpt)), qPrintable(set_dir));
+        std::printf("frames: %d pitch sweep, %d offset, %d radial sweep; intrinsic fit %s\n",
+                    recorder.count(hm::Purpose::PitchSweep), recorder.count(hm::Purpose::Offset),
+                    recorder.count(hm::Purpose::RadialSweep),
+                    qPrintable(intrinsic["status"].toString()));
+        std::printf("pitch profile: %s, degree %d, correction %.3f deg at mid-range\n",
+                    hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal->pitch_bias_rad));
+        std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
+                    pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
+        if (cal->config.offset)
+            std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
+                        hm::radToDeg(cal->config.offset->pitch_rad),
+                        hm::radToDeg(cal->config.offset->pitch_std_rad),
+                        hm::radToDeg(cal->config.offset->yaw_rad),
+                        hm::radToDeg(cal->config.offset->yaw_std_rad));
+        std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
+                    f.points, f.outliers);
+        for (const std::string &w : cal->warnings)
+            std::printf("warning: %s\n", w.c_str());
+    }
+    return kOk;
+}
+
+} // namespace hmcli

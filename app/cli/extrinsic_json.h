@@ -1,0 +1,12 @@
+#pragma once
+// The JSON description of an extrinsic calibration, shared by `fit extrinsic` and `calibrate`.
+#include "hm/core/extrinsic_calibration.h"
+
+#include <QJsonObject>
+
+namespace hmcli {
+
+/// Offset, placement, chosen form and degree, residuals, cross-validation, profiles, warnings.
+QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration);
+
+} // namespace hmcli

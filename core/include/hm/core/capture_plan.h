@@ -1,0 +1,39 @@
+#pragma once
+
+#include "hm/core/camera_model.h"
+#include "hm/core/field_model.h"
+#include "hm/core/nao_head.h"
+#include "hm/core/result.h"
+#include "hm/core/simulation.h"
+#include "hm/core/units.h"
+
+#include <vector>
+
+namespace hm {
+
+/// How finely a plan samples the head.
+struct CapturePlanOptions {
+    /// Pitch step of the pitch sweeps (the straight-ahead sweep; the side sweeps take every
+    /// second step). 1° is the default the simulator and the tests use; a coarser step trades
+    /// profile points for time on a live robot.
+    double pitch_step_rad = degToRad(1.0);
+};
+
+/// The head commands of a plan for a robot put down at `nominal` on `field`, planned as a team
+/// does before calibrating: from the nominal placement, the nominal kinematics `geometry` and the
+/// nominal Nao V6 pinhole at each camera's image size (only width and height of `top_size` and
+/// `bottom_size` are used). Usable with a live robot: nothing hidden is read. The validation plan
+/// needs a second, measured station and is planned by planShots only (an error here).
+Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
+                                             const Placement &nominal, const HeadGeometry &geometry,
+                                             const Intrinsics &top_size, const Intrinsics &bottom_size,
+                                             const CapturePlanOptions &options = {});
+
+/// One pitch sweep per camera (bottom first) at a fixed head yaw: every pitch from the lower head
+/// limit + `pitch_offset_rad` in steps of `step_rad` whose image centre meets the ground 0.3-5 m
+/// away (nominal kinematics and pinhole).
+std::vector<PlannedShot> pitchSweepShots(const HeadGeometry &geometry, const Intrinsics &top_size,
+                                         const Intrinsics &bottom_size, double yaw_rad,
+                                         double pitch_offset_rad, double step_rad);
+
+} // namespace hm

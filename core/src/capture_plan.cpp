@@ -1,0 +1,176 @@
+#include "hm/core/capture_plan.h"
+
+#include "hm/core/camera_offset.h"
+#include "hm/core/head_aiming.h"
+#include "hm/core/units.h"
+
+#include <cmath>
+#include <optional>
+
+namespace hm {
+
+namespace {
+
+// Ground distances at which a pitch-sweep frame is worth taking: the centre column must meet the
+// ground where field lines can be measured.
+constexpr double kSweepMinDistanceMm = 300.0;
+constexpr double kSweepMaxDistanceMm = 5000.0;
+
+const Intrinsics &sizeOf(CameraId camera, const Intrinsics &top_size, const Intrinsics &bottom_size)
+{
+    return camera == CameraId::Top ? top_size : bottom_size;
+}
+
+// Distance of the image centre's ray on the ground, nominal kinematics and pinhole.
+std::optional<double> centreDistance(const HeadGeometry &geometry, const Intrinsics &size,
+                                     CameraId camera, const HeadAngles &a)
+{
+    const CameraModel pinhole(naoV6NominalIntrinsics(size.width, size.height));
+    const CameraView view(pinhole, robotFromCamera(geometry, camera, a));
+    const Intrinsics &in = pinhole.intrinsics();
+    const GroundPoint g = view.pixelToGround({in.u0, in.v0});
+    if (!g.onGround())
+        return std::nullopt;
+    return g.distance_mm;
+}
+
+// The junction of the wanted type nearest to the robot's line of sight, 800..3500 mm ahead, as the
+// team would pick it from the nominal placement.
+std::optional<Junction> targetJunction(const FieldModel &field, const Placement &nominal,
+                                       std::optional<JunctionType> type)
+{
+    std::optional<Junction> best;
+    double best_score = 1e18;
+    for (const Junction &j : field.junctions()) {
+        if (type && j.type != *type)
+            continue;
+        const Eigen::Vector2d r = nominal.toRobot(j.position);
+        const double d = r.norm();
+        const double bearing = std::atan2(r.y(), r.x());
+        if (d < 800.0 || d > 3500.0 || std::abs(bearing) > degToRad(100.0))
+            continue;
+        const double score = std::abs(bearing) * 2000.0 + d;
+        if (score < best_score) {
+            best_score = score;
+            best = j;
+        }
+    }
+    return best;
+}
+
+Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadGeometry &geometry,
+                                           const Intrinsics &top_size, const Intrinsics &bottom_size,
+                                           const Junction &target,
+                                           const std::vector<Eigen::Vector2d> &fractions)
+{
+    std::vector<PlannedShot> shots;
+    const Eigen::Vector2d r = nominal.toRobot(target.position);
+    const Eigen::Vector3d p(r.x(), r.y(), 0.0);
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        // The planner knows the nominal camera only, as a team does before calibrating.
+        const Intrinsics &size = sizeOf(cam, top_size, bottom_size);
+        const Intrinsics in = naoV6NominalIntrinsics(size.width, size.height);
+        const CameraModel pinhole(in);
+        HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
+        for (const Eigen::Vector2d &f : fractions) {
+            const Eigen::Vector2d px(in.u0 + f.x() * 0.5 * in.width,
+                                     in.v0 + f.y() * 0.5 * in.height);
+            auto a = aimCamera(geometry, pinhole, cam, p, px, start);
+            if (a)
+                shots.push_back({cam, *a});
+        }
+    }
+    if (shots.empty())
+        return makeError("no head angles bring the target junction into either camera");
+    return shots;
+}
+
+} // namespace
+
+std::vector<PlannedShot> pitchSweepShots(const HeadGeometry &geometry, const Intrinsics &top_size,
+                                         const Intrinsics &bottom_size, double yaw_rad,
+                                         double pitch_offset_rad, double step_rad)
+{
+    const HeadLimits limits;
+    std::vector<PlannedShot> shots;
+    if (!(step_rad > 0.0))
+        return shots;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const Intrinsics &size = sizeOf(cam, top_size, bottom_size);
+        for (double p = limits.min_pitch_rad + pitch_offset_rad; p <= limits.max_pitch_rad;
+             p += step_rad) {
+            const HeadAngles a{yaw_rad, p};
+            const auto d = centreDistance(geometry, size, cam, a);
+            if (d && *d >= kSweepMinDistanceMm && *d <= kSweepMaxDistanceMm)
+                shots.push_back({cam, a});
+        }
+    }
+    return shots;
+}
+
+Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
+                                             const Placement &nominal, const HeadGeometry &geometry,
+                                             const Intrinsics &top_size, const Intrinsics &bottom_size,
+                                             const CapturePlanOptions &options)
+{
+    switch (plan) {
+    case Plan::PitchSweep: {
+        if (!(options.pitch_step_rad > 0.0))
+            return makeError("pitch-sweep: the pitch step must be positive, got " +
+                             std::to_string(radToDeg(options.pitch_step_rad)) + " deg");
+        // Straight ahead at every step, and coarser sweeps looking left and right: lines met
+        // obliquely make the placement's heading and lateral offset observable.
+        auto shots = pitchSweepShots(geometry, top_size, bottom_size, 0.0, 0.0, options.pitch_step_rad);
+        for (double yaw : {degToRad(-25.0), degToRad(25.0)}) {
+            auto side = pitchSweepShots(geometry, top_size, bottom_size, yaw, 0.0,
+                                        options.pitch_step_rad);
+            for (std::size_t i = 0; i < side.size(); i += 2)
+                shots.push_back(side[i]);
+        }
+        if (shots.empty())
+            return makeError("pitch-sweep: no head pitch puts the image centre on the ground");
+        return shots;
+    }
+    case Plan::Validation:
+        return makeError("validation: the plan needs a second, measured station; only the "
+                         "simulator plans it (planShots)");
+    case Plan::Offset: {
+        // The same field mark centred in each camera, plus the small detours a closed loop makes
+        // on its way there.
+        auto mark = offsetTargetMark(field, nominal);
+        if (!mark)
+            return makeError("offset: no field mark 1-3.5 m in front of the nominal placement");
+        Junction target;
+        target.position = *mark;
+        std::vector<Eigen::Vector2d> f = {{0, 0}, {0, 0}, {0, 0}};
+        for (double fy : {-0.1, 0.0, 0.1})
+            for (double fx : {-0.1, 0.0, 0.1})
+                if (fx != 0.0 || fy != 0.0)
+                    f.emplace_back(fx, fy);
+        return aimedGrid(nominal, geometry, top_size, bottom_size, target, f);
+    }
+    case Plan::RadialSweep: {
+        auto j = targetJunction(field, nominal, JunctionType::L);
+        if (!j)
+            return makeError("radial-sweep: no L corner 0.8-3.5 m in front of the nominal placement");
+        // Centre first, then radii spread to the corners, both axes, both signs.
+        std::vector<Eigen::Vector2d> f = {{0, 0}};
+        for (double fy : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+            for (double fx : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+                if (fx != 0.0 || fy != 0.0)
+                    f.emplace_back(fx, fy);
+        return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f);
+    }
+    case Plan::Colour: {
+        std::vector<PlannedShot> shots;
+        for (double yaw : {-60.0, -30.0, 0.0, 30.0, 60.0})
+            for (double pitch : {-10.0, 5.0, 20.0})
+                for (CameraId cam : {CameraId::Top, CameraId::Bottom})
+                    shots.push_back({cam, {degToRad(yaw), degToRad(pitch)}});
+        return shots;
+    }
+    }
+    return makeError("unknown plan");
+}
+
+} // namespace hm

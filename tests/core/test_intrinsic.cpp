@@ -1,0 +1,346 @@
+// Intrinsic adjust (issue 4): L-corner detection, the radial fit against synthetic ground truth,
+// the OpenCV chessboard peer on the same simulated camera, and the exports.
+#include "hm/core/chessboard_render.h"
+#include "hm/core/corner_detector.h"
+#include "hm/core/opencv_export.h"
+#include "hm/core/radial_fit.h"
+#include "hm/core/radial_sweep.h"
+#include "hm/core/renderer.h"
+#include "hm/core/simulation.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace hm {
+namespace {
+
+FieldModel spl2012()
+{
+    auto f = FieldModel::preset("spl2012");
+    EXPECT_TRUE(f.ok()) << f.message();
+    return *f;
+}
+
+struct Sweep {
+    SimTruth truth;
+    std::vector<HeadAngles> commands;
+    Junction corner;
+};
+
+Sweep radialSweep(std::uint64_t seed, const FieldModel &field, CameraId camera)
+{
+    Sweep s;
+    s.truth = *truthForPlan(Plan::RadialSweep, SimTruth::random(seed, field));
+    auto shots = planShots(Plan::RadialSweep, s.truth);
+    EXPECT_TRUE(shots.ok());
+    for (const PlannedShot &p : *shots)
+        if (p.camera == camera)
+            s.commands.push_back(p.command);
+    const CameraView first(CameraModel(naoV6NominalIntrinsics()),
+                           robotFromCamera(s.truth.nominal_geometry, camera, s.commands.front()));
+    auto target = sweepTarget(field, first, s.truth.nominal_placement);
+    EXPECT_TRUE(target.has_value());
+    s.corner = *target;
+    return s;
+}
+
+// --- detection -------------------------------------------------------------------------------
+
+TEST(CornerDetector, FindsAndClassifiesJunctionsOfRenderedSweepsWithSubPixelAccuracy)
+{
+    const FieldModel field = spl2012();
+    const Renderer renderer(field);
+    int visible = 0, found = 0, wrong = 0, extra = 0, l_count = 0;
+    double l_sq = 0.0;
+    for (std::uint64_t seed : {11u, 12u}) {
+        const SimTruth t = *truthForPlan(Plan::RadialSweep, SimTruth::random(seed, field));
+        auto shots = planShots(Plan::RadialSweep, t);
+        ASSERT_TRUE(shots.ok());
+        for (std::size_t i = 0; i < shots->size(); i += 3) {
+            const PlannedShot &s = (*shots)[i];
+            const RenderedFrame f = renderer.render(t, s.camera, s.command, 500 + i);
+            const auto dets = detectJunctions(f.bgr);
+            const CameraView view = t.trueView(s.camera, s.command);
+            const VisibleElements vis = field.visibleFrom(view, t.placement);
+            for (const auto &vj : vis.junctions) {
+                if (!view.inImage(vj.pixel, 30.0))
+                    continue;
+                ++visible;
+                const DetectedJunction *best = nullptr;
+                double bd = 1e9;
+                for (const DetectedJunction &d : dets)
+                    if ((d.pixel - vj.pixel).norm() < bd) {
+                        bd = (d.pixel - vj.pixel).norm();
+                        best = &d;
+                    }
+                if (!best || bd > 4.0)
+                    continue;
+                ++found;
+                wrong += best->type != vj.junction.type ? 1 : 0;
+                if (vj.junction.type == JunctionType::L) {
+                    l_sq += bd * bd;
+                    ++l_count;
+                }
+            }
+            for (const DetectedJunction &d : dets) {
+                double bd = 1e9;
+                for (const auto &vj : vis.junctions)
+                    bd = std::min(bd, (d.pixel - vj.pixel).norm());
+                extra += bd > 8.0 ? 1 : 0;
+            }
+        }
+    }
+    ASSERT_GT(visible, 30);
+    // Junctions 30 px inside the image with their arms in view: nearly all found.
+    EXPECT_GE(found, int(0.85 * visible)) << found << " of " << visible;
+    EXPECT_LE(wrong, std::max(1, found / 50)) << "misclassified L/T/X";
+    EXPECT_LE(extra, std::max(1, visible / 50)) << "detections where the field has no junction";
+    // SimTruth assumes 0.5 px detection noise; the L corners must do at least that well.
+    const double l_rms = std::sqrt(l_sq / std::max(1, l_count));
+    EXPECT_LT(l_rms, 0.5) << "L corner RMS error " << l_rms << " px over " << l_count;
+}
+
+TEST(CornerDetector, FindsNothingOnBareCarpet)
+{
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(40, 140, 40));
+    cv::randn(img, cv::Scalar(40, 140, 40), cv::Scalar(4, 4, 4));
+    EXPECT_TRUE(detectJunctions(img).empty());
+}
+
+TEST(CornerDetector, TracksTheSweepCornerThroughRenderedViews)
+{
+    const FieldModel field = spl2012();
+    const Renderer renderer(field);
+    const Sweep s = radialSweep(13, field, CameraId::Bottom);
+    const CameraModel nominal(naoV6NominalIntrinsics());
+    std::vector<std::vector<DetectedJunction>> dets;
+    std::vector<CornerPrediction> preds;
+    std::vector<Eigen::Vector2d> truth_px;
+    for (std::size_t i = 0; i < s.commands.size(); ++i) {
+        const RenderedFrame f = renderer.render(s.truth, CameraId::Bottom, s.commands[i], 900 + i);
+        dets.push_back(detectJunctions(f.bgr));
+        const CameraView nominal_view(nominal, robotFromCamera(s.truth.nominal_geometry,
+                                                               CameraId::Bottom, s.commands[i]));
+        preds.push_back(predictCorner(nominal_view, s.truth.nominal_placement, s.corner));
+        auto px = s.truth.trueView(CameraId::Bottom, s.commands[i])
+                      .groundToPixel(s.truth.placement.toRobot(s.corner.position));
+        truth_px.push_back(px ? *px : Eigen::Vector2d(-1e9, -1e9));
+    }
+    const std::vector<int> match = trackCorner(dets, preds);
+    int matched = 0, in_view = 0;
+    for (std::size_t i = 0; i < match.size(); ++i) {
+        const bool inside = truth_px[i].x() > 40 && truth_px[i].y() > 40 && truth_px[i].x() < 600 &&
+                            truth_px[i].y() < 440;
+        in_view += inside ? 1 : 0;
+        if (match[i] < 0)
+            continue;
+        ++matched;
+        // A match is the sweep's corner, never a neighbouring junction.
+        EXPECT_LT((dets[i][std::size_t(match[i])].pixel - truth_px[i]).norm(), 3.0) << "view " << i;
+    }
+    EXPECT_GE(matched, int(0.85 * in_view));
+}
+
+TEST(CornerDetector, RunsOnRealNaoFrames)
+{
+    const std::filesystem::path dir = std::filesystem::path(HM_TEST_DATA_DIR) / "nao-v6-uva";
+    if (!std::filesystem::exists(dir))
+        GTEST_SKIP() << "real frames not present at " << dir;
+    // No ground truth for these frames: this checks that real JPEG frames (shadows, balls, goals,
+    // the room) go through without error and give finite sub-pixel junctions. Classification
+    // quality on them is reported in docs/intrinsic.md, not asserted.
+    int frames = 0;
+    for (int p = 1; p <= 5; ++p)
+        for (const char *cam : {"top", "bottom"}) {
+            const auto file = dir / ("point" + std::to_string(p)) / (std::string("image") + cam + ".jpg");
+            const cv::Mat img = cv::imread(file.string());
+            ASSERT_FALSE(img.empty()) << file;
+            ++frames;
+            for (const DetectedJunction &j : detectJunctions(img)) {
+                EXPECT_TRUE(std::isfinite(j.pixel.x()) && std::isfinite(j.pixel.y()));
+                EXPECT_GE(j.arms.size(), 2u);
+            }
+        }
+    EXPECT_EQ(frames, 10);
+}
+
+// --- planner and coverage ----------------------------------------------------------------------
+
+TEST(RadialSweepPlan, CentresFirstThenReachesOuterRadii)
+{
+    const HeadGeometry g = HeadGeometry::naoNominal();
+    const CameraModel model(naoV6NominalIntrinsics());
+    const Eigen::Vector3d corner(1800.0, 300.0, 0.0);
+    auto plan = planRadialSweep(g, model, CameraId::Bottom, corner);
+    ASSERT_TRUE(plan.ok()) << plan.message();
+    std::vector<Eigen::Vector2d> px;
+    for (const HeadAngles &a : *plan) {
+        auto p = CameraView(model, robotFromCamera(g, CameraId::Bottom, a))
+                     .robotToPixel(corner);
+        ASSERT_TRUE(p.has_value());
+        px.push_back(*p);
+    }
+    const Intrinsics &in = model.intrinsics();
+    EXPECT_LT((px.front() - Eigen::Vector2d(in.u0, in.v0)).norm(), 1e-3);
+    const RadialCoverage c = radialCoverage(px, in);
+    // Rings reach 92 % of the half-size along each direction; the outer ring of the score (beyond
+    // 78 % of the corner radius) is reached only on the diagonals.
+    EXPECT_GT(c.max_radius_fraction, 0.75);
+    EXPECT_GT(c.score, 0.6);
+    EXPECT_TRUE(c.warnings.empty());
+}
+
+TEST(RadialSweepPlan, WarnsWhenOnlyTheCentreIsCovered)
+{
+    const Intrinsics in = naoV6NominalIntrinsics();
+    std::vector<Eigen::Vector2d> px;
+    for (int i = 0; i < 20; ++i)
+        px.emplace_back(in.u0 + 30.0 * std::cos(i), in.v0 + 30.0 * std::sin(i));
+    const RadialCoverage c = radialCoverage(px, in);
+    EXPECT_LT(c.score, 0.3);
+    bool centre_warning = false;
+    for (const auto &w : c.warnings)
+        centre_warning = centre_warning || w.find("only near the centre") != std::string::npos;
+    EXPECT_TRUE(centre_warning);
+}
+
+// --- the fit -----------------------------------------------------------------------------------
+
+TEST(RadialFit, RecoversTheTrueLensFromNoiseFreeObservations)
+{
+    // Consistency: with exact pixels the only errors left are the robot's (placement, servo,
+    // mounts, encoder noise), which the jointly estimated pose terms must absorb completely.
+    const FieldModel field = spl2012();
+    const Sweep s = radialSweep(1, field, CameraId::Bottom);
+    const auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                s.commands, 0.0, 1);
+    RadialFitOptions o;
+    o.camera = CameraId::Bottom;
+    o.initial = naoV6NominalIntrinsics();
+    auto fit = fitRadialDistortion(obs, o);
+    ASSERT_TRUE(fit.ok()) << fit.message();
+    const FieldError e = distortionFieldError(fit->cameraModel(), s.truth.bottom.model());
+    EXPECT_LT(e.rms_px, 0.1);
+    EXPECT_LT(e.max_px, 0.4);
+    EXPECT_NEAR(fit->intrinsics.fx, s.truth.bottom.intrinsics.fx, 1.0);
+    EXPECT_NEAR(fit->intrinsics.u0, s.truth.bottom.intrinsics.u0, 1.5);
+    EXPECT_GE(fit->alternation_iterations, 1);
+    EXPECT_GE(fit->lm_gain, 1.0); // the joint refinement never makes it worse
+}
+
+TEST(RadialFit, DistortionFieldErrorAtHalfPixelNoiseOnRandomRobots)
+{
+    const FieldModel field = spl2012();
+    double sum_sq = 0.0;
+    int n = 0;
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+        const Sweep s = radialSweep(seed, field, CameraId::Bottom);
+        const auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                    s.commands, 0.5, seed);
+        RadialFitOptions o;
+        o.camera = CameraId::Bottom;
+        o.initial = naoV6NominalIntrinsics();
+        auto fit = fitRadialDistortion(obs, o);
+        ASSERT_TRUE(fit.ok()) << fit.message();
+        const FieldError e = distortionFieldError(fit->cameraModel(), s.truth.bottom.model());
+        const FieldError before =
+            distortionFieldError(CameraModel(naoV6NominalIntrinsics()), s.truth.bottom.model());
+        // The residual matches the noise: the model explains the data.
+        EXPECT_NEAR(fit->arm_rms_px, 0.5, 0.1);
+        EXPECT_LT(e.rms_px, std::max(0.5, 0.2 * before.rms_px)) << "seed " << seed;
+        EXPECT_GT(fit->k_u_std[0], 0.0);
+        sum_sq += e.rms_px * e.rms_px;
+        ++n;
+    }
+    // Issue 4's target is 0.3 px; see docs/intrinsic.md for the per-seed numbers.
+    EXPECT_LT(std::sqrt(sum_sq / n), 0.35);
+}
+
+TEST(RadialFit, RefusesTooFewViews)
+{
+    const FieldModel field = spl2012();
+    const Sweep s = radialSweep(2, field, CameraId::Bottom);
+    auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner, s.commands,
+                                          0.5, 2);
+    obs.resize(5);
+    RadialFitOptions o;
+    o.initial = naoV6NominalIntrinsics();
+    auto fit = fitRadialDistortion(obs, o);
+    ASSERT_FALSE(fit.ok());
+    EXPECT_NE(fit.message().find("5 views"), std::string::npos) << fit.message();
+}
+
+// --- the peer and the exports ------------------------------------------------------------------
+
+TEST(IntrinsicPeer, OursFromLCornersVersusOpenCvFromAChessboardOnTheSameCamera)
+{
+    const FieldModel field = spl2012();
+    const Sweep s = radialSweep(1, field, CameraId::Bottom);
+    const CameraModel truth = s.truth.bottom.model();
+    const auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                s.commands, 0.5, 1);
+    RadialFitOptions o;
+    o.initial = naoV6NominalIntrinsics();
+    auto ours = fitRadialDistortion(obs, o);
+    ASSERT_TRUE(ours.ok()) << ours.message();
+    const FieldError e_ours = distortionFieldError(ours->cameraModel(), truth);
+
+    const ChessboardSpec spec;
+    const auto poses = chessboardPoses(truth, spec, 15, 1);
+    const auto views = renderChessboardViews(truth, poses, spec, s.truth.imaging.blur_sigma_px,
+                                             s.truth.imaging.noise_sigma, 1);
+    auto cv = calibrateWithOpenCv(views, spec, cv::Size(640, 480));
+    ASSERT_TRUE(cv.ok()) << cv.message();
+    EXPECT_EQ(cv->views, 15);
+    EXPECT_LT(cv->reprojection_rms_px, 0.2);
+    const FieldErrorOpenCv e_cv = openCvFieldError(*cv, truth);
+    RecordProperty("ours_field_rms_px", std::to_string(e_ours.rms_px));
+    RecordProperty("opencv_field_rms_px", std::to_string(e_cv.rms_px));
+    EXPECT_LT(e_ours.rms_px, 0.3);
+    EXPECT_LT(e_ours.rms_px, 1.5 * e_cv.rms_px)
+        << "ours " << e_ours.rms_px << " px, OpenCV " << e_cv.rms_px << " px";
+}
+
+TEST(OpenCvExport, WritesFileStorageThatOpenCvReadsBack)
+{
+    const Intrinsics in = naoV6NominalIntrinsics();
+    const CameraModel cam(in, Distortion::perAxis({-0.1, 0.02, 0.0}, {-0.08, 0.01, 0.0}));
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "hm_test_opencv_export.yml").string();
+    ASSERT_TRUE(writeOpenCvCalibration(path, cam).ok());
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    ASSERT_TRUE(fs.isOpened());
+    cv::Mat K, D;
+    int w = 0, h = 0;
+    double approx = -1.0;
+    fs["camera_matrix"] >> K;
+    fs["distortion_coefficients"] >> D;
+    fs["image_width"] >> w;
+    fs["image_height"] >> h;
+    fs["brown_approximation_rms_px"] >> approx;
+    EXPECT_EQ(w, 640);
+    EXPECT_EQ(h, 480);
+    EXPECT_DOUBLE_EQ(K.at<double>(0, 0), in.fx);
+    EXPECT_DOUBLE_EQ(K.at<double>(1, 2), in.v0);
+    ASSERT_EQ(D.total(), 5u);
+    EXPECT_LT(D.at<double>(0, 0), 0.0);
+    // Axes differing by 20 % in k1 cannot be one Brown polynomial: the error is stated, not zero.
+    EXPECT_GT(approx, 0.01);
+    EXPECT_LT(approx, 2.0);
+    std::filesystem::remove(path);
+}
+
+TEST(OpenCvExport, NearestBrownOfABrownLensIsExact)
+{
+    const CameraModel cam(naoV6NominalIntrinsics(), Distortion::brown(-0.12, 0.03, -0.01));
+    auto b = nearestBrown(cam);
+    ASSERT_TRUE(b.ok());
+    EXPECT_LT(b->rms_px, 1e-9);
+}
+
+} // namespace
+} // namespace hm

@@ -1,0 +1,216 @@
+// End to end (issue 6): hm-robot-sim with a random truth and a configuration folder served by the
+// test sshd; `hmanager-cli calibrate` over the real robot client; `hmanager-cli push` of the
+// result over SSH; the simulator reloads it (its status digest is the pushed file's sha256); the
+// fitted values match the hidden truth.
+//
+// Tolerances and why: the robot stands on its own penalty mark, where no L corner is in reach, so
+// calibrate skips the radial sweep (it says so) and the lens comes from --config, here the true
+// lens, as a team's earlier intrinsic calibration would provide it. With the lens known the core
+// tests reach 1-9 mm placement and 0.05-0.08° offset (docs/extrinsic.md) from a 1° sweep; this test
+// sweeps at 2° (half the frames, to stay within its time budget) and takes real protocol frames
+// with the simulator's encoder noise, so it allows placement 40 mm, offset pitch 0.15°, heading 1°
+// and camera height offset 10 mm. With the nominal lens the offset absorbs the principal point
+// error (up to 0.8°) and a 0.15° bound would not hold.
+#include "net_test_util.h"
+
+#include "hm/core/robot_config.h"
+#include "hm/core/sim_truth.h"
+#include "hm/core/units.h"
+#include "hm/net/robot_client.h"
+
+#include <QDir>
+#include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QRegularExpression>
+#include <QTemporaryDir>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+using namespace hm;
+
+namespace {
+
+QString fixtureDir()
+{
+    const char *d = std::getenv("HM_TEST_SSHD_DIR");
+    return d ? QString::fromLocal8Bit(d) : QString();
+}
+
+QByteArray readAll(const QString &path)
+{
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+struct CliRun {
+    int exit_code = -1;
+    QByteArray out;
+    QByteArray err;
+};
+
+CliRun runCli(const QStringList &args, int timeout_ms)
+{
+    QProcess p;
+    p.start(HM_CLI, args);
+    CliRun r;
+    if (!p.waitForFinished(timeout_ms)) {
+        p.kill();
+        p.waitForFinished();
+        r.err = "timed out after " + QByteArray::number(timeout_ms) + " ms\n";
+    } else {
+        r.exit_code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+    }
+    r.out += p.readAllStandardOutput();
+    r.err += p.readAllStandardError();
+    return r;
+}
+
+struct SimProcess {
+    QProcess process;
+    quint16 port = 0;
+    QString out;
+
+    bool start(const QStringList &args)
+    {
+        hmtest::app();
+        process.setProgram(HM_ROBOT_SIM);
+        process.setArguments(args);
+        process.setProcessChannelMode(QProcess::SeparateChannels);
+        process.start();
+        if (!process.waitForStarted())
+            return false;
+        const QRegularExpression re("listening on 127\\.0\\.0\\.1:(\\d+)");
+        return hmtest::waitFor([&] {
+                   out += QString::fromUtf8(process.readAllStandardOutput());
+                   const auto m = re.match(out);
+                   if (m.hasMatch())
+                       port = quint16(m.captured(1).toUInt());
+                   return port != 0 || process.state() == QProcess::NotRunning;
+               }) &&
+               port != 0;
+    }
+    ~SimProcess()
+    {
+        process.kill();
+        process.waitForFinished();
+    }
+};
+
+} // namespace
+
+TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingTheTruth)
+{
+    const QString sshd = fixtureDir();
+    if (sshd.isEmpty())
+        GTEST_SKIP() << "HM_TEST_SSHD_DIR not set: run through ctest (fixture sshd)";
+    ASSERT_TRUE(QFile::exists(sshd + "/port")) << "the sshd fixture did not start";
+    QTemporaryDir work;
+    ASSERT_TRUE(work.isValid());
+    // The robot's configuration folder is a folder the test sshd serves.
+    const QString robot_dir = sshd + "/robot/calibrate-e2e";
+    QDir(robot_dir).removeRecursively();
+    ASSERT_TRUE(QDir().mkpath(robot_dir));
+
+    SimProcess sim;
+    const QString truth_file = work.filePath("truth.xml");
+    ASSERT_TRUE(sim.start({"--random-truth", "7", "--port", "0", "--config-dir", robot_dir,
+                           "--write-truth", truth_file}))
+        << sim.out.toStdString() << sim.process.readAllStandardError().toStdString();
+    auto truth = readTruth(truth_file.toStdString());
+    ASSERT_TRUE(truth.ok()) << truth.message();
+    const SimTruth &t = *truth;
+
+    // The lens a team's earlier intrinsic calibration provides (see the tolerances above).
+    RobotConfig lens;
+    lens.robot_id = t.robot_id;
+    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+        LensCalibration l;
+        l.intrinsics = t.camera(c).intrinsics;
+        l.distortion = t.camera(c).distortion;
+        lens.camera(c).lens = l;
+    }
+    const QString lens_file = work.filePath("lens.xml");
+    ASSERT_TRUE(lens.write(lens_file.toStdString()).ok());
+
+    // 1. calibrate over the robot protocol.
+    const QString config_file = work.filePath("config.xml");
+    const QString set_dir = work.filePath("set");
+    const CliRun cal = runCli({"calibrate", "--robot", QStringLiteral("127.0.0.1:%1").arg(sim.port),
+                            "--placement", "own-penalty-mark", "--out", config_file, "--config",
+                            lens_file, "--save-set", set_dir, "--pitch-step", "2", "--json",
+                            "--quiet"},
+                           240000);
+    ASSERT_EQ(cal.exit_code, 0) << cal.err.toStdString() << cal.out.toStdString();
+    const QJsonObject r = QJsonDocument::fromJson(cal.out).object();
+    ASSERT_FALSE(r.isEmpty()) << cal.out.toStdString();
+    EXPECT_EQ(r["image_set"].toString(), set_dir);
+    EXPECT_TRUE(QFile::exists(set_dir + "/manifest.xml"));
+    const QJsonObject frames = r["frames"].toObject();
+    EXPECT_GT(frames["pitch_sweep"].toInt(), 40);
+    EXPECT_GE(frames["offset"].toInt(), 16); // 8 settled readings per camera at least
+    EXPECT_EQ(frames["radial_sweep"].toInt(), 0);
+    EXPECT_EQ(r["intrinsic"].toObject()["status"].toString(), "skipped");
+    EXPECT_TRUE(r.contains("closed_loop")) << "the closed loop did not centre the mark";
+
+    // 2. The fitted values against the hidden truth.
+    auto fitted = RobotConfig::read(config_file.toStdString());
+    ASSERT_TRUE(fitted.ok()) << fitted.message();
+    ASSERT_TRUE(fitted->offset.has_value());
+    const double offset_err_deg = radToDeg(fitted->offset->pitch_rad - t.offsetPitchRad());
+    EXPECT_LT(std::abs(offset_err_deg), 0.15) << "offset pitch " << radToDeg(fitted->offset->pitch_rad)
+                                              << " deg, truth " << radToDeg(t.offsetPitchRad());
+    const QJsonObject pl = r["placement"].toObject();
+    const double placement_err_mm = std::hypot(pl["x_mm"].toDouble() - t.placement.x_mm,
+                                               pl["y_mm"].toDouble() - t.placement.y_mm);
+    EXPECT_LT(placement_err_mm, 40.0);
+    // The heading absorbs the servo's yaw error and the cameras' mount yaw (as in test_extrinsic).
+    const double mount_yaw = 0.5 * (t.top.mount.yaw_rad + t.bottom.mount.yaw_rad);
+    const double heading_err_deg = radToDeg(std::remainder(
+        degToRad(pl["heading_deg"].toDouble()) - (t.placement.heading_rad + t.yaw_error_rad + mount_yaw),
+        2 * kPi));
+    EXPECT_LT(std::abs(heading_err_deg), 1.0);
+    const double height_err_mm =
+        r["height_offset_mm"].toDouble() - (t.neck_height_mm - t.nominal_geometry.neck_height_mm);
+    EXPECT_LT(std::abs(height_err_mm), 10.0);
+    std::printf("[ measured ] placement %.1f mm, heading %.2f deg, offset pitch %.3f deg, height "
+                "offset %.1f mm off the truth; %d + %d frames\n",
+                placement_err_mm, heading_err_deg, offset_err_deg, height_err_mm,
+                frames["pitch_sweep"].toInt(), frames["offset"].toInt());
+
+    // 3. push over SSH into the simulator's configuration folder.
+    const QString ssh_port = QString::fromLatin1(readAll(sshd + "/port").trimmed());
+    const QString user = QString::fromUtf8(readAll(sshd + "/user").trimmed());
+    const CliRun push = runCli({"push", config_file, "--robot", "127.0.0.1", "--ssh-port", ssh_port,
+                             "--user", user, "--identity", sshd + "/client_key", "--known-hosts",
+                             sshd + "/known_hosts", "--remote-dir", robot_dir, "--json"},
+                            60000);
+    ASSERT_EQ(push.exit_code, 0) << push.err.toStdString() << push.out.toStdString();
+    const QString digest = QString::fromStdString(sha256Hex(readAll(config_file).toStdString()));
+    EXPECT_EQ(QJsonDocument::fromJson(push.out).object()["sha256"].toString(), digest);
+
+    // 4. The simulator reloaded exactly that file: ask it over the protocol.
+    net::RobotClient client;
+    client.connectToRobot("127.0.0.1", sim.port);
+    net::RobotLink link(client);
+    ASSERT_TRUE(link.waitConnected(10000).ok());
+    std::optional<net::ConfigStatus> status;
+    ASSERT_TRUE(hmtest::waitFor(
+        [&] {
+            auto s = link.readConfigStatus(2000);
+            if (s)
+                status = *s;
+            return status && status->loaded && status->digest == digest;
+        },
+        20000))
+        << "the simulator reports " << (status ? status->digest.toStdString() + " " +
+                                                     status->error.toStdString()
+                                               : std::string("no status"))
+        << ", pushed " << digest.toStdString();
+    EXPECT_TRUE(status->error.isEmpty()) << status->error.toStdString();
+    EXPECT_EQ(status->robot_id.toStdString(), t.robot_id);
+}
