@@ -371,8 +371,6 @@ int runCalibrate(const QStringList &args)
         return fail(kCmd, qstr(saved.message()));
     cal->warnings.insert(cal->warnings.begin(), warnings.begin(), warnings.end());
 
-    const hm::ExtrinsicFit &f = cal->fit;
-    const hm::Placement &pl = f.placements.front();
     if (parser.isSet(jsonOpt)) {
         QJsonObject o = extrinsicCalibrationJson(*cal);
         o["config"] = parser.value(outOpt);
@@ -404,20 +402,7 @@ int runCalibrate(const QStringList &args)
                     recorder.count(hm::Purpose::PitchSweep), recorder.count(hm::Purpose::Offset),
                     recorder.count(hm::Purpose::RadialSweep),
                     qPrintable(intrinsic["status"].toString()));
-        std::printf("pitch profile: %s, degree %d, correction %.3f deg at mid-range\n",
-                    hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal->pitch_bias_rad));
-        std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
-                    pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
-        if (cal->config.offset)
-            std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
-                        hm::radToDeg(cal->config.offset->pitch_rad),
-                        hm::radToDeg(cal->config.offset->pitch_std_rad),
-                        hm::radToDeg(cal->config.offset->yaw_rad),
-                        hm::radToDeg(cal->config.offset->yaw_std_rad));
-        std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
-                    f.points, f.outliers);
-        for (const std::string &w : cal->warnings)
-            std::printf("warning: %s\n", w.c_str());
+        printExtrinsicSummary(*cal);
     }
     return kOk;
 }

@@ -80,6 +80,27 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
 
 } // namespace
 
+void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
+{
+    const hm::ExtrinsicFit &f = cal.fit;
+    const hm::Placement &pl = f.placements.front();
+    std::printf("pitch profile: %s, degree %d (cross-validated), correction %.3f deg at mid-range\n",
+                hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal.pitch_bias_rad));
+    std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
+                pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
+    if (cal.config.offset)
+        std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
+                    hm::radToDeg(cal.config.offset->pitch_rad),
+                    hm::radToDeg(cal.config.offset->pitch_std_rad),
+                    hm::radToDeg(cal.config.offset->yaw_rad),
+                    hm::radToDeg(cal.config.offset->yaw_std_rad));
+    std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
+                f.points, f.outliers);
+    std::printf("%s\n", f.stop_reason.c_str());
+    for (const std::string &w : cal.warnings)
+        std::printf("warning: %s\n", w.c_str());
+}
+
 QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration)
 {
     const hm::ExtrinsicFit &f = calibration.fit;
@@ -209,8 +230,6 @@ int runFitExtrinsic(const QStringList &args)
     if (!saved)
         return fail("fit extrinsic", qstr(saved.message()));
 
-    const hm::ExtrinsicFit &f = cal->fit;
-    const hm::Placement &pl = f.placements.front();
     if (parser.isSet(jsonOpt)) {
         QJsonObject o = extrinsicCalibrationJson(*cal);
         o["config"] = parser.value(outOpt);
@@ -220,21 +239,7 @@ int runFitExtrinsic(const QStringList &args)
         printJson(o);
     } else {
         std::printf("wrote %s\n", qPrintable(parser.value(outOpt)));
-        std::printf("pitch profile: %s, degree %d (cross-validated), correction %.3f deg at mid-range\n",
-                    hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal->pitch_bias_rad));
-        std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
-                    pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
-        if (cal->config.offset)
-            std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
-                        hm::radToDeg(cal->config.offset->pitch_rad),
-                        hm::radToDeg(cal->config.offset->pitch_std_rad),
-                        hm::radToDeg(cal->config.offset->yaw_rad),
-                        hm::radToDeg(cal->config.offset->yaw_std_rad));
-        std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
-                    f.points, f.outliers);
-        std::printf("%s\n", f.stop_reason.c_str());
-        for (const std::string &w : cal->warnings)
-            std::printf("warning: %s\n", w.c_str());
+        printExtrinsicSummary(*cal);
     }
     return kOk;
 }
