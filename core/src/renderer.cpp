@@ -243,16 +243,8 @@ double paintCoverage(const Paint &paint, const int *strips, int n_strips, const 
     return 1.0 - uncovered;
 }
 
-// Smooth deterministic value noise in [-1, 1] on the ground plane (carpet texture).
-inline double hash2(int x, int y)
-{
-    std::uint32_t h = std::uint32_t(x) * 374761393u + std::uint32_t(y) * 668265263u;
-    h = (h ^ (h >> 13)) * 1274126177u;
-    h ^= h >> 16;
-    return (h & 0xffffff) / double(0x7fffff) - 1.0;
-}
-
-// The 24 hash bits of a lattice point (hash2 is this, scaled to [-1, 1]).
+// Smooth deterministic value noise in [-1, 1] on the ground plane (carpet texture), from the 24
+// hash bits of each lattice point (scaled: bits / 0x7fffff - 1).
 inline std::uint32_t hashBits(int x, int y)
 {
     std::uint32_t h = std::uint32_t(x) * 374761393u + std::uint32_t(y) * 668265263u;
@@ -261,25 +253,35 @@ inline std::uint32_t hashBits(int x, int y)
     return h & 0xffffff;
 }
 
-struct NoiseCell {}; // (kept for the call sites; the lookup is branch-free)
+// The lattice cell last looked up, with its corner bits: neighbouring pixels mostly fall into
+// the same cell, so its four hashes are reused.
+struct NoiseCell {
+    int ix = std::numeric_limits<int>::min(), iy = 0;
+    double a = 0, b = 0, c = 0, d = 0;
+};
 
-inline double valueNoise(double x, double y, NoiseCell &)
+inline double valueNoise(double x, double y, NoiseCell &cell)
 {
     // floor() without the libm call (no SSE4.1 at -O2): exact for the carpet's coordinate range.
     int ix = int(x), iy = int(y);
     ix -= x < ix;
     iy -= y < iy;
+    if (ix != cell.ix || iy != cell.iy) {
+        cell.ix = ix;
+        cell.iy = iy;
+        cell.a = hashBits(ix, iy);
+        cell.b = hashBits(ix + 1, iy);
+        cell.c = hashBits(ix, iy + 1);
+        cell.d = hashBits(ix + 1, iy + 1);
+    }
     const double tx = x - ix, ty = y - iy;
     const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-    // Interpolate the raw hash bits and scale once: the same as interpolating hash2's values (the
-    // weights sum to one), up to rounding, and without four divisions.
-    const double a = hashBits(ix, iy), b = hashBits(ix + 1, iy), c = hashBits(ix, iy + 1),
-                 d = hashBits(ix + 1, iy + 1);
+    const double a = cell.a, b = cell.b, c = cell.c, d = cell.d;
     const double top = a + (b - a) * sx;
     return (top + ((c + (d - c) * sx) - top) * sy) * (1.0 / double(0x7fffff)) - 1.0;
 }
 
-// Per-thread state of the carpet texture: one cell per octave.
+// The carpet texture's lookup state within one frame: one cell per octave.
 struct CarpetCells {
     NoiseCell fine, coarse;
 };
