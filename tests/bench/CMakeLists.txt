@@ -18,3 +18,7 @@ add_executable(bench_robot_link bench_robot_link.cpp)
 target_link_libraries(bench_robot_link PRIVATE hm::net hm_warnings)
 target_compile_definitions(bench_robot_link PRIVATE HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>")
 add_dependencies(bench_robot_link hm-robot-sim)
+
+add_executable(bench_extrinsic bench_extrinsic.cpp)
+target_link_libraries(bench_extrinsic PRIVATE hm::core benchmark::benchmark hm_warnings)
+target_compile_definitions(bench_extrinsic PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
