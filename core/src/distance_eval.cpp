@@ -109,11 +109,29 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             // Lines met at a grazing angle have no well-defined distance along the ray, and a
             // crossing far from the estimate is not the line this pixel shows.
             const LineCrossing *best = nullptr;
+            bool grazing_nearby = false;
             const auto crossings = field.crossingsAlongBearing(from, 0.0, 8000.0);
-            for (const LineCrossing &lc : crossings)
-                if (lc.incidence_rad >= kMinIncidenceRad &&
-                    (!best || std::abs(lc.distance_mm - est) < std::abs(best->distance_mm - est)))
+            for (const LineCrossing &lc : crossings) {
+                if (lc.incidence_rad < kMinIncidenceRad) {
+                    // Paint the ray runs along: near the estimate it makes the sample ambiguous.
+                    grazing_nearby = grazing_nearby ||
+                                     std::abs(lc.distance_mm - est) < std::max(150.0, 0.15 * est);
+                    continue;
+                }
+                if (!best || std::abs(lc.distance_mm - est) < std::abs(best->distance_mm - est))
                     best = &lc;
+            }
+            // Two crossings close together (a ray near a circle's tangent, a junction) image as
+            // one merged band whose midpoint is neither: ambiguous.
+            if (best)
+                for (const LineCrossing &lc : crossings)
+                    grazing_nearby = grazing_nearby ||
+                                     (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
+                                                         std::max(150.0, 0.15 * best->distance_mm));
+            if (grazing_nearby) {
+                ++unmatched;
+                continue;
+            }
             if (!best || std::abs(best->distance_mm - est) > std::max(100.0, 0.08 * best->distance_mm)) {
                 ++unmatched;
                 continue;
@@ -143,7 +161,8 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
     }
     if (unmatched > 0)
         ev.warnings.push_back(std::to_string(unmatched) +
-                              " detections matched no field line (grazing lines, clutter)");
+                              " detections left out: no field line matches them, or the line is ambiguous there "
+                              "(grazing, two lines close together, clutter)");
     if (with_placement == 0)
         return makeError(set.dir + ": no frame carries a measured placement; the evaluation needs "
                                    "a validation set (placement kind=\"measured\")");
