@@ -133,8 +133,18 @@ std::vector<LineCrossingPx> scan(const cv::Mat &bgr, double pos, bool column,
         const auto [above_y, above_g] = carpet(int(std::floor(rise)), -1);
         const auto [below_y, below_g] = carpet(int(std::ceil(fall)), +1);
         const double py = median(paint_y);
-        const double contrast = py - std::max(above_y, below_y);
+        const double carpet_y = std::max(above_y, below_y);
+        const double contrast = py - carpet_y;
         if (contrast < opt.min_contrast)
+            continue;
+        // Paint is bright all the way across: a texture step on the carpet paired with a real
+        // line's falling edge would give a band that is carpet for a large part, which the median
+        // alone does not see. Its low decile must stand well clear of the carpet (border pixels
+        // of a thin, blurred line are half paint and still pass).
+        std::vector<double> sorted_y = paint_y;
+        std::sort(sorted_y.begin(), sorted_y.end());
+        const double low = sorted_y[sorted_y.size() / 10];
+        if (low < carpet_y + 0.3 * contrast)
             continue;
         if (median(paint_c) > opt.max_paint_chroma * py)
             continue;

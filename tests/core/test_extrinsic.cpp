@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include <unistd.h>
@@ -43,16 +44,22 @@ struct Scenario {
     std::string error;
 };
 
-Scenario &scenario()
+Scenario &scenario(std::uint64_t seed = 5)
 {
-    static Scenario s = [] {
+    static std::map<std::uint64_t, Scenario> cache;
+    auto it = cache.find(seed);
+    if (it != cache.end())
+        return it->second;
+    Scenario &s = cache[seed];
+    s = [seed] {
         Scenario sc;
         const FieldModel field = spl2012();
-        sc.truth = SimTruth::random(5, field);
-        sc.dir = fs::temp_directory_path() / ("hm_test_extrinsic_" + std::to_string(::getpid()));
+        sc.truth = SimTruth::random(seed, field);
+        sc.dir = fs::temp_directory_path() / ("hm_test_extrinsic_" + std::to_string(::getpid()) +
+                                              "_" + std::to_string(seed));
         fs::remove_all(sc.dir);
         SimulateOptions o;
-        o.seed = 5;
+        o.seed = seed;
         for (Plan p : {Plan::PitchSweep, Plan::Offset, Plan::Validation}) {
             auto r = simulateImageSet(sc.truth, p, (sc.dir / toString(p)).string(), o);
             if (!r) {
@@ -227,6 +234,21 @@ TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnHeldOutFrames)
         bins.insert(b.distance_mm);
     EXPECT_GE(bins.size(), 5u);
     }
+}
+
+TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnASecondRobot)
+{
+    // Another random robot (larger servo error: raw mean about 11 %), lens known.
+    Scenario &s = scenario(11);
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto set = ImageSet::read((s.dir / "validation").string());
+    ASSERT_TRUE(set.ok()) << set.message();
+    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
+    ASSERT_TRUE(ev.ok()) << ev.message();
+    EXPECT_LE(ev->adjusted_mean_pct, 2.0);
+    EXPECT_LE(ev->adjusted_max_pct, 5.0);
+    EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
+    EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
 }
 
 TEST(DistanceEvaluation, RefusesASetWithoutMeasuredPlacement)
