@@ -80,14 +80,7 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
         }
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
-        opt.expected_width_px = [&raw_view, &in](double v) {
-            const GroundPoint a = raw_view.pixelToGround({in.u0, v});
-            const GroundPoint b = raw_view.pixelToGround({in.u0, v + 1.0});
-            if (!a.onGround() || !b.onGround())
-                return 3.0;
-            const double mm = (b.robot_xy_mm - a.robot_xy_mm).norm();
-            return mm > 1e-6 ? 50.0 / mm : 3.0;
-        };
+        opt.expected_width_px = lineWidthOnColumn(raw_view, in.u0, field.lineWidthMm());
         const Placement &measured = f.placement->placement;
         for (const LineCrossingPx &c : scanColumnForLines(*image, in.u0, opt)) {
             const Eigen::Vector2d px(in.u0, c.v_px);

@@ -28,6 +28,8 @@ constexpr double kMaxCrossingMm = 6000.0;
 constexpr double kMinIncidenceRad = degToRad(25.0);
 // The largest servo pitch error the search expects (DESIGN: up to 5 degrees), with margin.
 constexpr double kMaxBiasRad = degToRad(8.0);
+// Width of painted lines in every SPL field file; measurePitchSweep gets no field.
+constexpr double kSplLineWidthMm = 50.0;
 
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
@@ -664,14 +666,8 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
         const CameraView view(lens, robotFromCamera(nominal, info.camera, info.head));
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
-        opt.expected_width_px = [&view, &in](double v) {
-            const GroundPoint a = view.pixelToGround({in.u0, v});
-            const GroundPoint b = view.pixelToGround({in.u0, v + 1.0});
-            if (!a.onGround() || !b.onGround())
-                return 3.0; // near the horizon: lines are thin
-            const double mm_per_px = (b.robot_xy_mm - a.robot_xy_mm).norm();
-            return mm_per_px > 1e-6 ? 50.0 / mm_per_px : 3.0;
-        };
+        // The SPL line width, only as a loose expectation (a factor 3.5 either way is accepted).
+        opt.expected_width_px = lineWidthOnColumn(view, in.u0, kSplLineWidthMm);
         SweepFrame sf;
         sf.frame = idx;
         sf.camera = info.camera;

@@ -168,6 +168,19 @@ std::vector<LineCrossingPx> scan(const cv::Mat &bgr, double pos, bool column,
 
 } // namespace
 
+std::function<double(double v_px)> lineWidthOnColumn(const CameraView &view, double u_px,
+                                                     double line_width_mm)
+{
+    return [&view, u_px, line_width_mm](double v) {
+        const GroundPoint a = view.pixelToGround({u_px, v});
+        const GroundPoint b = view.pixelToGround({u_px, v + 1.0});
+        if (!a.onGround() || !b.onGround())
+            return 3.0;
+        const double mm_per_px = (b.robot_xy_mm - a.robot_xy_mm).norm();
+        return mm_per_px > 1e-6 ? line_width_mm / mm_per_px : 3.0;
+    };
+}
+
 std::vector<LineCrossingPx> scanColumnForLines(const cv::Mat &bgr, double u_px,
                                                const LineScanOptions &options)
 {

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "hm/core/nao_head.h"
+
 #include <opencv2/core/mat.hpp>
 
 #include <functional>
@@ -31,6 +33,12 @@ struct LineScanOptions {
     int first_row = -1;
     int last_row = -1;
 };
+
+/// Expected width (px) of a painted line of the given width crossing the column u at row v, from a
+/// posed camera: the line width over the ground distance one pixel step covers there. Near the
+/// horizon (or off the ground) it answers 3 px: lines are thin there. `view` must outlive it.
+std::function<double(double v_px)> lineWidthOnColumn(const CameraView &view, double u_px,
+                                                     double line_width_mm);
 
 /// Finds white-on-green line crossings along image column u (BGR CV_8UC3). The luma profile of
 /// the two columns around u is averaged; each crossing is bounded by a rising and a falling edge,
