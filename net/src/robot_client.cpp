@@ -264,6 +264,35 @@ private:
     QEventLoop m_loop;
 };
 
+// Waits for the reply to request `id`: `signal` carrying a value that `matches` the request, or
+// the robot's error message for it. Returns the reply, or the robot's error text (empty on a
+// time-out).
+template <typename Reply, typename Signal, typename Match>
+std::pair<std::optional<Reply>, std::string> awaitReply(RobotClient &client, Signal signal,
+                                                        Match matches, std::uint32_t id,
+                                                        int timeout_ms)
+{
+    std::optional<Reply> got;
+    std::string error;
+    Waiter waiter;
+    auto c1 = QObject::connect(&client, signal, [&](const Reply &r) {
+        if (matches(r)) {
+            got = r;
+            waiter.finish();
+        }
+    });
+    auto c2 = QObject::connect(&client, &RobotClient::robotError, [&](const ErrorMessage &e) {
+        if (e.request_id == id) {
+            error = e.message.toStdString();
+            waiter.finish();
+        }
+    });
+    waiter.wait(timeout_ms);
+    QObject::disconnect(c1);
+    QObject::disconnect(c2);
+    return {got, error};
+}
+
 QString where(const RobotClient &c)
 {
     return QStringLiteral("%1:%2").arg(c.host()).arg(c.port());
@@ -287,25 +316,10 @@ Result<Hello> RobotLink::waitConnected(int timeout_ms)
 
 Result<Image> RobotLink::captureImage(CameraId camera, ImageFormat format, int timeout_ms)
 {
-    std::optional<Image> got;
-    std::string error;
-    Waiter waiter;
     const std::uint32_t id = m_client.requestImage(camera, format);
-    auto c1 = QObject::connect(&m_client, &RobotClient::imageReceived, [&](const Image &im) {
-        if (im.request_id == id) {
-            got = im;
-            waiter.finish();
-        }
-    });
-    auto c2 = QObject::connect(&m_client, &RobotClient::robotError, [&](const ErrorMessage &e) {
-        if (e.request_id == id) {
-            error = e.message.toStdString();
-            waiter.finish();
-        }
-    });
-    waiter.wait(timeout_ms);
-    QObject::disconnect(c1);
-    QObject::disconnect(c2);
+    auto [got, error] = awaitReply<Image>(
+        m_client, &RobotClient::imageReceived, [id](const Image &im) { return im.request_id == id; },
+        id, timeout_ms);
     if (got)
         return *got;
     if (!error.empty())
@@ -316,25 +330,10 @@ Result<Image> RobotLink::captureImage(CameraId camera, ImageFormat format, int t
 
 Result<HeadState> RobotLink::moveHead(const HeadAngles &target, int timeout_ms, double max_speed_rad_s)
 {
-    std::optional<HeadState> got;
-    std::string error;
-    Waiter waiter;
     const std::uint32_t id = m_client.commandHead(target, max_speed_rad_s);
-    auto c1 = QObject::connect(&m_client, &RobotClient::headSettled, [&](const HeadState &s) {
-        if (s.command_id == id) {
-            got = s;
-            waiter.finish();
-        }
-    });
-    auto c2 = QObject::connect(&m_client, &RobotClient::robotError, [&](const ErrorMessage &e) {
-        if (e.request_id == id) {
-            error = e.message.toStdString();
-            waiter.finish();
-        }
-    });
-    waiter.wait(timeout_ms);
-    QObject::disconnect(c1);
-    QObject::disconnect(c2);
+    auto [got, error] = awaitReply<HeadState>(
+        m_client, &RobotClient::headSettled,
+        [id](const HeadState &st) { return st.command_id == id; }, id, timeout_ms);
     if (got)
         return *got;
     if (!error.empty())
