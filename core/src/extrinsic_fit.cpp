@@ -46,15 +46,33 @@ std::string fmt(double v, int digits = 3)
 // ---------------------------------------------------------------------------------------------
 // Observations and association
 
+// A painted element by index, so that the inner loops neither allocate nor compare names.
+struct Element {
+    bool circle = false;
+    Eigen::Vector2d a = Eigen::Vector2d::Zero(); ///< line start, or circle centre
+    Eigen::Vector2d e = Eigen::Vector2d::Zero(); ///< line: from a to its end
+    double length_mm = 0.0;
+    double radius_mm = 0.0;
+};
+
 struct Crossing {
-    double distance_mm;      ///< from the camera foot along the ray, to the paint's centre
-    double half_along_mm;    ///< half the paint's extent along the ray
-    const std::string *element;
+    double distance_mm;   ///< from the camera foot along the ray, to the paint's centre
+    double half_along_mm; ///< half the paint's extent along the ray
+    int element;          ///< index into Problem::elements
+    int root;             ///< circles: 0 the near crossing, 1 the far one
+};
+
+/// What a frame contributes to the ray geometry.
+struct FrameGeo {
+    int sweep;
+    Eigen::Vector2d foot_robot_mm;
+    double yaw_rad;
 };
 
 struct Obs {
     int sweep;
     int frame; ///< index into the sweep's frames
+    int gf;    ///< index into Problem::frames (all sweeps)
     CameraId camera;
     double q;  ///< head pitch reading
     double a0; ///< reading + nominal tilt + pixel angle: the depression the nominal model predicts
@@ -70,6 +88,10 @@ struct Problem {
     const std::vector<SweepMeasurement> *sweeps;
     const FieldModel *field;
     const HeadGeometry *nominal;
+    std::vector<Element> elements;
+    std::vector<std::string> names; ///< per element
+    double line_width_mm = 50.0;
+    std::vector<FrameGeo> frames;
     std::vector<Obs> obs;
     // Per camera (0 bottom, 1 top): normalisation of the polynomial argument.
     std::array<double, 2> centre{0, 0};
@@ -83,47 +105,85 @@ int camIndex(CameraId c)
     return c == CameraId::Top ? 1 : 0;
 }
 
-// Crossings of every frame for a set of placements, with element names kept alive.
-struct CrossingCache {
-    std::vector<std::vector<std::vector<Crossing>>> per_sweep; ///< [sweep][frame] -> crossings
-    std::vector<std::string> names;                            ///< stable storage
-    std::map<std::string, const std::string *> interned;
-};
-
-const std::string *intern(CrossingCache &cache, const std::string &name)
+double cross2(const Eigen::Vector2d &a, const Eigen::Vector2d &b)
 {
-    auto it = cache.interned.find(name);
-    if (it != cache.interned.end())
-        return it->second;
-    // std::map nodes are stable; store the name in the key itself.
-    auto res = cache.interned.emplace(name, nullptr);
-    res.first->second = &res.first->first;
-    return res.first->second;
+    return a.x() * b.y() - a.y() * b.x();
 }
 
-void fillCrossings(const Problem &pb, const std::vector<Placement> &placements, CrossingCache &cache)
+// Where the ground ray from o along the unit vector d meets an element's centre line: distance
+// and angle of incidence (pi/2 = perpendicular), as FieldModel::crossingsAlongBearing computes
+// them. `bounded` keeps a line's crossing between its end points (finding crossings); unbounded,
+// an associated crossing keeps its derivative when a perturbed ray slides past an end.
+bool crossElement(const Element &el, int root, const Eigen::Vector2d &o, const Eigen::Vector2d &d,
+                  bool bounded, double &t, double &incidence)
 {
-    cache.per_sweep.resize(pb.sweeps->size());
-    for (std::size_t s = 0; s < pb.sweeps->size(); ++s) {
-        const SweepMeasurement &sw = (*pb.sweeps)[s];
-        auto &frames = cache.per_sweep[s];
-        frames.resize(sw.frames.size());
-        for (std::size_t f = 0; f < sw.frames.size(); ++f) {
-            const SweepFrame &fr = sw.frames[f];
-            const Eigen::Vector2d foot = placements[s].toField(fr.foot_robot_mm);
-            const Placement from{foot.x(), foot.y(), placements[s].heading_rad + fr.reading.yaw_rad};
-            auto &out = frames[f];
-            out.clear();
-            for (const LineCrossing &c :
-                 pb.field->crossingsAlongBearing(from, 0.0, kMaxCrossingMm)) {
-                if (c.distance_mm < kMinCrossingMm || c.incidence_rad < kMinIncidenceRad)
-                    continue;
-                out.push_back({c.distance_mm,
-                               0.5 * pb.field->lineWidthMm() / std::sin(c.incidence_rad),
-                               intern(cache, c.element)});
-            }
+    if (!el.circle) {
+        const double denom = cross2(d, el.e);
+        if (std::abs(denom) < 1e-9 * el.length_mm)
+            return false;
+        const Eigen::Vector2d w = el.a - o;
+        t = cross2(w, el.e) / denom;
+        const double s = cross2(w, d) / denom;
+        if (bounded && (s < 0.0 || s > 1.0))
+            return false;
+        incidence = std::acos(std::min(1.0, std::abs(d.dot(el.e)) / el.length_mm));
+        return true;
+    }
+    const Eigen::Vector2d f = o - el.a;
+    const double b = f.dot(d);
+    const double disc = b * b - (f.squaredNorm() - el.radius_mm * el.radius_mm);
+    if (disc < 0.0 || (root == 1 && disc == 0.0))
+        return false;
+    const double sq = std::sqrt(disc);
+    t = root == 0 ? -b - sq : -b + sq;
+    const Eigen::Vector2d n = (o + t * d - el.a) / el.radius_mm;
+    incidence = std::asin(std::min(1.0, std::abs(d.dot(n))));
+    return true;
+}
+
+// The ray of a frame for a placement: origin (camera foot, field frame) and direction.
+void frameRay(const Problem &pb, const Placement &placement, std::size_t gf, Eigen::Vector2d &o,
+              Eigen::Vector2d &d)
+{
+    const FrameGeo &fg = pb.frames[gf];
+    o = placement.toField(fg.foot_robot_mm);
+    const double angle = placement.heading_rad + fg.yaw_rad;
+    d = Eigen::Vector2d(std::cos(angle), std::sin(angle));
+}
+
+// Crossings of every frame's centre-column ray for the current placements, nearest first.
+struct CrossingCache {
+    std::vector<std::vector<Crossing>> per_frame; ///< [global frame] -> crossings
+};
+
+void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
+               std::vector<Crossing> &out)
+{
+    Eigen::Vector2d o, d;
+    frameRay(pb, placement, gf, o, d);
+    out.clear();
+    for (std::size_t k = 0; k < pb.elements.size(); ++k) {
+        const Element &el = pb.elements[k];
+        for (int root = 0; root < (el.circle ? 2 : 1); ++root) {
+            double t = 0.0, inc = 0.0;
+            if (!crossElement(el, root, o, d, true, t, inc))
+                continue;
+            if (t < kMinCrossingMm || t > kMaxCrossingMm || inc < kMinIncidenceRad)
+                continue;
+            out.push_back({t, 0.5 * pb.line_width_mm / std::sin(inc), int(k), root});
         }
     }
+    std::sort(out.begin(), out.end(),
+              [](const Crossing &a, const Crossing &b) { return a.distance_mm < b.distance_mm; });
+}
+
+void fillCrossings(const Problem &pb, const std::vector<Placement> &placements,
+                   const std::vector<int> &frames, CrossingCache &cache)
+{
+    cache.per_frame.resize(pb.frames.size());
+    for (int gf : frames)
+        fillFrame(pb, placements[std::size_t(pb.frames[std::size_t(gf)].sweep)], std::size_t(gf),
+                  cache.per_frame[std::size_t(gf)]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -147,34 +207,65 @@ double evalProfile(const Problem &pb, const Profile &p, int cam, double q)
     return v;
 }
 
+// The same profile at another degree: higher terms start at zero, or are dropped.
+Profile withDegree(const Problem &pb, Profile p, int degree)
+{
+    for (int c = 0; c < 2; ++c) {
+        if (!pb.present[std::size_t(c)])
+            continue;
+        Vec &v = p.coef[std::size_t(c)];
+        Vec n = Vec::Zero(degree + 1);
+        const Eigen::Index keep = std::min<Eigen::Index>(v.size(), degree + 1);
+        n.head(keep) = v.head(keep);
+        v = n;
+    }
+    p.degree = degree;
+    return p;
+}
+
+// Depression of the midpoint of a line's two paint edges seen from height h at ground distance
+// g (half_along either side), and its derivatives.
+struct Depression {
+    double beta;
+    double d_h;    ///< d beta / d h
+    double d_g;    ///< d beta / d g
+    double d_half; ///< d beta / d half_along
+};
+
+Depression depression(double h, double g, double half)
+{
+    const double g1 = g - half, g2 = g + half;
+    const double n1 = g1 * g1 + h * h, n2 = g2 * g2 + h * h;
+    return {0.5 * (std::atan2(h, g1) + std::atan2(h, g2)), 0.5 * (g1 / n1 + g2 / n2),
+            -0.5 * (h / n1 + h / n2), 0.5 * (h / n1 - h / n2)};
+}
+
 struct Assoc {
     int k = -1;         ///< crossing index, -1 none
     double r = 0.0;     ///< residual in angle: true depression - predicted
     double beta = 0.0;  ///< true depression of the associated crossing
 };
 
-Assoc associate(const Problem &pb, const CrossingCache &cache, const Obs &o, double dh,
-                double predicted)
+Assoc associate(const CrossingCache &cache, const Obs &o, double dh, double predicted)
 {
     Assoc best;
     double best_abs = std::numeric_limits<double>::infinity();
-    const auto &cr = cache.per_sweep[std::size_t(o.sweep)][std::size_t(o.frame)];
+    const auto &cr = cache.per_frame[std::size_t(o.gf)];
+    // The detector reports the midpoint of the paint's two edges in the image; perspective puts
+    // that slightly nearer than the image of the centre line (0.03 degrees at 0.6 m), so predict
+    // the same midpoint.
+    const double corr = predicted - o.a0; // the profile's pitch correction at this frame
+    const double h = o.h + dh + o.dh_dpitch * corr;
     for (std::size_t k = 0; k < cr.size(); ++k) {
-        // The detector reports the midpoint of the paint's two edges in the image; perspective
-        // puts that slightly nearer than the image of the centre line (0.03 degrees at 0.6 m),
-        // so predict the same midpoint.
-        const double corr = predicted - o.a0; // the profile's pitch correction at this frame
-        const double h = o.h + dh + o.dh_dpitch * corr;
         const double g = cr[k].distance_mm - o.dfoot_dpitch * corr;
-        const double beta = 0.5 * (std::atan2(h, g - cr[k].half_along_mm) +
-                                   std::atan2(h, g + cr[k].half_along_mm));
+        const double g1 = g - cr[k].half_along_mm, g2 = g + cr[k].half_along_mm;
+        const double beta = 0.5 * (std::atan2(h, g1) + std::atan2(h, g2));
         const double r = beta - predicted;
         if (std::abs(r) < best_abs) {
             best_abs = std::abs(r);
             best = {int(k), r, beta};
         }
     }
-    (void)pb;
     return best;
 }
 
@@ -204,10 +295,12 @@ struct InnerResult {
 // Cost used to compare placements: a Cauchy loss of the angle residuals, so that outliers and
 // unassociated points count but do not dominate.
 constexpr double kCostScaleRad = degToRad(0.15);
+// What an observation with no line to associate costs, as if 3 degrees off.
+constexpr double kUnassociatedRad = degToRad(3.0);
 
-double cauchy(double r)
+double cauchy(double r, double scale = kCostScaleRad)
 {
-    const double z = r / kCostScaleRad;
+    const double z = r / scale;
     return std::log1p(z * z);
 }
 
@@ -336,30 +429,59 @@ bool solveWeighted(const Problem &pb, const std::vector<Assoc> &assoc,
     return true;
 }
 
-// Constant bias per camera that best explains the observations (a robust 1-D scan), the start of
-// the iterative association.
-Profile biasScan(const Problem &pb, const CrossingCache &cache, double dh, double tau)
+// Constant bias per camera that best explains the given observations (a robust 1-D scan over
+// +-8 degrees in 0.2-degree steps), the start of the iterative association. The crossing's
+// depression moves with the bias through the camera centre's motion; that is linearised here
+// (exact to a few thousandths of a degree per degree of bias), which keeps the scan free of
+// trigonometry. `cost` (optional) receives the sum over cameras of the best truncated cost.
+Profile biasScan(const Problem &pb, const CrossingCache &cache, const std::vector<int> &rows,
+                 double dh, double tau, double *cost = nullptr)
 {
+    constexpr double kStep = degToRad(0.2);
+    constexpr int kBins = int(2.0 * kMaxBiasRad / kStep + 0.5) + 1;
+    std::array<std::array<double, kBins>, 2> total{};
+    const double tau2 = tau * tau;
+    std::vector<double> r0, slope; // per crossing of the current observation
+    for (int i : rows) {
+        const Obs &o = pb.obs[std::size_t(i)];
+        const int c = camIndex(o.camera);
+        const auto &cr = cache.per_frame[std::size_t(o.gf)];
+        const std::size_t n = cr.size();
+        if (n == 0)
+            continue; // the same cost for every bias
+        r0.resize(std::max(r0.size(), n));
+        slope.resize(std::max(slope.size(), n));
+        for (std::size_t k = 0; k < n; ++k) {
+            const Depression dep = depression(o.h + dh, cr[k].distance_mm, cr[k].half_along_mm);
+            r0[k] = dep.beta - o.a0;
+            slope[k] = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
+        }
+        auto &tot = total[std::size_t(c)];
+        for (int j = 0; j < kBins; ++j) {
+            const double b = -kMaxBiasRad + j * kStep;
+            double best = tau2;
+            for (std::size_t k = 0; k < n; ++k) {
+                const double r = r0[k] + slope[k] * b;
+                best = std::min(best, r * r);
+            }
+            tot[std::size_t(j)] += best;
+        }
+    }
     Profile p;
     p.degree = 0;
+    if (cost)
+        *cost = 0.0;
     for (int c = 0; c < 2; ++c) {
         if (!pb.present[std::size_t(c)])
             continue;
-        double best_b = 0.0, best_cost = std::numeric_limits<double>::infinity();
-        for (double b = -kMaxBiasRad; b <= kMaxBiasRad + 1e-12; b += degToRad(0.2)) {
-            double cost = 0.0;
-            for (const Obs &o : pb.obs) {
-                if (camIndex(o.camera) != c)
-                    continue;
-                const Assoc a = associate(pb, cache, o, dh, o.a0 + b);
-                cost += a.k < 0 ? tau * tau : std::min(a.r * a.r, tau * tau);
-            }
-            if (cost < best_cost) {
-                best_cost = cost;
-                best_b = b;
-            }
-        }
-        p.coef[std::size_t(c)] = Vec::Constant(1, best_b);
+        const auto &tot = total[std::size_t(c)];
+        int best = 0;
+        for (int j = 1; j < kBins; ++j)
+            if (tot[std::size_t(j)] < tot[std::size_t(best)])
+                best = j;
+        p.coef[std::size_t(c)] = Vec::Constant(1, -kMaxBiasRad + best * kStep);
+        if (cost)
+            *cost += tot[std::size_t(best)];
     }
     p.valid = true;
     return p;
@@ -389,7 +511,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
         for (std::size_t i = 0; i < n; ++i) {
             const Obs &o = pb.obs[i];
             const double pred = o.a0 + evalProfile(pb, current, camIndex(o.camera), o.q);
-            assoc[i] = associate(pb, cache, o, dh, pred);
+            assoc[i] = associate(cache, o, dh, pred);
             ks[i] = assoc[i].k;
             if (assoc[i].k >= 0 && !(holdout && (*holdout)[i])) {
                 const double z = assoc[i].r / tau;
@@ -415,7 +537,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
     for (std::size_t i = 0; i < n; ++i) {
         const Obs &o = pb.obs[i];
         const double pred = o.a0 + evalProfile(pb, current, camIndex(o.camera), o.q);
-        res.assoc[i] = associate(pb, cache, o, dh, pred);
+        res.assoc[i] = associate(cache, o, dh, pred);
         if (res.assoc[i].k >= 0 && !(holdout && (*holdout)[i]))
             rs.push_back(res.assoc[i].r);
     }
@@ -426,7 +548,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
         if (holdout && (*holdout)[i])
             continue;
         const Assoc &a = res.assoc[i];
-        res.cost += a.k < 0 ? cauchy(degToRad(3.0)) : cauchy(a.r);
+        res.cost += a.k < 0 ? cauchy(kUnassociatedRad) : cauchy(a.r);
         res.inlier[i] = a.k >= 0 && std::abs(a.r) < gate;
         res.inliers += res.inlier[i] ? 1 : 0;
     }
@@ -440,93 +562,195 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
 }
 
 // ---------------------------------------------------------------------------------------------
-// Nelder-Mead over a small parameter vector.
+// Joint refinement of placements, height offset and profile.
 
-template <typename F>
-Vec nelderMead(F &&cost, Vec x0, const Vec &step, int max_evals, const Vec &tol, int &evals,
-               bool &converged)
+struct Estimate {
+    std::vector<Placement> placements; ///< per sweep
+    double dh = 0.0;
+    Profile profile;
+};
+
+struct Refined {
+    Estimate est;
+    double cost = std::numeric_limits<double>::infinity(); ///< at kCostScaleRad
+    int iterations = 0;
+    bool converged = false;
+};
+
+// Frames the given observations come from, each once, in order.
+std::vector<int> framesOf(const Problem &pb, const std::vector<int> &rows)
 {
-    const int n = int(x0.size());
-    std::vector<Vec> pts(std::size_t(n + 1), x0);
-    std::vector<double> val(std::size_t(n + 1));
-    for (int i = 0; i < n; ++i)
-        pts[std::size_t(i + 1)](i) += step(i);
-    for (int i = 0; i <= n; ++i)
-        val[std::size_t(i)] = cost(pts[std::size_t(i)]);
-    evals = n + 1;
-    converged = false;
-    while (evals < max_evals) {
-        std::vector<int> idx(std::size_t(n + 1));
-        std::iota(idx.begin(), idx.end(), 0);
-        std::sort(idx.begin(), idx.end(), [&](int a, int b) { return val[std::size_t(a)] < val[std::size_t(b)]; });
-        std::vector<Vec> p2;
-        std::vector<double> v2;
-        for (int i : idx) {
-            p2.push_back(pts[std::size_t(i)]);
-            v2.push_back(val[std::size_t(i)]);
-        }
-        pts = p2;
-        val = v2;
-        bool small = true;
-        for (int i = 1; i <= n && small; ++i)
-            small = ((pts[std::size_t(i)] - pts[0]).cwiseAbs().array() <= tol.array()).all();
-        if (small) {
-            converged = true;
-            break;
-        }
-        Vec centroid = Vec::Zero(n);
-        for (int i = 0; i < n; ++i)
-            centroid += pts[std::size_t(i)];
-        centroid /= n;
-        const Vec &worst = pts[std::size_t(n)];
-        const Vec xr = centroid + (centroid - worst);
-        const double fr = cost(xr);
-        ++evals;
-        if (fr < val[0]) {
-            const Vec xe = centroid + 2.0 * (centroid - worst);
-            const double fe = cost(xe);
-            ++evals;
-            if (fe < fr) {
-                pts[std::size_t(n)] = xe;
-                val[std::size_t(n)] = fe;
-            } else {
-                pts[std::size_t(n)] = xr;
-                val[std::size_t(n)] = fr;
-            }
-        } else if (fr < val[std::size_t(n - 1)]) {
-            pts[std::size_t(n)] = xr;
-            val[std::size_t(n)] = fr;
-        } else {
-            const bool outside = fr < val[std::size_t(n)];
-            const Vec xc = outside ? Vec(centroid + 0.5 * (xr - centroid))
-                                   : Vec(centroid + 0.5 * (worst - centroid));
-            const double fc = cost(xc);
-            ++evals;
-            if (fc < std::min(fr, val[std::size_t(n)])) {
-                pts[std::size_t(n)] = xc;
-                val[std::size_t(n)] = fc;
-            } else {
-                for (int i = 1; i <= n; ++i) {
-                    pts[std::size_t(i)] = pts[0] + 0.5 * (pts[std::size_t(i)] - pts[0]);
-                    val[std::size_t(i)] = cost(pts[std::size_t(i)]);
-                    ++evals;
-                }
-            }
-        }
+    std::vector<int> out;
+    for (int i : rows) {
+        const int gf = pb.obs[std::size_t(i)].gf;
+        if (out.empty() || out.back() != gf)
+            out.push_back(gf);
     }
-    std::size_t best = 0;
-    for (std::size_t i = 1; i < pts.size(); ++i)
-        if (val[i] < val[best])
-            best = i;
-    return pts[best];
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
 }
 
-// Parameters of the outer search: per sweep (x, y, heading), then the height offset.
-std::vector<Placement> placementsOf(const Vec &x, std::size_t sweeps)
+// Robust cost of an estimate (Cauchy of scale tau), re-associating every observation.
+double robustCost(const Problem &pb, const CrossingCache &cache, const std::vector<int> &rows,
+                  const Estimate &est, double tau, std::vector<Assoc> &assoc)
 {
-    std::vector<Placement> out(sweeps);
-    for (std::size_t s = 0; s < sweeps; ++s)
-        out[s] = {x(Eigen::Index(3 * s)), x(Eigen::Index(3 * s + 1)), x(Eigen::Index(3 * s + 2))};
+    double cost = 0.0;
+    for (int i : rows) {
+        const Obs &o = pb.obs[std::size_t(i)];
+        const double corr = evalProfile(pb, est.profile, camIndex(o.camera), o.q);
+        Assoc &a = assoc[std::size_t(i)];
+        a = associate(cache, o, est.dh, o.a0 + corr);
+        cost += cauchy(a.k < 0 ? kUnassociatedRad : a.r, tau);
+    }
+    return cost;
+}
+
+// Robust Levenberg-Marquardt over all unknowns at once: per sweep (x, y, heading), the height
+// offset and the per-camera profile coefficients. Each iteration associates every point with the
+// nearest predicted line and solves the Cauchy-weighted linearised system (IRLS) by QR; a step is
+// kept only if the re-associated robust cost falls. The loss scale shrinks from 1.5 degrees (the
+// start's constant bias misses a nonlinear 5-degree servo error by a degree) to the final scale,
+// and the degree grows from 1, as a continuation that keeps the association in its basin. The
+// Jacobian is analytic in the height offset and the profile and by central differences of the
+// ray-line distances in the placement.
+Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, int degree)
+{
+    const std::size_t S = pb.sweeps->size();
+    const double scales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4), degToRad(0.2),
+                             kCostScaleRad};
+    const std::vector<int> frames = framesOf(pb, rows);
+    CrossingCache cache, trial_cache;
+    std::vector<Assoc> assoc(pb.obs.size()), trial_assoc(pb.obs.size());
+    Refined out;
+    fillCrossings(pb, est.placements, frames, cache);
+    for (std::size_t si = 0; si < std::size(scales); ++si) {
+        const double tau = scales[si];
+        const bool last = si + 1 == std::size(scales);
+        est.profile = withDegree(pb, est.profile, si == 0 ? std::min(1, degree) : degree);
+        const int per = est.profile.degree + 1;
+        std::array<int, 2> coef_col{-1, -1};
+        int cols = int(3 * S) + 1;
+        for (int c = 0; c < 2; ++c)
+            if (pb.present[std::size_t(c)]) {
+                coef_col[std::size_t(c)] = cols;
+                cols += per;
+            }
+        Mat A(Eigen::Index(rows.size()) + cols, cols);
+        Vec b(A.rows());
+        double cost = robustCost(pb, cache, rows, est, tau, assoc);
+        double lambda = 1e-4;
+        bool done = false;
+        for (int it = 0; it < (last ? 40 : 12) && !done; ++it) {
+            ++out.iterations;
+            A.setZero();
+            b.setZero();
+            for (std::size_t r = 0; r < rows.size(); ++r) {
+                const std::size_t i = std::size_t(rows[r]);
+                const Obs &o = pb.obs[i];
+                const Assoc &a = assoc[i];
+                if (a.k < 0)
+                    continue;
+                const int c = camIndex(o.camera);
+                const Crossing &cr = cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)];
+                const Element &el = pb.elements[std::size_t(cr.element)];
+                const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
+                const double corr = evalProfile(pb, est.profile, c, o.q);
+                const double h = o.h + est.dh + o.dh_dpitch * corr;
+                const double g = cr.distance_mm - o.dfoot_dpitch * corr;
+                const Depression dep = depression(h, g, cr.half_along_mm);
+                const double z = a.r / tau;
+                const double sw = 1.0 / std::sqrt(1.0 + z * z);
+                const Eigen::Index row = Eigen::Index(r);
+                // Placement: how the line's distance and apparent width along the ray move.
+                const Placement &pl = est.placements[std::size_t(o.sweep)];
+                for (int j = 0; j < 3; ++j) {
+                    const double step = j == 2 ? 1e-5 : 0.05;
+                    double val[2][2] = {{0, 0}, {0, 0}};
+                    bool ok = true;
+                    for (int side = 0; side < 2 && ok; ++side) {
+                        Placement p = pl;
+                        double *x = j == 0 ? &p.x_mm : j == 1 ? &p.y_mm : &p.heading_rad;
+                        *x += side == 0 ? step : -step;
+                        Eigen::Vector2d ro, rd;
+                        frameRay(pb, p, std::size_t(o.gf), ro, rd);
+                        double dist = 0.0, inc = 0.0;
+                        ok = crossElement(el, cr.root, ro, rd, false, dist, inc) &&
+                             std::sin(inc) > 1e-3;
+                        val[side][0] = dist;
+                        val[side][1] = 0.5 * pb.line_width_mm / std::sin(inc);
+                    }
+                    if (!ok)
+                        continue;
+                    const double dg = (val[0][0] - val[1][0]) / (2 * step);
+                    const double dhalf = (val[0][1] - val[1][1]) / (2 * step);
+                    A(row, Eigen::Index(3 * std::size_t(o.sweep)) + j) = sw * (dep.d_g * dg + dep.d_half * dhalf);
+                }
+                A(row, Eigen::Index(3 * S)) = sw * dep.d_h;
+                const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
+                double tp = 1.0;
+                for (int j = 0; j < per; ++j) {
+                    A(row, coef_col[std::size_t(c)] + j) = sw * dcorr * tp;
+                    tp *= t;
+                }
+                b(row) = -sw * a.r;
+            }
+            const Eigen::Index m = Eigen::Index(rows.size());
+            Vec norms(cols);
+            for (Eigen::Index j = 0; j < cols; ++j)
+                norms(j) = std::max(A.col(j).head(m).norm(), 1e-12);
+            bool accepted = false;
+            while (!accepted && lambda < 1e8) {
+                // Damping rows sqrt(lambda) * diag(column norms) below the data rows.
+                for (Eigen::Index j = 0; j < cols; ++j) {
+                    A.row(m + j).setZero();
+                    A(m + j, j) = std::sqrt(lambda) * norms(j);
+                }
+                const Vec step = A.householderQr().solve(b);
+                Estimate trial = est;
+                for (std::size_t s = 0; s < S; ++s) {
+                    trial.placements[s].x_mm += step(Eigen::Index(3 * s));
+                    trial.placements[s].y_mm += step(Eigen::Index(3 * s + 1));
+                    trial.placements[s].heading_rad += step(Eigen::Index(3 * s + 2));
+                }
+                trial.dh += step(Eigen::Index(3 * S));
+                for (int c = 0; c < 2; ++c)
+                    if (coef_col[std::size_t(c)] >= 0)
+                        trial.profile.coef[std::size_t(c)] += step.segment(coef_col[std::size_t(c)], per);
+                double trial_cost = std::numeric_limits<double>::infinity();
+                if (std::abs(trial.dh) <= 60.0) {
+                    fillCrossings(pb, trial.placements, frames, trial_cache);
+                    trial_cost = robustCost(pb, trial_cache, rows, trial, tau, trial_assoc);
+                }
+                if (trial_cost < cost) {
+                    accepted = true;
+                    const double gain = cost - trial_cost;
+                    est = trial;
+                    std::swap(cache, trial_cache);
+                    std::swap(assoc, trial_assoc);
+                    cost = trial_cost;
+                    lambda = std::max(lambda / 4.0, 1e-9);
+                    // Small enough: well below what the data can resolve.
+                    bool small = std::abs(step(Eigen::Index(3 * S))) < 0.01;
+                    for (std::size_t s = 0; s < S && small; ++s)
+                        small = std::abs(step(Eigen::Index(3 * s))) < 0.01 &&
+                                std::abs(step(Eigen::Index(3 * s + 1))) < 0.01 &&
+                                std::abs(step(Eigen::Index(3 * s + 2))) < 2e-6;
+                    for (Eigen::Index j = Eigen::Index(3 * S) + 1; j < cols && small; ++j)
+                        small = std::abs(step(j)) < 2e-6;
+                    done = small || gain < 1e-9 * (1.0 + cost);
+                } else {
+                    lambda *= 8.0;
+                }
+            }
+            if (!accepted)
+                done = true; // no step lowers the cost: a minimum at this scale
+        }
+        if (last) {
+            out.converged = done;
+            out.cost = cost;
+        }
+    }
+    out.est = est;
     return out;
 }
 
@@ -611,6 +835,7 @@ PolyFit fitPolynomialForm(const std::vector<double> &alpha, const std::vector<do
 }
 
 } // namespace
+
 
 std::size_t SweepMeasurement::points() const
 {
@@ -716,9 +941,30 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     pb.nominal = &nominal;
     pb.q_min = {1e9, 1e9};
     pb.q_max = {-1e9, -1e9};
+    pb.line_width_mm = field.lineWidthMm();
+    for (const FieldLine &l : field.lines()) {
+        Element e;
+        e.a = l.a;
+        e.e = l.b - l.a;
+        e.length_mm = e.e.norm();
+        if (e.length_mm <= 0.0)
+            continue;
+        pb.elements.push_back(e);
+        pb.names.push_back(l.name);
+    }
+    for (const FieldCircle &c : field.circles()) {
+        Element e;
+        e.circle = true;
+        e.a = c.centre;
+        e.radius_mm = c.radius_mm;
+        pb.elements.push_back(e);
+        pb.names.push_back(c.name);
+    }
     for (std::size_t s = 0; s < sweeps.size(); ++s) {
         for (std::size_t f = 0; f < sweeps[s].frames.size(); ++f) {
             const SweepFrame &fr = sweeps[s].frames[f];
+            const int gf = int(pb.frames.size());
+            pb.frames.push_back({int(s), fr.foot_robot_mm, fr.reading.yaw_rad});
             const int c = camIndex(fr.camera);
             pb.present[std::size_t(c)] = true;
             pb.q_min[std::size_t(c)] = std::min(pb.q_min[std::size_t(c)], fr.reading.pitch_rad);
@@ -732,7 +978,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             const double dz = (cu.z() - cd.z()) / (2 * kStep);
             const double dx = (cu - cd).head<2>().dot(view_dir) / (2 * kStep);
             for (std::size_t k = 0; k < fr.v_px.size(); ++k)
-                pb.obs.push_back({int(s), int(f), fr.camera, fr.reading.pitch_rad,
+                pb.obs.push_back({int(s), int(f), gf, fr.camera, fr.reading.pitch_rad,
                                   fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad +
                                       fr.pixel_angle_rad[k],
                                   fr.camera_height_mm, dz, dx});
@@ -764,10 +1010,39 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             fit.warnings.push_back(s.set_dir + ": " + w);
 
     const std::size_t S = sweeps.size();
-    CrossingCache cache;
     const int search_degree = std::min(max_degree, 3);
+    std::vector<int> all_rows(pb.obs.size());
+    std::iota(all_rows.begin(), all_rows.end(), 0);
+    // The coarse stages see every k-th frame of each sweep, at most 60 frames a sweep: enough to
+    // rank placements and pick basins, and the cost of a fit no longer grows with the sweep.
+    std::vector<std::vector<int>> sub_rows(S), sub_frames(S);
+    std::vector<int> coarse_rows;
+    {
+        std::vector<int> frames_of_sweep(S, 0);
+        for (const FrameGeo &g : pb.frames)
+            ++frames_of_sweep[std::size_t(g.sweep)];
+        std::vector<int> seen(S, 0);
+        int last_gf = -1;
+        bool keep = false;
+        for (std::size_t i = 0; i < pb.obs.size(); ++i) {
+            const Obs &o = pb.obs[i];
+            const std::size_t s = std::size_t(o.sweep);
+            if (o.gf != last_gf) {
+                const int stride = (frames_of_sweep[s] + 59) / 60;
+                keep = seen[s]++ % stride == 0;
+                last_gf = o.gf;
+                if (keep)
+                    sub_frames[s].push_back(o.gf);
+            }
+            if (keep) {
+                sub_rows[s].push_back(int(i));
+                coarse_rows.push_back(int(i));
+            }
+        }
+    }
 
     // 1. Coarse grid per sweep: placement candidates scored by the best constant bias.
+    CrossingCache cache;
     std::vector<Placement> best_grid(S);
     std::vector<std::pair<double, Placement>> ranked; // first sweep's grid, for multi-start
     for (std::size_t s = 0; s < S; ++s) {
@@ -783,18 +1058,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                     trial[s] = {nom.x_mm + options.search_xy_mm * ix / nxy,
                                 nom.y_mm + options.search_xy_mm * iy / nxy,
                                 nom.heading_rad + options.search_heading_rad * it / nth};
-                    fillCrossings(pb, trial, cache);
                     // Only this sweep's observations matter for its grid.
-                    const Profile b = biasScan(pb, cache, 0.0, degToRad(1.5));
+                    fillCrossings(pb, trial, sub_frames[s], cache);
                     double cost = 0.0;
-                    for (const Obs &obs : pb.obs) {
-                        if (obs.sweep != int(s))
-                            continue;
-                        const Assoc a = associate(pb, cache, obs, 0.0,
-                                                  obs.a0 + evalProfile(pb, b, camIndex(obs.camera), obs.q));
-                        const double tau = degToRad(1.5);
-                        cost += a.k < 0 ? tau * tau : std::min(a.r * a.r, tau * tau);
-                    }
+                    biasScan(pb, cache, sub_rows[s], 0.0, degToRad(1.5), &cost);
                     if (cost < best) {
                         best = cost;
                         best_grid[s] = trial[s];
@@ -804,9 +1071,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 }
     }
     // Heading and lateral offset can trade against each other; several starts guard against the
-    // simplex settling in the wrong basin. Distinct starts: at least one grid step apart.
-    std::sort(ranked.begin(), ranked.end(),
-              [](const auto &a, const auto &b) { return a.first < b.first; });
+    // refinement settling in the wrong basin. Distinct starts: at least a third of the search
+    // region apart.
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto &a, const auto &b) { return a.first < b.first; });
     std::vector<Placement> starts;
     for (const auto &[c, pl] : ranked) {
         bool distinct = true;
@@ -819,53 +1087,52 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             break;
     }
 
-    // 2. Simplex refinement of all placements and the height offset, profile solved inside.
-    const Eigen::Index np = Eigen::Index(3 * S + 1);
-    Vec x0(np), step(np), tol(np);
-    for (std::size_t s = 0; s < S; ++s) {
-        x0.segment(Eigen::Index(3 * s), 3) << best_grid[s].x_mm, best_grid[s].y_mm,
-            best_grid[s].heading_rad;
-        step.segment(Eigen::Index(3 * s), 3) << 0.25 * options.search_xy_mm / 4,
-            0.25 * options.search_xy_mm / 4, 0.5 * options.search_heading_rad / 4;
-        tol.segment(Eigen::Index(3 * s), 3) << 0.5, 0.5, degToRad(0.01);
-    }
-    x0(np - 1) = 0.0;
-    step(np - 1) = 8.0;
-    tol(np - 1) = 0.2;
-    auto cost = [&](const Vec &x) {
-        fillCrossings(pb, placementsOf(x, S), cache);
-        const double dh = x(np - 1);
-        if (std::abs(dh) > 60.0)
-            return 1e12;
-        const Profile start = biasScan(pb, cache, dh, degToRad(1.5));
-        return solveInner(pb, cache, dh, search_degree, start).cost;
-    };
-    int evals = 0;
-    bool converged = false;
-    Vec x = x0;
-    double best_cost = std::numeric_limits<double>::infinity();
+    // 2. Joint robust refinement of placements, height offset and profile from each start on the
+    // coarse subsample; then on every point from the starts that stay competitive (the best, and
+    // any other that reached a different optimum at a similar cost).
+    std::vector<Refined> coarse;
     for (const Placement &start : starts) {
-        Vec xs = x0;
-        xs.segment(0, 3) << start.x_mm, start.y_mm, start.heading_rad;
-        int e = 0;
-        bool conv = false;
-        Vec xr = nelderMead(cost, xs, step, 700, tol, e, conv);
-        evals += e;
-        const double c = cost(xr);
-        if (c < best_cost) {
-            best_cost = c;
-            x = xr;
-            converged = conv;
-        }
+        Estimate e;
+        e.placements = best_grid;
+        e.placements[0] = start;
+        fillCrossings(pb, e.placements, framesOf(pb, coarse_rows), cache);
+        e.profile = biasScan(pb, cache, coarse_rows, 0.0, degToRad(1.5));
+        coarse.push_back(refine(pb, coarse_rows, e, search_degree));
     }
-    // A restart from the optimum guards against a simplex that collapsed early.
-    int evals2 = 0;
-    bool converged2 = false;
-    x = nelderMead(cost, x, 0.25 * step, 500, tol, evals2, converged2);
-    evals += evals2;
-    const std::vector<Placement> placements = placementsOf(x, S);
-    const double dh = x(np - 1);
-    fillCrossings(pb, placements, cache);
+    std::vector<std::size_t> order(coarse.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return coarse[a].cost < coarse[b].cost; });
+    const bool subsampled = coarse_rows.size() < all_rows.size();
+    Refined best_fit;
+    int iterations = 0;
+    for (const Refined &c : coarse)
+        iterations += c.iterations;
+    std::vector<Estimate> refined_from;
+    for (std::size_t oi = 0; oi < order.size(); ++oi) {
+        const Refined &c = coarse[order[oi]];
+        if (oi > 0 && c.cost > 1.25 * coarse[order[0]].cost + 2.0)
+            break;
+        bool same = false;
+        for (const Estimate &e : refined_from)
+            for (std::size_t s = 0; s < S; ++s)
+                same = same || (std::hypot(e.placements[s].x_mm - c.est.placements[s].x_mm,
+                                           e.placements[s].y_mm - c.est.placements[s].y_mm) < 3.0 &&
+                                std::abs(e.placements[s].heading_rad - c.est.placements[s].heading_rad) <
+                                    degToRad(0.1));
+        if (same)
+            continue;
+        refined_from.push_back(c.est);
+        Refined r = subsampled ? refine(pb, all_rows, c.est, search_degree) : c;
+        if (subsampled)
+            iterations += r.iterations;
+        if (r.cost < best_fit.cost)
+            best_fit = r;
+    }
+    const bool converged = best_fit.converged;
+    const std::vector<Placement> placements = best_fit.est.placements;
+    const double dh = best_fit.est.dh;
+    fillCrossings(pb, placements, framesOf(pb, all_rows), cache);
     for (std::size_t s = 0; s < S; ++s) {
         const Placement &n = sweeps[s].nominal_placement;
         const double moved = std::hypot(placements[s].x_mm - n.x_mm, placements[s].y_mm - n.y_mm);
@@ -877,7 +1144,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // 3. Cross-validation of degree and form on held-out frames, placement fixed.
-    const Profile start = biasScan(pb, cache, dh, degToRad(1.5));
+    const Profile start = biasScan(pb, cache, all_rows, dh, degToRad(1.5));
     const InnerResult base = solveInner(pb, cache, dh, search_degree, start);
     const int folds = std::max(2, options.folds);
     std::vector<int> fold_of(pb.obs.size());
@@ -895,7 +1162,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     auto relErr = [](double pred, double truth) { return 100.0 * std::abs(pred - truth) / truth; };
     auto trueDist = [&](std::size_t i, const Assoc &a) {
         const Obs &o = pb.obs[i];
-        return cache.per_sweep[std::size_t(o.sweep)][std::size_t(o.frame)][std::size_t(a.k)].distance_mm;
+        return cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)].distance_mm;
     };
     const int lo_deg = options.degree ? *options.degree : 0;
     const int hi_deg = options.degree ? *options.degree : options.max_degree;
@@ -1017,7 +1284,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         r.outlier = !fin.inlier[i] || a.k < 0;
         if (a.k >= 0) {
             r.true_distance_mm = trueDist(i, a);
-            r.element = *cache.per_sweep[std::size_t(o.sweep)][std::size_t(o.frame)][std::size_t(a.k)].element;
+            r.element = pb.names[std::size_t(cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)].element)];
         }
         const double dep = o.a0 + evalProfile(pb, fin.profile, c, o.q);
         r.fitted_distance_mm = dep > 0 ? (o.h + dh) / std::tan(dep) : 0.0;
@@ -1044,17 +1311,17 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // Lines the model predicts in view but the detector never found.
     {
         std::map<std::string, int> predicted;
-        for (std::size_t s = 0; s < S; ++s)
-            for (std::size_t f = 0; f < sweeps[s].frames.size(); ++f) {
+        for (std::size_t s = 0, gf = 0; s < S; ++s)
+            for (std::size_t f = 0; f < sweeps[s].frames.size(); ++f, ++gf) {
                 const SweepFrame &fr = sweeps[s].frames[f];
                 const int c = camIndex(fr.camera);
                 const double axis = fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad +
                                     evalProfile(pb, fin.profile, c, fr.reading.pitch_rad);
-                for (const Crossing &cr : cache.per_sweep[s][f]) {
+                for (const Crossing &cr : cache.per_frame[gf]) {
                     const double beta = std::atan2(fr.camera_height_mm + dh, cr.distance_mm);
                     // Inside the middle 80 % of a 43.7-degree vertical field of view.
                     if (std::abs(beta - axis) < degToRad(17.0))
-                        predicted[*cr.element]++;
+                        predicted[pb.names[std::size_t(cr.element)]]++;
                 }
             }
         for (const auto &[name, n] : predicted)
@@ -1137,8 +1404,9 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     std::ostringstream why;
-    why << (converged && converged2 ? "placement search converged" : "placement search hit its evaluation limit")
-        << " after " << evals << " evaluations; association "
+    why << (converged ? "placement search converged" : "placement search hit its iteration limit")
+        << " after " << iterations << " iterations from " << starts.size() << " starts ("
+        << refined_from.size() << " refined on all points); association "
         << (fin.stable ? "stable" : "still changing") << " after " << fin.iterations
         << " iterations; " << fit.candidates.size() << " form/degree candidates cross-validated over "
         << folds << " folds";
