@@ -20,6 +20,8 @@ add_library(hm_core STATIC
     src/extrinsic_calibration.cpp
     src/extrinsic_fit.cpp
     src/field_model.cpp
+    src/landmark_profiles.cpp
+    src/landmarks.cpp
     src/line_scan.cpp
     src/pitch_profile.cpp
     src/profile_plot.cpp

@@ -4,14 +4,26 @@
 
 namespace hm {
 
+namespace {
+
+// Grows a per-run or per-set buffer; never shrinks it, so later frames reuse it.
+template <typename T>
+void grow(std::vector<T> &v, std::size_t n)
+{
+    if (v.size() < n)
+        v.resize(n);
+}
+
+} // namespace
+
 std::int32_t BlobFinder::root(std::int32_t i)
 {
     // Path halving: every visited run points to its grandparent, which keeps the trees flat
     // without a second pass.
-    while (m_runs[std::size_t(i)].parent != i) {
-        Run &r = m_runs[std::size_t(i)];
-        r.parent = m_runs[std::size_t(r.parent)].parent;
-        i = r.parent;
+    std::int32_t *parent = m_parent.data();
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
     }
     return i;
 }
@@ -37,87 +49,109 @@ void BlobFinder::find(const cv::Mat &classes, int min_area_px)
             int e = u + 1;
             while (e < w && p[e] == c)
                 ++e;
-            if (c != kUnknownClass) {
-                const auto index = std::int32_t(m_runs.size());
-                m_runs.push_back(Run{v, u, e, c, index});
-            }
+            if (c != kUnknownClass)
+                m_runs.push_back(Run{v, u, e, c, -1});
             u = e;
         }
     }
     m_row_start[std::size_t(classes.rows)] = std::int32_t(m_runs.size());
+    const std::size_t n = m_runs.size();
+    grow(m_parent, n);
+    std::int32_t *parent = m_parent.data();
+    for (std::size_t i = 0; i < n; ++i)
+        parent[i] = std::int32_t(i);
 
     // 2. Union-find: walk each row's runs against the previous row's in column order; runs of one
-    // class that share a column are joined. The smaller index becomes the root, so a blob's root
+    // class that share a column are joined. The smaller index becomes the root, so a set's root
     // is its first run in raster order.
+    const Run *runs = m_runs.data();
     for (int v = 1; v < classes.rows; ++v) {
         std::int32_t a = m_row_start[std::size_t(v - 1)], a_end = m_row_start[std::size_t(v)];
         std::int32_t b = a_end, b_end = m_row_start[std::size_t(v + 1)];
         while (a < a_end && b < b_end) {
-            const Run &ra = m_runs[std::size_t(a)];
-            const Run &rb = m_runs[std::size_t(b)];
+            const Run &ra = runs[a];
+            const Run &rb = runs[b];
             if (ra.cls == rb.cls && ra.start < rb.end && rb.start < ra.end) {
                 const std::int32_t x = root(a), y = root(b);
-                if (x != y) {
-                    if (x < y)
-                        m_runs[std::size_t(y)].parent = x;
-                    else
-                        m_runs[std::size_t(x)].parent = y;
-                }
+                // Link the larger root under the smaller (no branch on which is which).
+                parent[std::max(x, y)] = std::min(x, y);
             }
             // Advance whichever run ends first; both when they end together.
-            if (ra.end <= rb.end)
-                ++a;
-            if (rb.end <= ra.end)
-                ++b;
+            const std::int32_t ea = ra.end, eb = rb.end;
+            a += ea <= eb;
+            b += eb <= ea;
         }
     }
 
-    // 3. Statistics per root. Roots have the smallest index of their set, so in index order a
-    //    run's parent is already resolved to its root when the run is reached: one assignment
-    //    flattens the whole forest, and the parent slot then holds the blob index.
-    const std::size_t n = m_runs.size();
-    m_sum_u.clear();
-    m_sum_v.clear();
+    // 3. Statistics per set, in flat arrays. Roots have the smallest index of their set, so in
+    //    index order a run's parent is already resolved to its root when the run is reached: one
+    //    assignment flattens the whole forest.
+    grow(m_label, n);
+    for (auto *v : {&m_area, &m_runs_of, &m_min_u, &m_max_u, &m_min_v, &m_max_v})
+        grow(*v, n);
+    grow(m_sum_u2, n);
+    grow(m_sum_v, n);
+    std::int32_t *label = m_label.data();
+    std::int32_t *area = m_area.data(), *count = m_runs_of.data();
+    std::int32_t *min_u = m_min_u.data(), *max_u = m_max_u.data();
+    std::int32_t *min_v = m_min_v.data(), *max_v = m_max_v.data();
+    std::int64_t *sum_u2 = m_sum_u2.data(), *sum_v = m_sum_v.data();
+    std::int32_t sets = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        Run &run = m_runs[i];
-        std::int32_t b;
-        if (std::size_t(run.parent) == i) {
-            b = std::int32_t(m_blobs.size());
-            Blob blob;
-            blob.cls = run.cls;
-            blob.min_u = run.start;
-            blob.max_u = run.end - 1;
-            blob.min_v = blob.max_v = run.row;
-            m_blobs.push_back(blob);
-            m_sum_u.push_back(0);
-            m_sum_v.push_back(0);
-            m_blob_of_root.resize(std::max(m_blob_of_root.size(), n));
-            m_blob_of_root[i] = b;
-        } else {
-            const std::int32_t r = m_runs[std::size_t(run.parent)].parent; // a root, see above
-            run.parent = r;
-            b = m_blob_of_root[std::size_t(r)];
-        }
-        Blob &blob = m_blobs[std::size_t(b)];
-        const int len = run.end - run.start;
-        blob.area_px += len;
-        ++blob.runs;
-        blob.min_u = std::min(blob.min_u, run.start);
-        blob.max_u = std::max(blob.max_u, run.end - 1);
-        blob.max_v = std::max(blob.max_v, run.row);
-        m_sum_u[std::size_t(b)] += std::int64_t(run.start + run.end - 1) * len; // 2 x sum of u
-        m_sum_v[std::size_t(b)] += std::int64_t(run.row) * len;
-    }
-    std::size_t kept = 0;
-    for (std::size_t b = 0; b < m_blobs.size(); ++b) {
-        Blob blob = m_blobs[b];
-        if (blob.area_px < min_area_px)
+        const Run &run = runs[i];
+        const std::int32_t len = run.end - run.start;
+        std::int32_t p = parent[i];
+        if (std::size_t(p) == i) {
+            const std::int32_t s = sets++;
+            label[i] = s;
+            area[s] = len;
+            count[s] = 1;
+            min_u[s] = run.start;
+            max_u[s] = run.end - 1;
+            min_v[s] = max_v[s] = run.row;
+            sum_u2[s] = std::int64_t(run.start + run.end - 1) * len; // 2 x sum of u
+            sum_v[s] = std::int64_t(run.row) * len;
             continue;
-        blob.centroid_u = 0.5 * double(m_sum_u[b]) / blob.area_px;
-        blob.centroid_v = double(m_sum_v[b]) / blob.area_px;
-        m_blobs[kept++] = blob;
+        }
+        p = parent[p]; // a root, see above
+        parent[i] = p;
+        const std::int32_t s = label[p];
+        area[s] += len;
+        ++count[s];
+        min_u[s] = std::min(min_u[s], run.start);
+        max_u[s] = std::max(max_u[s], run.end - 1);
+        max_v[s] = run.row; // rows never decrease with the run index
+        sum_u2[s] += std::int64_t(run.start + run.end - 1) * len;
+        sum_v[s] += std::int64_t(run.row) * len;
     }
-    m_blobs.resize(kept);
+
+    // 4. Blob records only for the kept sets; area[s] then holds the set's blob index (or -1).
+    m_blobs.reserve(std::size_t(sets));
+    for (std::int32_t s = 0; s < sets; ++s) {
+        if (area[s] < min_area_px) {
+            area[s] = -1;
+            continue;
+        }
+        Blob blob;
+        blob.cls = kUnknownClass; // set below from the root run
+        blob.area_px = area[s];
+        blob.runs = count[s];
+        blob.min_u = min_u[s];
+        blob.max_u = max_u[s];
+        blob.min_v = min_v[s];
+        blob.max_v = max_v[s];
+        blob.centroid_u = 0.5 * double(sum_u2[s]) / area[s];
+        blob.centroid_v = double(sum_v[s]) / area[s];
+        area[s] = std::int32_t(m_blobs.size());
+        m_blobs.push_back(blob);
+    }
+    Run *out = m_runs.data();
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t b = area[label[parent[i]]];
+        out[i].blob = b;
+        if (b >= 0 && std::size_t(parent[i]) == i)
+            m_blobs[std::size_t(b)].cls = out[i].cls;
+    }
 }
 
 } // namespace hm

@@ -15,7 +15,9 @@ struct Run {
     std::int32_t start = 0;
     std::int32_t end = 0;
     ClassId cls = kUnknownClass;
-    std::int32_t parent = 0; ///< union-find link (index of a run; a root points to itself)
+    /// After BlobFinder::find: index of the run's blob in blobs(), or -1 when its blob was
+    /// dropped as smaller than the minimum area.
+    std::int32_t blob = -1;
 };
 
 /// Connected pixels of one class (4-connected: runs in touching rows that share a column).
@@ -52,10 +54,13 @@ private:
 
     std::vector<Run> m_runs;
     std::vector<std::int32_t> m_row_start; ///< first run of each row, plus one past the end
-    std::vector<std::int32_t> m_blob_of_root;
+    // Flat per-run and per-set arrays (structure of arrays): union-find touches only m_parent,
+    // and a set's statistics are only turned into a Blob when it is kept.
+    std::vector<std::int32_t> m_parent; ///< union-find link; a root points to itself
+    std::vector<std::int32_t> m_label;  ///< set index of a root run
+    std::vector<std::int32_t> m_area, m_runs_of, m_min_u, m_max_u, m_min_v, m_max_v;
+    std::vector<std::int64_t> m_sum_u2, m_sum_v;
     std::vector<Blob> m_blobs;
-    std::vector<std::int64_t> m_sum_u;
-    std::vector<std::int64_t> m_sum_v;
 };
 
 } // namespace hm

@@ -1,0 +1,268 @@
+#include "hm/core/landmark_profiles.h"
+
+#include "hm/core/field_model.h"
+
+#include "xml_util.h"
+
+#include <tinyxml2.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace hm {
+
+namespace {
+
+using tinyxml2::XMLElement;
+using xml::ElementReader;
+
+constexpr const char *kRootName = "hmanager-landmark-profiles";
+
+const std::vector<LandmarkQuantity> kGoalPost = {
+    {"area_px", "px", false, "pixels of the post (after splitting it from the crossbar)"},
+    {"width_px", "px", false, "width of the post's bounding box"},
+    {"height_px", "px", false, "height of the post's bounding box"},
+    {"aspect", "", false, "height over width"},
+    {"fill_ratio", "", false, "pixels over bounding-box area"},
+    {"field_below", "", false, "share of field pixels in a band under the base"},
+    {"base_below_border_px", "px", false, "base below the field border (image rows)"},
+    {"base_below_horizon_px", "px", true, "base below the horizon (image rows)"},
+    {"top_above_horizon_px", "px", true, "top above the horizon (image rows)"},
+    {"size_ratio", "", true, "width over the width size_mm has at the base's distance"},
+    {"distance_mm", "mm", true, "ground distance of the base"},
+};
+
+const std::vector<LandmarkQuantity> kBall = {
+    {"area_px", "px", false, "pixels of the blob"},
+    {"width_px", "px", false, "width of the bounding box"},
+    {"height_px", "px", false, "height of the bounding box"},
+    {"aspect", "", false, "height over width"},
+    {"fill_ratio", "", false, "pixels over bounding-box area (pi/4 for a disc)"},
+    {"field_around", "", false, "share of field pixels in a ring around the bounding box"},
+    {"below_border_px", "px", false, "centre below the field border (image rows)"},
+    {"below_horizon_px", "px", true, "lowest point below the horizon (image rows)"},
+    {"size_ratio", "", true, "width over the width size_mm has at the ball's distance"},
+    {"distance_mm", "mm", true, "ground distance of the lowest point"},
+};
+
+const std::vector<LandmarkQuantity> kFieldBorder = {
+    {"points", "", false, "column samples on the line"},
+    {"inlier_share", "", false, "share of the remaining border samples on the line"},
+    {"length_px", "px", false, "extent of the samples along the line"},
+    {"residual_px", "px", false, "RMS distance of the samples from the line"},
+    {"above_share", "", false,
+     "share of all border samples above the line (none for the field's real top edge: what "
+     "stands on the carpet only pushes samples down)"},
+    {"below_horizon_px", "px", true, "centre of the line below the horizon (image rows)"},
+    {"angle_to_horizon_deg", "deg", true, "angle between the line and the horizon"},
+};
+
+const std::vector<LandmarkQuantity> kLCorner = {
+    {"angle_deg", "deg", false, "angle between the two arms in the image"},
+    {"arm_px", "px", false, "length of the shorter traced arm"},
+    {"field_around", "", false, "share of field among the non-paint pixels around the corner"},
+    {"below_border_px", "px", false, "corner below the field border (image rows)"},
+    {"below_horizon_px", "px", true, "corner below the horizon (image rows)"},
+    {"ground_angle_deg", "deg", true, "angle between the arms on the ground"},
+    {"arm_mm", "mm", true, "ground length of the shorter traced arm"},
+    {"distance_mm", "mm", true, "ground distance of the corner"},
+};
+
+std::vector<std::string> splitWords(const std::string &text)
+{
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string word; in >> word;)
+        out.push_back(word);
+    return out;
+}
+
+Result<LandmarkProfile> readProfile(const std::string &source, const XMLElement *e)
+{
+    ElementReader r(source, e);
+    LandmarkProfile p;
+    p.line = e->GetLineNum();
+    std::string kind, classes;
+    HM_XML_TRY(r.nonEmptyText("name", p.name));
+    HM_XML_TRY(r.nonEmptyText("kind", kind));
+    const auto k = landmarkKindFromString(kind);
+    if (!k)
+        return r.attributeError("kind", "kind '" + kind +
+                                            "' is not one of goal-post, ball, field-border, l-corner");
+    p.kind = *k;
+    HM_XML_TRY(r.nonEmptyText("classes", classes));
+    p.classes = splitWords(classes);
+    if (p.classes.empty())
+        return r.attributeError("classes", "names no colour class");
+    HM_XML_TRY(r.optionalNumber("size_mm", p.size_mm));
+    if (p.size_mm < 0)
+        return r.attributeError("size_mm", "size_mm must not be negative");
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+
+    std::set<std::string> seen;
+    for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        ElementReader lr(source, c);
+        if (std::string(c->Name()) != "limit")
+            return r.errorAtLine(c->GetLineNum(),
+                                 std::string("holds unexpected element <") + c->Name() + ">");
+        LandmarkLimit limit;
+        limit.line = c->GetLineNum();
+        HM_XML_TRY(lr.nonEmptyText("quantity", limit.quantity));
+        if (!findLandmarkQuantity(p.kind, limit.quantity)) {
+            std::string known;
+            for (const LandmarkQuantity &q : landmarkQuantities(p.kind))
+                known += std::string(known.empty() ? "" : ", ") + q.name;
+            return lr.attributeError("quantity", "quantity '" + limit.quantity + "' is not measured on a " +
+                                                     toString(p.kind) + " (known: " + known + ")");
+        }
+        if (!seen.insert(limit.quantity).second)
+            return lr.error("bounds quantity '" + limit.quantity + "' a second time");
+        double v = 0.0;
+        if (lr.has("min")) {
+            HM_XML_TRY(lr.number("min", v));
+            limit.min = v;
+        }
+        if (lr.has("max")) {
+            HM_XML_TRY(lr.number("max", v));
+            limit.max = v;
+        }
+        if (!limit.min && !limit.max)
+            return lr.error("needs min, max or both");
+        if (limit.min && limit.max && *limit.min > *limit.max)
+            return lr.error("min " + xml::formatDouble(*limit.min) + " is above max " +
+                            xml::formatDouble(*limit.max));
+        if (limit.quantity == "size_ratio" && p.size_mm <= 0)
+            return lr.error("bounds size_ratio but <landmark name='" + p.name + "'> has no size_mm");
+        HM_XML_TRY(lr.finishAttributes());
+        p.limits.push_back(limit);
+    }
+    return p;
+}
+
+} // namespace
+
+std::string toString(LandmarkKind kind)
+{
+    switch (kind) {
+    case LandmarkKind::GoalPost:
+        return "goal-post";
+    case LandmarkKind::Ball:
+        return "ball";
+    case LandmarkKind::FieldBorder:
+        return "field-border";
+    case LandmarkKind::LCorner:
+        return "l-corner";
+    }
+    return "?";
+}
+
+std::optional<LandmarkKind> landmarkKindFromString(const std::string &name)
+{
+    for (LandmarkKind k : {LandmarkKind::GoalPost, LandmarkKind::Ball, LandmarkKind::FieldBorder,
+                           LandmarkKind::LCorner})
+        if (toString(k) == name)
+            return k;
+    return std::nullopt;
+}
+
+const std::vector<LandmarkQuantity> &landmarkQuantities(LandmarkKind kind)
+{
+    switch (kind) {
+    case LandmarkKind::GoalPost:
+        return kGoalPost;
+    case LandmarkKind::Ball:
+        return kBall;
+    case LandmarkKind::FieldBorder:
+        return kFieldBorder;
+    case LandmarkKind::LCorner:
+        break;
+    }
+    return kLCorner;
+}
+
+const LandmarkQuantity *findLandmarkQuantity(LandmarkKind kind, const std::string &name)
+{
+    for (const LandmarkQuantity &q : landmarkQuantities(kind))
+        if (name == q.name)
+            return &q;
+    return nullptr;
+}
+
+const LandmarkLimit *LandmarkProfile::limit(const std::string &quantity) const
+{
+    for (const LandmarkLimit &l : limits)
+        if (l.quantity == quantity)
+            return &l;
+    return nullptr;
+}
+
+Result<LandmarkProfiles> LandmarkProfiles::parse(const std::string &text, const std::string &source)
+{
+    tinyxml2::XMLDocument doc;
+    if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS)
+        return xml::malformedXmlError(source, doc);
+    const XMLElement *root = doc.RootElement();
+    if (!root || std::string(root->Name()) != kRootName)
+        return makeError(source + ": root element is not <" + kRootName + ">");
+    ElementReader r(source, root);
+    int version = 0;
+    HM_XML_TRY(r.integer("version", version));
+    if (version != kVersion)
+        return r.attributeError("version", "version " + std::to_string(version) +
+                                               " is not supported (this build reads " +
+                                               std::to_string(kVersion) + ")");
+    LandmarkProfiles out;
+    out.m_source = source;
+    HM_XML_TRY(r.nonEmptyText("field_class", out.m_field_class));
+    HM_XML_TRY(r.finishAttributes());
+    HM_XML_TRY(r.noText());
+    std::set<std::string> names;
+    for (const XMLElement *e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+        if (std::string(e->Name()) != "landmark")
+            return r.errorAtLine(e->GetLineNum(),
+                                 std::string("holds unexpected element <") + e->Name() + ">");
+        auto p = readProfile(source, e);
+        if (!p)
+            return p.error();
+        if (!names.insert(p->name).second)
+            return makeError(xml::lineOf(source, p->line) + "<landmark name='" + p->name +
+                             "'> is defined twice");
+        out.m_profiles.push_back(std::move(*p));
+    }
+    if (out.m_profiles.empty())
+        return makeError(xml::lineOf(source, root->GetLineNum()) + "<" + kRootName +
+                         "> defines no landmark");
+    return out;
+}
+
+Result<LandmarkProfiles> LandmarkProfiles::load(const std::string &path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        return makeError(path + ": cannot open the landmark profiles");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parse(text.str(), path);
+}
+
+Result<LandmarkProfiles> LandmarkProfiles::standard()
+{
+    return load(resourceDir() + "/landmark-profiles.xml");
+}
+
+Status LandmarkProfiles::checkClasses(const ColourClasses &classes) const
+{
+    if (!classes.find(m_field_class))
+        return makeError(m_source + ": field_class '" + m_field_class +
+                         "' is not a class of the colour table");
+    for (const LandmarkProfile &p : m_profiles)
+        for (const std::string &c : p.classes)
+            if (!classes.find(c) || c == classes.at(kUnknownClass).name)
+                return makeError(xml::lineOf(m_source, p.line) + "<landmark name='" + p.name +
+                                 "'> class '" + c + "' is not a class of the colour table");
+    return Status::success();
+}
+
+} // namespace hm

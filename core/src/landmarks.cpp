@@ -1,0 +1,721 @@
+#include "hm/core/landmarks.h"
+
+#include "hm/core/blobs.h"
+#include "hm/core/units.h"
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <set>
+
+namespace hm {
+
+namespace {
+
+/// Measured quantities of one candidate, and why the others could not be measured.
+struct Measures {
+    std::map<std::string, double> values;
+    std::map<std::string, std::string> missing;
+
+    void set(const char *q, double v) { values[q] = v; }
+    void miss(const char *q, const std::string &why) { missing[q] = why; }
+};
+
+std::string formatNumber(double v)
+{
+    char buffer[32];
+    if (std::abs(v) >= 100.0 || v == std::round(v))
+        std::snprintf(buffer, sizeof buffer, "%.0f", v);
+    else
+        std::snprintf(buffer, sizeof buffer, "%.3g", v);
+    return buffer;
+}
+
+/// Checks the measures against the profile's limits and fills the candidate's verdict.
+void judge(LandmarkCandidate &c, const LandmarkProfile &profile, const Measures &m)
+{
+    c.profile = profile.name;
+    c.kind = profile.kind;
+    for (const LandmarkQuantity &q : landmarkQuantities(profile.kind)) {
+        auto it = m.values.find(q.name);
+        if (it != m.values.end())
+            c.measured.emplace_back(q.name, it->second);
+    }
+    for (const LandmarkLimit &limit : profile.limits) {
+        auto it = m.values.find(limit.quantity);
+        if (it == m.values.end()) {
+            auto why = m.missing.find(limit.quantity);
+            c.unchecked.push_back(limit.quantity + ": " +
+                                  (why != m.missing.end() ? why->second : "not measured"));
+            continue;
+        }
+        const double v = it->second;
+        if ((limit.min && v < *limit.min) || (limit.max && v > *limit.max))
+            c.failed.push_back(LandmarkCheck{limit.quantity, v, limit.min, limit.max});
+    }
+    c.accepted = c.failed.empty();
+    c.reason = c.accepted ? "accepted" : c.failed.front().describe();
+}
+
+/// Share of pixels of class `want` among the pixels of a rectangle that lie inside the image and
+/// are not in `skip` (a class mask); -1 when there are none.
+double classShare(const cv::Mat &classes, cv::Rect r, ClassId want,
+                  const std::vector<bool> *skip = nullptr, cv::Rect hole = {})
+{
+    r &= cv::Rect(0, 0, classes.cols, classes.rows);
+    std::size_t hit = 0, total = 0;
+    for (int v = r.y; v < r.y + r.height; ++v) {
+        const ClassId *row = classes.ptr<ClassId>(v);
+        for (int u = r.x; u < r.x + r.width; ++u) {
+            if (hole.contains(cv::Point(u, v)))
+                continue;
+            if (skip && (*skip)[row[u]])
+                continue;
+            ++total;
+            hit += row[u] == want;
+        }
+    }
+    return total ? double(hit) / double(total) : -1.0;
+}
+
+void measureHorizon(Measures &m, const char *q, const std::optional<Horizon> &horizon, double u,
+                    double below_v)
+{
+    if (horizon)
+        m.set(q, below_v - horizon->vAt(u));
+    else
+        m.miss(q, "no camera view");
+}
+
+void measureBorder(Measures &m, const char *q, const Landmarks &found, double u, double below_v)
+{
+    if (auto bv = found.borderVAt(u))
+        m.set(q, below_v - *bv);
+    else
+        m.miss(q, "no field border found");
+}
+
+/// Width in pixels that an object of width size_mm standing at a ground point has, measured
+/// across the viewing direction.
+std::optional<double> expectedWidthPx(const CameraView &view, const Eigen::Vector2d &ground_xy,
+                                      double size_mm)
+{
+    const Eigen::Vector2d c = view.robotFromCamera().translation().head<2>();
+    Eigen::Vector2d along = ground_xy - c;
+    if (along.norm() < 1e-6)
+        return std::nullopt;
+    along.normalize();
+    const Eigen::Vector2d across(-along.y(), along.x());
+    const auto a = view.groundToPixel(ground_xy + 0.5 * size_mm * across);
+    const auto b = view.groundToPixel(ground_xy - 0.5 * size_mm * across);
+    if (!a || !b)
+        return std::nullopt;
+    return (*a - *b).norm();
+}
+
+// ---- field border ------------------------------------------------------------------------------
+
+std::vector<Eigen::Vector2d> borderSamples(const cv::Mat &classes, ClassId field,
+                                           const LandmarkOptions &o)
+{
+    std::vector<Eigen::Vector2d> out;
+    const int w = std::max(1, o.border_window_px);
+    const int need = int(std::ceil(o.border_window_share * w));
+    for (int u = o.border_column_step_px / 2; u < classes.cols; u += std::max(1, o.border_column_step_px)) {
+        int count = 0;
+        for (int v = 0; v < classes.rows; ++v) {
+            count += classes.at<ClassId>(v, u) == field;
+            if (v >= w)
+                count -= classes.at<ClassId>(v - w, u) == field;
+            if (v + 1 >= w && count >= need) {
+                // The window [v - w + 1, v] is mostly field; its first field pixel is the edge.
+                int top = v - w + 1;
+                while (top < v && classes.at<ClassId>(top, u) != field)
+                    ++top;
+                if (top > 0) // field up to the image's top edge: the border is above the frame
+                    out.emplace_back(double(u), double(top));
+                break;
+            }
+        }
+    }
+    return out;
+}
+
+struct FittedLine {
+    Eigen::Vector2d point, dir; // dir unit, dir.x() >= 0
+    std::vector<int> inliers;
+};
+
+FittedLine fitTotalLeastSquares(const std::vector<Eigen::Vector2d> &pts, const std::vector<int> &idx)
+{
+    FittedLine f;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int i : idx)
+        mean += pts[std::size_t(i)];
+    mean /= double(idx.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (int i : idx)
+        cov += (pts[std::size_t(i)] - mean) * (pts[std::size_t(i)] - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    f.point = mean;
+    f.dir = es.eigenvectors().col(1);
+    if (f.dir.x() < 0)
+        f.dir = -f.dir;
+    return f;
+}
+
+std::vector<int> inliersOf(const std::vector<Eigen::Vector2d> &pts, const std::vector<int> &pool,
+                           const Eigen::Vector2d &p, const Eigen::Vector2d &dir, double tol)
+{
+    const Eigen::Vector2d n(-dir.y(), dir.x());
+    std::vector<int> out;
+    for (int i : pool)
+        if (std::abs(n.dot(pts[std::size_t(i)] - p)) <= tol)
+            out.push_back(i);
+    return out;
+}
+
+void findBorder(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
+                ClassId field, const LandmarkOptions &o)
+{
+    if (found.border_samples.empty())
+        found.border_samples = borderSamples(classes, field, o);
+    const std::vector<Eigen::Vector2d> &pts = found.border_samples;
+    std::vector<int> pool(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        pool[i] = int(i);
+    std::mt19937 rng(12345); // deterministic: one frame always gives the same lines
+    for (int line = 0; line < o.max_border_lines && pool.size() >= 2; ++line) {
+        std::vector<int> best;
+        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        const int trials = int(std::min<std::size_t>(400, pool.size() * pool.size()));
+        for (int t = 0; t < trials; ++t) {
+            const Eigen::Vector2d &a = pts[std::size_t(pool[pick(rng)])];
+            const Eigen::Vector2d &b = pts[std::size_t(pool[pick(rng)])];
+            if ((b - a).norm() < 1.0)
+                continue;
+            auto in = inliersOf(pts, pool, a, (b - a).normalized(), o.border_inlier_px);
+            if (in.size() > best.size())
+                best = std::move(in);
+        }
+        if (best.size() < 2)
+            break;
+        FittedLine f = fitTotalLeastSquares(pts, best);
+        for (int refine = 0; refine < 2; ++refine) {
+            auto in = inliersOf(pts, pool, f.point, f.dir, o.border_inlier_px);
+            if (in.size() < 2)
+                break;
+            f = fitTotalLeastSquares(pts, in);
+            best = std::move(in);
+        }
+        double t_min = 1e18, t_max = -1e18, sq = 0.0;
+        const Eigen::Vector2d n(-f.dir.y(), f.dir.x());
+        for (int i : best) {
+            const double t = f.dir.dot(pts[std::size_t(i)] - f.point);
+            t_min = std::min(t_min, t);
+            t_max = std::max(t_max, t);
+            sq += std::pow(n.dot(pts[std::size_t(i)] - f.point), 2);
+        }
+        LandmarkCandidate c;
+        c.ends = {f.point + t_min * f.dir, f.point + t_max * f.dir};
+        c.pixel = 0.5 * (c.ends[0] + c.ends[1]);
+        c.min_u = int(std::floor(std::min(c.ends[0].x(), c.ends[1].x())));
+        c.max_u = int(std::ceil(std::max(c.ends[0].x(), c.ends[1].x())));
+        c.min_v = int(std::floor(std::min(c.ends[0].y(), c.ends[1].y())));
+        c.max_v = int(std::ceil(std::max(c.ends[0].y(), c.ends[1].y())));
+        Measures m;
+        m.set("points", double(best.size()));
+        m.set("inlier_share", double(best.size()) / double(pool.size()));
+        m.set("length_px", t_max - t_min);
+        m.set("residual_px", std::sqrt(sq / double(best.size())));
+        std::size_t above = 0;
+        for (const Eigen::Vector2d &q : pts)
+            above += n.dot(q - f.point) * (n.y() > 0 ? 1.0 : -1.0) < -o.border_inlier_px;
+        m.set("above_share", double(above) / double(pts.size()));
+        measureHorizon(m, "below_horizon_px", found.horizon, c.pixel.x(), c.pixel.y());
+        if (found.horizon) {
+            const double h0 = found.horizon->vAt(c.ends[0].x()), h1 = found.horizon->vAt(c.ends[1].x());
+            const double dh = std::atan2(h1 - h0, c.ends[1].x() - c.ends[0].x());
+            const double dl = std::atan2(f.dir.y(), f.dir.x());
+            double a = std::abs(radToDeg(dl - dh));
+            a = std::fmod(a, 180.0);
+            m.set("angle_to_horizon_deg", std::min(a, 180.0 - a));
+        } else {
+            m.miss("angle_to_horizon_deg", "no camera view");
+        }
+        judge(c, profile, m);
+        found.candidates.push_back(std::move(c));
+        std::set<int> used(best.begin(), best.end());
+        std::vector<int> rest;
+        for (int i : pool)
+            if (!used.count(i))
+                rest.push_back(i);
+        pool = std::move(rest);
+    }
+}
+
+// ---- blobs of a profile's classes ---------------------------------------------------------------
+
+/// Class image with the profile's classes as 1 and everything else as 0, and its blobs.
+void blobsOf(const cv::Mat &classes, const LandmarkProfile &profile, const ColourLut &lut,
+             int min_area, BlobFinder &finder)
+{
+    cv::Mat map(1, 256, CV_8UC1, cv::Scalar(0));
+    for (const std::string &name : profile.classes)
+        map.at<std::uint8_t>(0, *lut.classes().find(name)) = 1;
+    cv::Mat mask;
+    cv::LUT(classes, map, mask);
+    finder.find(mask, min_area);
+}
+
+void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
+                   const ColourLut &lut, ClassId field, const std::optional<CameraView> &view,
+                   const LandmarkOptions &o)
+{
+    BlobFinder finder;
+    blobsOf(classes, profile, lut, o.min_blob_area_px, finder);
+    const std::vector<Blob> &blobs = finder.blobs();
+    // Per blob and column: pixel count and vertical extent.
+    std::vector<std::size_t> offset(blobs.size() + 1, 0);
+    for (std::size_t b = 0; b < blobs.size(); ++b)
+        offset[b + 1] = offset[b] + std::size_t(blobs[b].width());
+    std::vector<int> count(offset.back(), 0), top(offset.back(), 1 << 30), bottom(offset.back(), -1);
+    for (const Run &r : finder.runs()) {
+        if (r.blob < 0)
+            continue;
+        const Blob &b = blobs[std::size_t(r.blob)];
+        for (int u = r.start; u < r.end; ++u) {
+            const std::size_t k = offset[std::size_t(r.blob)] + std::size_t(u - b.min_u);
+            ++count[k];
+            top[k] = std::min(top[k], r.row);
+            bottom[k] = std::max(bottom[k], r.row);
+        }
+    }
+    for (std::size_t b = 0; b < blobs.size(); ++b) {
+        const Blob &blob = blobs[b];
+        const int *cnt = count.data() + offset[b];
+        const int tallest = *std::max_element(cnt, cnt + blob.width());
+        const int tall = std::max(1, int(std::ceil(o.post_column_share * tallest)));
+        // Groups of tall columns (a gap of one column is bridged): the posts.
+        int u = 0;
+        while (u < blob.width()) {
+            if (cnt[u] < tall) {
+                ++u;
+                continue;
+            }
+            int e = u + 1;
+            while (e < blob.width() && (cnt[e] >= tall || (e + 1 < blob.width() && cnt[e + 1] >= tall)))
+                ++e;
+            LandmarkCandidate c;
+            int area = 0, v0 = 1 << 30, v1 = -1;
+            for (int k = u; k < e; ++k) {
+                area += cnt[k];
+                v0 = std::min(v0, top[offset[b] + std::size_t(k)]);
+                v1 = std::max(v1, bottom[offset[b] + std::size_t(k)]);
+            }
+            c.min_u = blob.min_u + u;
+            c.max_u = blob.min_u + e - 1;
+            c.min_v = v0;
+            c.max_v = v1;
+            const int width = e - u, height = v1 - v0 + 1;
+            c.pixel = Eigen::Vector2d(0.5 * (c.min_u + c.max_u), double(c.max_v));
+            Measures m;
+            m.set("area_px", area);
+            m.set("width_px", width);
+            m.set("height_px", height);
+            m.set("aspect", double(height) / double(width));
+            m.set("fill_ratio", double(area) / (double(width) * height));
+            const bool base_cut = c.max_v >= classes.rows - 1;
+            const int band = std::max(3, width / 2);
+            if (base_cut) {
+                m.miss("field_below", "base at the image's lower edge");
+            } else {
+                m.set("field_below", std::max(0.0, classShare(classes,
+                                                              cv::Rect(c.min_u, c.max_v + 1, width, band),
+                                                              field)));
+            }
+            measureBorder(m, "base_below_border_px", found, c.pixel.x(), c.max_v);
+            measureHorizon(m, "base_below_horizon_px", found.horizon, c.pixel.x(), c.max_v);
+            if (found.horizon)
+                m.set("top_above_horizon_px", found.horizon->vAt(c.pixel.x()) - c.min_v);
+            else
+                m.miss("top_above_horizon_px", "no camera view");
+            if (!view) {
+                m.miss("size_ratio", "no camera view");
+                m.miss("distance_mm", "no camera view");
+            } else if (base_cut) {
+                m.miss("size_ratio", "base at the image's lower edge");
+                m.miss("distance_mm", "base at the image's lower edge");
+            } else {
+                const GroundPoint g = view->pixelToGround(c.pixel);
+                if (!g.onGround()) {
+                    m.miss("size_ratio", "base above the horizon");
+                    m.miss("distance_mm", "base above the horizon");
+                } else {
+                    m.set("distance_mm", g.distance_mm);
+                    if (auto w = expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm);
+                        w && profile.size_mm > 0)
+                        m.set("size_ratio", double(width) / *w);
+                    else
+                        m.miss("size_ratio", "no size_mm in the profile");
+                }
+            }
+            judge(c, profile, m);
+            found.candidates.push_back(std::move(c));
+            u = e;
+        }
+    }
+}
+
+void findBalls(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
+               const ColourLut &lut, ClassId field, const std::optional<CameraView> &view,
+               const LandmarkOptions &o)
+{
+    BlobFinder finder;
+    blobsOf(classes, profile, lut, o.min_blob_area_px, finder);
+    for (const Blob &b : finder.blobs()) {
+        LandmarkCandidate c;
+        c.min_u = b.min_u;
+        c.max_u = b.max_u;
+        c.min_v = b.min_v;
+        c.max_v = b.max_v;
+        c.pixel = Eigen::Vector2d(b.centroid_u, b.centroid_v);
+        Measures m;
+        m.set("area_px", b.area_px);
+        m.set("width_px", b.width());
+        m.set("height_px", b.height());
+        m.set("aspect", double(b.height()) / double(b.width()));
+        m.set("fill_ratio", b.fillRatio());
+        const int ring = std::max(2, std::max(b.width(), b.height()) / 4);
+        const cv::Rect box(b.min_u, b.min_v, b.width(), b.height());
+        const cv::Rect around(b.min_u - ring, b.min_v - ring, b.width() + 2 * ring,
+                              b.height() + 2 * ring);
+        const double share = classShare(classes, around, field, nullptr, box);
+        if (share >= 0)
+            m.set("field_around", share);
+        else
+            m.miss("field_around", "the ring lies outside the image");
+        measureBorder(m, "below_border_px", found, b.centroid_u, b.centroid_v);
+        const Eigen::Vector2d contact(b.centroid_u, double(b.max_v));
+        measureHorizon(m, "below_horizon_px", found.horizon, contact.x(), contact.y());
+        if (!view) {
+            m.miss("size_ratio", "no camera view");
+            m.miss("distance_mm", "no camera view");
+        } else {
+            const GroundPoint g = view->pixelToGround(contact);
+            if (!g.onGround() || b.max_v >= classes.rows - 1) {
+                const char *why = g.onGround() ? "cut by the image's lower edge" : "above the horizon";
+                m.miss("size_ratio", why);
+                m.miss("distance_mm", why);
+            } else {
+                m.set("distance_mm", g.distance_mm);
+                if (auto w = expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm);
+                    w && profile.size_mm > 0)
+                    m.set("size_ratio", double(b.width()) / *w);
+                else
+                    m.miss("size_ratio", "no size_mm in the profile");
+            }
+        }
+        judge(c, profile, m);
+        found.candidates.push_back(std::move(c));
+    }
+}
+
+void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
+                  const cv::Mat &bgr, const ColourLut &lut, ClassId field,
+                  const std::optional<CameraView> &view, const LandmarkOptions &o,
+                  const std::vector<DetectedJunction> &junctions)
+{
+    std::vector<bool> paint(256, false);
+    for (const std::string &name : profile.classes)
+        paint[*lut.classes().find(name)] = true;
+    (void)bgr;
+    for (const DetectedJunction &j : junctions) {
+        LandmarkCandidate c;
+        c.pixel = j.pixel;
+        c.min_u = c.max_u = int(std::lround(j.pixel.x()));
+        c.min_v = c.max_v = int(std::lround(j.pixel.y()));
+        for (const JunctionArm &arm : j.arms)
+            c.ends.push_back(arm.points_px.empty() ? j.pixel + 10.0 * arm.direction
+                                                   : arm.points_px.back());
+        if (j.type != JunctionType::L) {
+            // Not an L at all: reported so that a user sees the T and X junctions were found.
+            c.profile = profile.name;
+            c.kind = profile.kind;
+            c.accepted = false;
+            c.failed.push_back(LandmarkCheck{"arms", double(j.arms.size()), 2.0, 2.0});
+            c.reason = "a " + toString(j.type) + " junction (" + std::to_string(j.arms.size()) +
+                       " arms), not an L";
+            found.candidates.push_back(std::move(c));
+            continue;
+        }
+        Measures m;
+        m.set("angle_deg", radToDeg(j.angle_rad));
+        double arm_px = 1e18, width_px = 0.0;
+        for (std::size_t a = 0; a < j.arms.size(); ++a) {
+            arm_px = std::min(arm_px, (c.ends[a] - j.pixel).norm());
+            width_px = std::max(width_px, j.arms[a].width_px);
+        }
+        m.set("arm_px", arm_px);
+        // Around the corner, what is not paint must be carpet: robots, goals and the ball's black
+        // patches make corner-like junctions too, but not on open carpet.
+        const int r = int(std::ceil(std::max(12.0, 4.0 * width_px)));
+        const int cu = c.min_u, cv = c.min_v;
+        std::size_t fld = 0, other = 0;
+        for (int v = std::max(0, cv - r); v <= std::min(classes.rows - 1, cv + r); ++v) {
+            const ClassId *row = classes.ptr<ClassId>(v);
+            for (int u = std::max(0, cu - r); u <= std::min(classes.cols - 1, cu + r); ++u) {
+                if ((u - cu) * (u - cu) + (v - cv) * (v - cv) > r * r || paint[row[u]])
+                    continue;
+                (row[u] == field ? fld : other) += 1;
+            }
+        }
+        if (fld + other > 0)
+            m.set("field_around", double(fld) / double(fld + other));
+        else
+            m.miss("field_around", "only paint around the corner");
+        measureBorder(m, "below_border_px", found, j.pixel.x(), j.pixel.y());
+        measureHorizon(m, "below_horizon_px", found.horizon, j.pixel.x(), j.pixel.y());
+        if (!view) {
+            for (const char *q : {"ground_angle_deg", "arm_mm", "distance_mm"})
+                m.miss(q, "no camera view");
+        } else {
+            const GroundPoint g = view->pixelToGround(j.pixel);
+            std::vector<Eigen::Vector2d> arms;
+            for (const Eigen::Vector2d &e : c.ends) {
+                const GroundPoint ge = view->pixelToGround(e);
+                if (ge.onGround())
+                    arms.push_back(ge.robot_xy_mm - g.robot_xy_mm);
+            }
+            if (!g.onGround()) {
+                for (const char *q : {"ground_angle_deg", "arm_mm", "distance_mm"})
+                    m.miss(q, "corner above the horizon");
+            } else {
+                m.set("distance_mm", g.distance_mm);
+                if (arms.size() == 2 && arms[0].norm() > 0 && arms[1].norm() > 0) {
+                    const double cosine = arms[0].normalized().dot(arms[1].normalized());
+                    m.set("ground_angle_deg", radToDeg(std::acos(std::clamp(cosine, -1.0, 1.0))));
+                    m.set("arm_mm", std::min(arms[0].norm(), arms[1].norm()));
+                } else {
+                    m.miss("ground_angle_deg", "an arm ends above the horizon");
+                    m.miss("arm_mm", "an arm ends above the horizon");
+                }
+            }
+        }
+        (void)o;
+        judge(c, profile, m);
+        found.candidates.push_back(std::move(c));
+    }
+}
+
+} // namespace
+
+// ---- Horizon ------------------------------------------------------------------------------------
+
+Horizon Horizon::fromView(const CameraView &view)
+{
+    Horizon h;
+    const Eigen::Isometry3d &T = view.robotFromCamera();
+    const Eigen::Vector3d c = T.translation();
+    const Eigen::Vector3d forward = T.linear().col(2);
+    const double yaw = std::atan2(forward.y(), forward.x());
+    // Points far out at the camera's own height: their rays are horizontal.
+    constexpr double kFarMm = 1e9;
+    for (double d = -89.5; d <= 89.5; d += 0.25) {
+        const double a = yaw + degToRad(d);
+        const Eigen::Vector3d p = c + kFarMm * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+        if (auto px = view.robotToPixel(p); px && view.inImage(*px))
+            h.m_points.push_back(*px);
+    }
+    std::sort(h.m_points.begin(), h.m_points.end(),
+              [](const Eigen::Vector2d &a, const Eigen::Vector2d &b) { return a.x() < b.x(); });
+    if (h.m_points.empty()) {
+        // Entirely above the frame when the optical axis points below the horizontal.
+        const Intrinsics &in = view.model().intrinsics();
+        h.m_outside_v = forward.z() < 0 ? -10.0 * in.height : 11.0 * in.height;
+    }
+    return h;
+}
+
+double Horizon::vAt(double u) const
+{
+    if (m_points.empty())
+        return m_outside_v;
+    if (m_points.size() == 1)
+        return m_points.front().y();
+    auto it = std::lower_bound(m_points.begin(), m_points.end(), u,
+                               [](const Eigen::Vector2d &p, double x) { return p.x() < x; });
+    std::size_t i = std::size_t(it - m_points.begin());
+    i = std::clamp<std::size_t>(i, 1, m_points.size() - 1);
+    const Eigen::Vector2d &a = m_points[i - 1], &b = m_points[i];
+    if (b.x() - a.x() < 1e-9)
+        return a.y();
+    return a.y() + (u - a.x()) * (b.y() - a.y()) / (b.x() - a.x());
+}
+
+// ---- results ------------------------------------------------------------------------------------
+
+std::string LandmarkCheck::describe() const
+{
+    if (min && max && *min == *max)
+        return quantity + " " + formatNumber(measured) + " is not " + formatNumber(*min);
+    if (min && measured < *min)
+        return quantity + " " + formatNumber(measured) + " is below the minimum " + formatNumber(*min);
+    if (max && measured > *max)
+        return quantity + " " + formatNumber(measured) + " is above the maximum " + formatNumber(*max);
+    return quantity + " " + formatNumber(measured);
+}
+
+std::optional<double> LandmarkCandidate::value(const std::string &quantity) const
+{
+    for (const auto &[q, v] : measured)
+        if (q == quantity)
+            return v;
+    return std::nullopt;
+}
+
+std::vector<const LandmarkCandidate *> Landmarks::accepted(LandmarkKind kind) const
+{
+    std::vector<const LandmarkCandidate *> out;
+    for (const LandmarkCandidate &c : candidates)
+        if (c.kind == kind && c.accepted)
+            out.push_back(&c);
+    return out;
+}
+
+std::optional<double> Landmarks::borderVAt(double u) const
+{
+    std::optional<double> v;
+    for (const LandmarkCandidate &c : candidates) {
+        if (c.kind != LandmarkKind::FieldBorder || !c.accepted || c.ends.size() != 2)
+            continue;
+        const Eigen::Vector2d d = c.ends[1] - c.ends[0];
+        if (std::abs(d.x()) < 1e-6)
+            continue;
+        const double at = c.ends[0].y() + (u - c.ends[0].x()) * d.y() / d.x();
+        v = v ? std::max(*v, at) : at;
+    }
+    return v;
+}
+
+Result<Landmarks> recogniseLandmarks(const LandmarkProfiles &profiles, const ColourLut &lut,
+                                     const cv::Mat &classes, const cv::Mat &bgr,
+                                     const std::optional<CameraView> &view,
+                                     const LandmarkOptions &options)
+{
+    if (classes.empty() || classes.type() != CV_8UC1)
+        return makeError("recogniseLandmarks needs a CV_8UC1 class image");
+    if (!bgr.empty() && (bgr.type() != CV_8UC3 || bgr.size() != classes.size()))
+        return makeError("recogniseLandmarks: the frame must be CV_8UC3 of the class image's size (" +
+                         std::to_string(classes.cols) + "x" + std::to_string(classes.rows) + ")");
+    if (view) {
+        const Intrinsics &in = view->model().intrinsics();
+        if (in.width != classes.cols || in.height != classes.rows)
+            return makeError("recogniseLandmarks: the camera view is " + std::to_string(in.width) +
+                             "x" + std::to_string(in.height) + " but the class image is " +
+                             std::to_string(classes.cols) + "x" + std::to_string(classes.rows));
+    }
+    if (Status s = profiles.checkClasses(lut.classes()); !s)
+        return makeError(s.message());
+    const ClassId field = *lut.classes().find(profiles.fieldClass());
+
+    Landmarks found;
+    if (view)
+        found.horizon = Horizon::fromView(*view);
+    // Borders first: the other kinds measure their position against the border.
+    for (const LandmarkProfile &p : profiles.profiles())
+        if (p.kind == LandmarkKind::FieldBorder)
+            findBorder(found, p, classes, field, options);
+    std::optional<std::vector<DetectedJunction>> junctions;
+    for (const LandmarkProfile &p : profiles.profiles()) {
+        switch (p.kind) {
+        case LandmarkKind::FieldBorder:
+            break;
+        case LandmarkKind::GoalPost:
+            findGoalPosts(found, p, classes, lut, field, view, options);
+            break;
+        case LandmarkKind::Ball:
+            findBalls(found, p, classes, lut, field, view, options);
+            break;
+        case LandmarkKind::LCorner:
+            if (bgr.empty())
+                break;
+            if (!junctions)
+                junctions = detectJunctions(bgr, options.corners);
+            findLCorners(found, p, classes, bgr, lut, field, view, options, *junctions);
+            break;
+        }
+    }
+    return found;
+}
+
+// ---- drawing ------------------------------------------------------------------------------------
+
+void drawLandmarks(cv::Mat &overlay, const Landmarks &landmarks)
+{
+    auto colourOf = [](LandmarkKind k) {
+        switch (k) {
+        case LandmarkKind::GoalPost:
+            return cv::Scalar(255, 0, 255);
+        case LandmarkKind::Ball:
+            return cv::Scalar(0, 140, 255);
+        case LandmarkKind::FieldBorder:
+            return cv::Scalar(255, 160, 0);
+        case LandmarkKind::LCorner:
+            break;
+        }
+        return cv::Scalar(0, 0, 255);
+    };
+    const cv::Scalar grey(150, 150, 150);
+    const auto pt = [](const Eigen::Vector2d &p) { return cv::Point(int(std::lround(p.x())), int(std::lround(p.y()))); };
+    if (landmarks.horizon) {
+        const auto &h = landmarks.horizon->points();
+        for (std::size_t i = 1; i < h.size(); i += 2)
+            cv::line(overlay, pt(h[i - 1]), pt(h[i]), cv::Scalar(255, 255, 0), 1);
+    }
+    const double big = 0.125 * overlay.cols * overlay.rows;
+    // Rejected first, so accepted ones are drawn on top.
+    for (int pass = 0; pass < 2; ++pass) {
+        for (const LandmarkCandidate &c : landmarks.candidates) {
+            if (c.accepted != (pass == 1))
+                continue;
+            const cv::Scalar colour = c.accepted ? colourOf(c.kind) : grey;
+            const int thick = c.accepted ? 2 : 1;
+            std::string text = c.accepted ? c.profile : (c.failed.empty() ? "" : c.failed.front().quantity);
+            cv::Point at;
+            switch (c.kind) {
+            case LandmarkKind::FieldBorder:
+                if (c.ends.size() == 2)
+                    cv::line(overlay, pt(c.ends[0]), pt(c.ends[1]), colour, thick);
+                at = pt(c.pixel) + cv::Point(0, -4);
+                break;
+            case LandmarkKind::LCorner:
+                for (const Eigen::Vector2d &e : c.ends)
+                    cv::line(overlay, pt(c.pixel), pt(e), colour, thick);
+                cv::circle(overlay, pt(c.pixel), c.accepted ? 6 : 4, colour, thick);
+                at = pt(c.pixel) + cv::Point(8, -8);
+                break;
+            case LandmarkKind::GoalPost:
+            case LandmarkKind::Ball: {
+                const double area = double(c.max_u - c.min_u + 1) * (c.max_v - c.min_v + 1);
+                if (!c.accepted && area > big)
+                    continue; // a whole line or the carpet: a box around it says nothing
+                cv::rectangle(overlay, cv::Point(c.min_u, c.min_v), cv::Point(c.max_u, c.max_v),
+                              colour, thick);
+                at = cv::Point(c.min_u, std::max(10, c.min_v - 3));
+                break;
+            }
+            }
+            if (!text.empty())
+                cv::putText(overlay, text, at, cv::FONT_HERSHEY_SIMPLEX, c.accepted ? 0.4 : 0.3,
+                            colour, 1, cv::LINE_AA);
+        }
+    }
+}
+
+} // namespace hm

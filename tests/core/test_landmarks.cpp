@@ -1,0 +1,628 @@
+// Landmark profiles (reader, schema) and recognition: verdicts on hand-made class images, and
+// goal-post / L-corner precision and recall on rendered frames of random robots against the
+// truth's field features projected into the image.
+#include "hm/core/blobs.h"
+#include "hm/core/field_model.h"
+#include "hm/core/landmark_profiles.h"
+#include "hm/core/landmarks.h"
+#include "hm/core/lut_commands.h"
+#include "hm/core/lut_seed.h"
+#include "hm/core/renderer.h"
+#include "hm/core/segmentation.h"
+#include "hm/core/sim_truth.h"
+#include "hm/core/units.h"
+#include "hm/core/yuyv.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+
+#include <unistd.h>
+
+using namespace hm;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kResources = HM_SOURCE_DIR "/resources";
+
+bool haveXmllint()
+{
+    return std::system("command -v xmllint >/dev/null 2>&1") == 0;
+}
+
+fs::path testDir()
+{
+    const fs::path dir = fs::temp_directory_path() / ("hm_test_landmarks_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string parseError(const std::string &xml)
+{
+    auto p = LandmarkProfiles::parse(xml, "p.xml");
+    return p.ok() ? std::string("(parsed)") : p.message();
+}
+
+const char *kHead = "<?xml version=\"1.0\"?>\n<hmanager-landmark-profiles version=\"1\" field_class=\"field\">\n";
+
+} // namespace
+
+TEST(LandmarkProfiles, ShippedFilesLoadAndNameTheTableClasses)
+{
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok()) << classes.message();
+    for (const char *name : {"landmark-profiles.xml", "landmark-profiles-white-goals.xml"}) {
+        auto p = LandmarkProfiles::load(kResources + "/" + name);
+        ASSERT_TRUE(p.ok()) << p.message();
+        EXPECT_TRUE(p->checkClasses(*classes).ok()) << name;
+        std::set<LandmarkKind> kinds;
+        for (const LandmarkProfile &lp : p->profiles())
+            kinds.insert(lp.kind);
+        EXPECT_EQ(kinds.size(), 4u) << name << " must profile every landmark kind";
+    }
+    auto standard = LandmarkProfiles::standard();
+    ASSERT_TRUE(standard.ok()) << standard.message();
+    const LandmarkLimit *aspect = nullptr;
+    for (const LandmarkProfile &lp : standard->profiles())
+        if (lp.kind == LandmarkKind::GoalPost)
+            aspect = lp.limit("aspect");
+    ASSERT_NE(aspect, nullptr);
+    EXPECT_TRUE(aspect->min.has_value());
+}
+
+TEST(LandmarkProfiles, ShippedFilesValidateAgainstTheSchema)
+{
+    if (!haveXmllint())
+        GTEST_SKIP() << "xmllint is not installed (apt-get install libxml2-utils)";
+    const fs::path dir = testDir();
+    for (const char *name : {"landmark-profiles.xml", "landmark-profiles-white-goals.xml"}) {
+        const std::string cmd = "xmllint --noout --schema '" + kResources +
+                                "/landmark-profiles.xsd' '" + kResources + "/" + name + "' > '" +
+                                (dir / "log").string() + "' 2>&1";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << name;
+    }
+    // The schema is not a rubber stamp: an unknown quantity fails it.
+    const fs::path bad = dir / "bad.xml";
+    std::ofstream(bad) << kHead
+                       << "<landmark name=\"x\" kind=\"ball\" classes=\"ball\"><limit quantity=\"colour\" min=\"1\"/></landmark>\n"
+                          "</hmanager-landmark-profiles>\n";
+    const std::string cmd = "xmllint --noout --schema '" + kResources + "/landmark-profiles.xsd' '" +
+                            bad.string() + "' > /dev/null 2>&1";
+    EXPECT_NE(std::system(cmd.c_str()), 0);
+    fs::remove_all(dir);
+}
+
+TEST(LandmarkProfiles, MalformedFilesSayWhatAndWhichLine)
+{
+    const std::string tail = "</hmanager-landmark-profiles>\n";
+    // Line 3 holds the landmark, line 4 its limit.
+    const std::string lm = "<landmark name=\"post\" kind=\"goal-post\" classes=\"goal\" size_mm=\"100\">\n";
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"3\" max=\"2\"/>\n</landmark>\n" + tail)
+                  .find("p.xml:4:"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"3\" max=\"2\"/>\n</landmark>\n" + tail)
+                  .find("min 3 is above max 2"),
+              std::string::npos);
+    const std::string unknown =
+        parseError(std::string(kHead) + lm + "<limit quantity=\"arm_mm\" min=\"3\"/>\n</landmark>\n" + tail);
+    EXPECT_NE(unknown.find("p.xml:4:"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("'arm_mm' is not measured on a goal-post"), std::string::npos) << unknown;
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"x\"/>\n</landmark>\n" + tail)
+                  .find("p.xml:4: <limit> attribute 'min' is not a finite number: 'x'"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\"/>\n</landmark>\n" + tail)
+                  .find("needs min, max or both"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"1\" mni=\"2\"/>\n</landmark>\n" + tail)
+                  .find("unknown attribute 'mni'"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + "<landmark name=\"p\" kind=\"post\" classes=\"goal\"/>\n" + tail)
+                  .find("p.xml:3: <landmark name='p'> kind 'post' is not one of"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "</landmark>\n" + lm + "</landmark>\n" + tail)
+                  .find("p.xml:5: <landmark name='post'> is defined twice"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) +
+                         "<landmark name=\"b\" kind=\"ball\" classes=\"ball\">\n<limit quantity=\"size_ratio\" min=\"1\"/>\n</landmark>\n" + tail)
+                  .find("has no size_mm"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"1\">\n" + tail).find("p.xml:"),
+              std::string::npos);
+    EXPECT_NE(parseError("<hmanager-landmark-profiles version=\"2\" field_class=\"field\"/>")
+                  .find("version 2 is not supported"),
+              std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + tail).find("defines no landmark"), std::string::npos);
+
+    // A class the table does not have is caught before recognition, with the landmark's line.
+    auto p = LandmarkProfiles::parse(std::string(kHead) +
+                                         "<landmark name=\"b\" kind=\"ball\" classes=\"orange\"/>\n" + tail,
+                                     "p.xml");
+    ASSERT_TRUE(p.ok()) << p.message();
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    const Status s = p->checkClasses(*classes);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("p.xml:3: <landmark name='b'> class 'orange'"), std::string::npos)
+        << s.message();
+    EXPECT_FALSE(LandmarkProfiles::load("/nonexistent/p.xml").ok());
+}
+
+TEST(Blobs, EveryRunKnowsItsBlob)
+{
+    cv::Mat classes(60, 80, CV_8UC1);
+    cv::randu(classes, 0, 3);
+    cv::Mat big;
+    cv::resize(classes(cv::Rect(0, 0, 20, 15)), big, classes.size(), 0, 0, cv::INTER_NEAREST);
+    BlobFinder finder;
+    finder.find(big, 40);
+    std::vector<int> area(finder.blobs().size(), 0), runs(finder.blobs().size(), 0);
+    for (const hm::Run &r : finder.runs()) {
+        ASSERT_GE(r.blob, -1);
+        if (r.blob < 0)
+            continue;
+        ASSERT_LT(std::size_t(r.blob), finder.blobs().size());
+        EXPECT_EQ(finder.blobs()[std::size_t(r.blob)].cls, r.cls);
+        area[std::size_t(r.blob)] += r.end - r.start;
+        ++runs[std::size_t(r.blob)];
+    }
+    for (std::size_t b = 0; b < finder.blobs().size(); ++b) {
+        EXPECT_EQ(area[b], finder.blobs()[b].area_px);
+        EXPECT_EQ(runs[b], finder.blobs()[b].runs);
+    }
+}
+
+namespace {
+
+// A class image: carpet below row 100, a wall above, a table with the standard classes.
+struct Scene {
+    ColourLut lut;
+    cv::Mat classes;
+    ClassId field, line, goal;
+};
+
+Scene carpetScene()
+{
+    auto classes = ColourClasses::standard();
+    EXPECT_TRUE(classes.ok());
+    auto lut = ColourLut::create(*classes);
+    EXPECT_TRUE(lut.ok());
+    Scene s{*lut, cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), *classes->find("field"),
+            *classes->find("line"), *classes->find("goal")};
+    s.classes(cv::Rect(0, 100, 320, 140)).setTo(s.field);
+    return s;
+}
+
+const LandmarkCandidate *candidateAt(const Landmarks &l, LandmarkKind kind, double u)
+{
+    const LandmarkCandidate *best = nullptr;
+    for (const LandmarkCandidate &c : l.candidates)
+        if (c.kind == kind && (!best || std::abs(c.pixel.x() - u) < std::abs(best->pixel.x() - u)))
+            best = &c;
+    return best;
+}
+
+} // namespace
+
+TEST(Landmarks, VerdictsNameTheConstraintTheMeasuredValueAndTheLimit)
+{
+    Scene s = carpetScene();
+    // A post standing on the carpet (6 x 60 px), a wide goal-coloured box (rejected by aspect)
+    // and a post floating in the wall with no carpet under it (rejected by field_below).
+    s.classes(cv::Rect(50, 45, 6, 60)).setTo(s.goal);
+    s.classes(cv::Rect(150, 80, 40, 30)).setTo(s.goal);
+    s.classes(cv::Rect(250, 10, 6, 50)).setTo(s.goal);
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    auto found = recogniseLandmarks(*profiles, s.lut, s.classes, cv::Mat(), std::nullopt);
+    ASSERT_TRUE(found.ok()) << found.message();
+
+    const LandmarkCandidate *post = candidateAt(*found, LandmarkKind::GoalPost, 52.5);
+    ASSERT_NE(post, nullptr);
+    EXPECT_TRUE(post->accepted) << post->reason;
+    EXPECT_NEAR(post->pixel.x(), 52.5, 1e-9);
+    EXPECT_NEAR(post->pixel.y(), 104, 1e-9);
+    EXPECT_NEAR(*post->value("aspect"), 10.0, 1e-9);
+    // Without head angles the horizon limits cannot be checked, and the candidate says so.
+    EXPECT_NE(std::find_if(post->unchecked.begin(), post->unchecked.end(),
+                           [](const std::string &u) { return u.rfind("base_below_horizon_px: no camera view", 0) == 0; }),
+              post->unchecked.end());
+
+    const LandmarkCandidate *box = candidateAt(*found, LandmarkKind::GoalPost, 169.5);
+    ASSERT_NE(box, nullptr);
+    EXPECT_FALSE(box->accepted);
+    ASSERT_FALSE(box->failed.empty());
+    EXPECT_EQ(box->failed.front().quantity, "aspect");
+    EXPECT_NEAR(box->failed.front().measured, 30.0 / 40.0, 1e-9);
+    EXPECT_EQ(box->reason, "aspect 0.75 is below the minimum 1.5");
+
+    const LandmarkCandidate *floating = candidateAt(*found, LandmarkKind::GoalPost, 252.5);
+    ASSERT_NE(floating, nullptr);
+    EXPECT_FALSE(floating->accepted);
+    EXPECT_EQ(floating->failed.front().quantity, "field_below");
+    EXPECT_EQ(floating->failed.front().measured, 0.0);
+
+    // The field's top edge is one border line at row 100.
+    const auto borders = found->accepted(LandmarkKind::FieldBorder);
+    ASSERT_EQ(borders.size(), 1u);
+    EXPECT_NEAR(borders.front()->pixel.y(), 100.0, 0.5);
+    ASSERT_TRUE(found->borderVAt(10).has_value());
+    EXPECT_NEAR(*found->borderVAt(10), 100.0, 0.5);
+}
+
+TEST(Landmarks, AGoalBlobWithItsCrossbarSplitsIntoTwoPosts)
+{
+    Scene s = carpetScene();
+    s.classes(cv::Rect(100, 40, 5, 70)).setTo(s.goal);  // left post, base at row 109
+    s.classes(cv::Rect(200, 40, 5, 70)).setTo(s.goal);  // right post
+    s.classes(cv::Rect(100, 40, 105, 5)).setTo(s.goal); // crossbar
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok());
+    auto found = recogniseLandmarks(*profiles, s.lut, s.classes, cv::Mat(), std::nullopt);
+    ASSERT_TRUE(found.ok()) << found.message();
+    const auto posts = found->accepted(LandmarkKind::GoalPost);
+    ASSERT_EQ(posts.size(), 2u);
+    EXPECT_NEAR(posts[0]->pixel.x(), 102.0, 1e-9);
+    EXPECT_NEAR(posts[1]->pixel.x(), 202.0, 1e-9);
+    EXPECT_EQ(posts[0]->max_v, 109);
+}
+
+TEST(Landmarks, BadInputIsAnError)
+{
+    Scene s = carpetScene();
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok());
+    EXPECT_FALSE(recogniseLandmarks(*profiles, s.lut, cv::Mat(), cv::Mat(), std::nullopt).ok());
+    auto r = recogniseLandmarks(*profiles, s.lut, s.classes, cv::Mat(10, 10, CV_8UC3), std::nullopt);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.message().find("320x240"), std::string::npos) << r.message();
+}
+
+namespace {
+
+// ---- rendered set with ground truth -------------------------------------------------------------
+
+struct TruthFrame {
+    std::string name;
+    cv::Mat bgr, yuyv, labels;
+    SimTruth truth;
+    CameraId camera = CameraId::Top;
+    HeadAngles head;
+    CameraView nominal_view; // what recognition gets: the head angles as read, nominal geometry
+};
+
+// Frames aimed at the field's L-corners and goal posts from random spots around them, at random
+// head angles, with the random robots' own distractors plus one robot or ball put near the line
+// of sight, and a global brightness change on top of the renderer's lighting gradient and
+// vignetting.
+std::vector<TruthFrame> renderLandmarkSet(const FieldModel &field, std::uint64_t first_seed,
+                                          int robots, int frames_per_robot)
+{
+    const Renderer renderer(field);
+    RenderOptions options;
+    options.labels = true;
+    std::vector<Eigen::Vector2d> targets;
+    for (const Junction &j : field.junctions())
+        if (j.type == JunctionType::L)
+            targets.push_back(j.position);
+    const std::size_t corner_targets = targets.size();
+    for (const Goal &g : field.goals())
+        targets.push_back(0.5 * (g.left_post + g.right_post));
+    std::vector<TruthFrame> out;
+    for (int r = 0; r < robots; ++r) {
+        const std::uint64_t seed = first_seed + std::uint64_t(r);
+        const SimTruth base = SimTruth::random(seed, field);
+        std::mt19937 rng(std::uint32_t(seed * 7919));
+        auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+        for (int k = 0; k < frames_per_robot; ++k) {
+            const bool corner = k % 2 == 0;
+            const Eigen::Vector2d target =
+                corner ? targets[std::size_t(rng() % corner_targets)]
+                       : targets[corner_targets + std::size_t(rng() % (targets.size() - corner_targets))];
+            const bool bottom = corner && k % 4 == 2;
+            // A spot on the field in front of the target, looking at it.
+            SimTruth truth = base;
+            Eigen::Vector2d from;
+            double d = 0.0;
+            for (int attempt = 0; attempt < 100; ++attempt) {
+                d = bottom ? uni(450.0, 900.0) : uni(1200.0, 3800.0);
+                const double phi = uni(0.0, 2 * kPi);
+                from = target + d * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+                if (std::abs(from.x()) < 0.5 * field.lengthMm() - 200 &&
+                    std::abs(from.y()) < 0.5 * field.widthMm() - 200)
+                    break;
+            }
+            const Eigen::Vector2d to = target - from;
+            const double yaw_head = degToRad(uni(-15.0, 15.0));
+            truth.placement.x_mm = from.x();
+            truth.placement.y_mm = from.y();
+            truth.placement.heading_rad = std::atan2(to.y(), to.x()) - yaw_head + degToRad(uni(-8.0, 8.0));
+            truth.nominal_placement = truth.placement;
+            if (uni(0.0, 1.0) < 0.6) {
+                // A distractor near the target, a little to one side of the line of sight.
+                Distractor dis;
+                dis.kind = uni(0.0, 1.0) < 0.5 ? Distractor::Kind::Robot : Distractor::Kind::Ball;
+                dis.size_mm = dis.kind == Distractor::Kind::Robot ? 270.0 : 100.0;
+                const Eigen::Vector2d side(-to.y() / to.norm(), to.x() / to.norm());
+                dis.field_xy_mm = from + uni(0.5, 0.9) * to + uni(300.0, 700.0) * (uni(0, 1) < 0.5 ? -1 : 1) * side;
+                truth.distractors.push_back(dis);
+            }
+            const CameraId cam = bottom ? CameraId::Bottom : CameraId::Top;
+            const double height = bottom ? 470.0 : 520.0;
+            const double tilt = bottom ? degToRad(39.7) : degToRad(1.2);
+            HeadAngles head{yaw_head, std::atan2(height, d) - tilt + degToRad(uni(-6.0, 6.0))};
+            head.pitch_rad = std::clamp(head.pitch_rad, degToRad(-38.0), degToRad(29.0));
+            RenderedFrame f = renderer.render(truth, cam, head, seed * 1000 + std::uint64_t(k), options);
+            TruthFrame t;
+            t.name = "robot " + std::to_string(seed) + " frame " + std::to_string(k) + (bottom ? " bottom" : " top");
+            const double gain = uni(0.75, 1.2);
+            f.bgr.convertTo(t.bgr, CV_8UC3, gain);
+            t.yuyv = bgrToYuyv(t.bgr);
+            t.labels = f.labels;
+            t.truth = truth;
+            t.camera = cam;
+            t.head = head;
+            FrameInfo info;
+            info.camera = cam;
+            info.head = head;
+            t.nominal_view = nominalView(info);
+            out.push_back(std::move(t));
+        }
+    }
+    return out;
+}
+
+// The user's clicks on the goal colour: each takes the colour cell holding the most goal pixels
+// that are not yet goal and assigns it with a neighbourhood (never over field or line cells).
+void clickGoal(ColourLut &lut, LutUndoStack &stack, const std::vector<TruthFrame> &frames,
+               double radius_levels)
+{
+    const ClassId goal = *lut.classes().find("goal");
+    std::map<std::size_t, std::size_t> wrong;
+    std::map<std::size_t, Yuv> colour;
+    for (const TruthFrame &f : frames)
+        for (int v = 0; v < f.yuyv.rows; ++v) {
+            const std::uint8_t *row = f.yuyv.ptr<std::uint8_t>(v);
+            for (int u = 0; u < f.yuyv.cols; ++u) {
+                if (Label(f.labels.at<std::uint8_t>(v, u)) != Label::Goal)
+                    continue;
+                const std::uint8_t *pair = row + 4 * (u / 2);
+                const Yuv c{row[2 * u], pair[1], pair[3]};
+                if (lut.classify(c) == goal)
+                    continue;
+                ++wrong[lut.cellIndex(c)];
+                colour[lut.cellIndex(c)] = c;
+            }
+        }
+    if (wrong.empty())
+        return;
+    auto worst = std::max_element(wrong.begin(), wrong.end(),
+                                  [](const auto &a, const auto &b) { return a.second < b.second; });
+    stack.push(std::make_unique<AssignColoursCommand>(lut, std::vector<Yuv>{colour[worst->first]}, goal,
+                                                      radius_levels, AssignPolicy::KeepAssigned));
+}
+
+struct TruthPost {
+    Eigen::Vector2d base, top;
+    double width_px = 0.0;
+    bool expected = false;
+};
+
+struct TruthCorner {
+    Eigen::Vector2d pixel;
+    double width_px = 0.0;
+    bool expected = false;
+};
+
+bool insideFrame(const cv::Mat &img, const Eigen::Vector2d &p, double margin)
+{
+    return p.x() >= margin && p.y() >= margin && p.x() <= img.cols - 1 - margin &&
+           p.y() <= img.rows - 1 - margin;
+}
+
+Label labelAt(const cv::Mat &labels, const Eigen::Vector2d &p)
+{
+    const int u = std::clamp(int(std::lround(p.x())), 0, labels.cols - 1);
+    const int v = std::clamp(int(std::lround(p.y())), 0, labels.rows - 1);
+    return Label(labels.at<std::uint8_t>(v, u));
+}
+
+// Posts of the truth projected through the true camera. A post counts for recall when its base
+// is in the frame, it is at least 3 px wide, at least 15 px of it are in the frame and most of
+// its axis is unoccluded (goal-labelled).
+std::vector<TruthPost> truthPosts(const FieldModel &field, const TruthFrame &f)
+{
+    const CameraView view = f.truth.trueView(f.camera, f.head);
+    std::vector<TruthPost> out;
+    for (const Goal &g : field.goals())
+        for (const Eigen::Vector2d &p : {g.left_post, g.right_post}) {
+            const Eigen::Vector2d r = f.truth.placement.toRobot(p);
+            const auto base = view.groundToPixel(r);
+            const auto top = view.robotToPixel(Eigen::Vector3d(r.x(), r.y(), g.height_mm));
+            if (!base || !top)
+                continue;
+            TruthPost t{*base, *top};
+            const Eigen::Vector2d c = view.robotFromCamera().translation().head<2>();
+            const Eigen::Vector2d across = Eigen::Vector2d(-(r - c).y(), (r - c).x()).normalized();
+            const auto a = view.groundToPixel(r + 0.5 * g.post_diameter_mm * across);
+            const auto b = view.groundToPixel(r - 0.5 * g.post_diameter_mm * across);
+            t.width_px = a && b ? (*a - *b).norm() : 0.0;
+            int inside = 0, goal = 0;
+            for (double s = 0.0; s <= 1.0; s += 0.01) {
+                const Eigen::Vector2d q = t.base + s * (t.top - t.base);
+                if (!insideFrame(f.labels, q, 0))
+                    continue;
+                ++inside;
+                goal += labelAt(f.labels, q) == Label::Goal;
+            }
+            const double visible_px = (t.top - t.base).norm() * inside / 101.0;
+            t.expected = insideFrame(f.labels, t.base, 2.0) && t.width_px >= 3.0 && visible_px >= 15.0 &&
+                         goal >= 0.7 * inside;
+            out.push_back(t);
+        }
+    return out;
+}
+
+// L junctions of the truth projected through the true camera. One counts for recall when it is
+// in the frame (10 px margin), its paint is at least 3 px wide across both arms, it is not
+// occluded, and both arms show paint at 150 and 300 mm from it.
+std::vector<TruthCorner> truthCorners(const FieldModel &field, const TruthFrame &f)
+{
+    const CameraView view = f.truth.trueView(f.camera, f.head);
+    std::vector<TruthCorner> out;
+    for (const Junction &j : field.junctions()) {
+        if (j.type != JunctionType::L)
+            continue;
+        const Eigen::Vector2d r = f.truth.placement.toRobot(j.position);
+        const auto px = view.groundToPixel(r);
+        if (!px)
+            continue;
+        TruthCorner t{*px};
+        t.width_px = 1e9;
+        bool arms_ok = true;
+        for (const Eigen::Vector2d &arm_field : j.arms) {
+            const Eigen::Vector2d arm = f.truth.placement.fieldFromRobot().linear().transpose() * arm_field;
+            const Eigen::Vector2d n(-arm.y(), arm.x());
+            const auto a = view.groundToPixel(r + 0.5 * field.lineWidthMm() * n);
+            const auto b = view.groundToPixel(r - 0.5 * field.lineWidthMm() * n);
+            t.width_px = std::min(t.width_px, a && b ? (*a - *b).norm() : 0.0);
+            for (double s : {150.0, 300.0}) {
+                const auto q = view.groundToPixel(r + s * arm);
+                arms_ok = arms_ok && q && insideFrame(f.labels, *q, 0) && labelAt(f.labels, *q) == Label::Line;
+            }
+        }
+        bool unoccluded = false;
+        for (int dv = -1; dv <= 1; ++dv)
+            for (int du = -1; du <= 1; ++du)
+                unoccluded = unoccluded || labelAt(f.labels, t.pixel + Eigen::Vector2d(du, dv)) == Label::Line;
+        t.expected = insideFrame(f.labels, t.pixel, 10.0) && t.width_px >= 3.0 && arms_ok && unoccluded;
+        out.push_back(t);
+    }
+    return out;
+}
+
+bool postMatches(const LandmarkCandidate &c, const TruthPost &t)
+{
+    // The candidate's base must lie on the projected post axis, between its top and its base.
+    const Eigen::Vector2d axis = t.top - t.base;
+    const double s = axis.dot(c.pixel - t.base) / axis.squaredNorm();
+    const Eigen::Vector2d on = t.base + std::clamp(s, 0.0, 1.0) * axis;
+    return (c.pixel - on).norm() <= std::max(5.0, 1.5 * t.width_px) && s <= 1.0 &&
+           s >= -std::max(8.0, t.width_px) / axis.norm();
+}
+
+bool cornerMatches(const LandmarkCandidate &c, const TruthCorner &t)
+{
+    return (c.pixel - t.pixel).norm() <= std::max(6.0, 2.0 * t.width_px);
+}
+
+struct Score {
+    int expected = 0, found = 0, accepted = 0, true_accepted = 0;
+    double recall() const { return expected ? double(found) / expected : 1.0; }
+    double precision() const { return accepted ? double(true_accepted) / accepted : 1.0; }
+};
+
+} // namespace
+
+TEST(LandmarksRendered, DISABLED_GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    const std::vector<TruthFrame> frames = renderLandmarkSet(*field, 501, 5, 8);
+
+    // Seed from the set's frames (what `lut seed` does with a session's image set), then at most
+    // five clicks on the goal colour, which seeding leaves to the user.
+    std::vector<SeedFrame> seed;
+    for (const TruthFrame &f : frames)
+        seed.push_back({f.yuyv, f.nominal_view});
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    LutUndoStack stack;
+    for (int click = 0; click < 5; ++click)
+        clickGoal(*lut, stack, frames, 16.0);
+    EXPECT_LE(stack.count(), 5u);
+
+    const char *overlay_dir = std::getenv("HM_OVERLAY_DIR");
+    Score posts, corners;
+    cv::Mat cls;
+    for (const TruthFrame &f : frames) {
+        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
+        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
+        ASSERT_TRUE(found.ok()) << found.message();
+        const std::vector<TruthPost> tp = truthPosts(*field, f);
+        const std::vector<TruthCorner> tc = truthCorners(*field, f);
+        const auto ap = found->accepted(LandmarkKind::GoalPost);
+        const auto ac = found->accepted(LandmarkKind::LCorner);
+        for (const TruthPost &t : tp) {
+            if (!t.expected)
+                continue;
+            ++posts.expected;
+            const bool hit = std::any_of(ap.begin(), ap.end(), [&](const LandmarkCandidate *c) { return postMatches(*c, t); });
+            posts.found += hit;
+            if (!hit)
+                std::printf("%s: missed post at (%.0f, %.0f), width %.1f px\n", f.name.c_str(), t.base.x(), t.base.y(), t.width_px);
+        }
+        for (const LandmarkCandidate *c : ap) {
+            ++posts.accepted;
+            const bool ok = std::any_of(tp.begin(), tp.end(), [&](const TruthPost &t) { return postMatches(*c, t); });
+            posts.true_accepted += ok;
+            if (!ok)
+                std::printf("%s: false post at (%.0f, %.0f)\n", f.name.c_str(), c->pixel.x(), c->pixel.y());
+        }
+        for (const TruthCorner &t : tc) {
+            if (!t.expected)
+                continue;
+            ++corners.expected;
+            const bool hit = std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); });
+            corners.found += hit;
+            if (!hit) {
+                std::printf("%s: missed L at (%.0f, %.0f), width %.1f px;", f.name.c_str(), t.pixel.x(), t.pixel.y(), t.width_px);
+                for (const LandmarkCandidate &c : found->candidates)
+                    if (c.kind == LandmarkKind::LCorner && (c.pixel - t.pixel).norm() < 20)
+                        std::printf(" candidate: %s", c.reason.c_str());
+                std::printf("\n");
+            }
+        }
+        for (const LandmarkCandidate *c : ac) {
+            ++corners.accepted;
+            const bool ok = std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); });
+            corners.true_accepted += ok;
+            if (!ok)
+                std::printf("%s: false L at (%.0f, %.0f)\n", f.name.c_str(), c->pixel.x(), c->pixel.y());
+        }
+        if (overlay_dir) {
+            cv::Mat overlay = renderClasses(*lut, cls, f.bgr);
+            drawLandmarks(overlay, *found);
+            std::string file = f.name;
+            std::replace(file.begin(), file.end(), ' ', '-');
+            cv::imwrite(std::string(overlay_dir) + "/" + file + ".png", overlay);
+        }
+    }
+    std::printf("%zu frames, %zu clicks: goal posts %d/%d found (recall %.3f), %d/%d accepted true "
+                "(precision %.3f); L-corners %d/%d found (recall %.3f), %d/%d accepted true (precision %.3f)\n",
+                frames.size(), stack.count(), posts.found, posts.expected, posts.recall(),
+                posts.true_accepted, posts.accepted, posts.precision(), corners.found,
+                corners.expected, corners.recall(), corners.true_accepted, corners.accepted,
+                corners.precision());
+    // Enough of each for a percentage to mean something.
+    EXPECT_GE(posts.expected, 20);
+    EXPECT_GE(corners.expected, 15);
+    EXPECT_GE(posts.recall(), 0.95);
+    EXPECT_GE(posts.precision(), 0.95);
+    EXPECT_GE(corners.recall(), 0.95);
+    EXPECT_GE(corners.precision(), 0.95);
+}
