@@ -151,18 +151,27 @@ CameraModel::CameraModel(Intrinsics intrinsics, Distortion distortion)
     m_valid_radius = kMaxRadius;
     if (m_distortion.model == DistortionModel::None)
         return;
+    // March outwards in coarse steps to the first bad sample, then bisect to the fold: a fold
+    // narrower than a step (5 px at Nao focal lengths) would be a lens no calibration produces.
     constexpr int kDirections = 12;
-    constexpr double kStep = 0.002;
+    constexpr double kStep = 0.01;
+    auto good = [&](double r, const Eigen::Vector2d &dir) {
+        const MapEval e = evalMap(m_distortion, r * dir);
+        return e.jacobian.determinant() > 0.0 && e.jacobian(0, 0) > 0.0 && e.jacobian(1, 1) > 0.0;
+    };
     for (int i = 0; i <= kDirections; ++i) {
         const double theta = 0.5 * 3.14159265358979323846 * i / kDirections;
         const Eigen::Vector2d dir(std::cos(theta), std::sin(theta));
         for (double r = kStep; r < m_valid_radius; r += kStep) {
-            const MapEval e = evalMap(m_distortion, r * dir);
-            if (e.jacobian.determinant() <= 0.0 || e.jacobian(0, 0) <= 0.0 ||
-                e.jacobian(1, 1) <= 0.0) {
-                m_valid_radius = r - kStep;
-                break;
+            if (good(r, dir))
+                continue;
+            double lo = r - kStep, hi = r; // good at lo (or the centre), bad at hi
+            while (hi - lo > 1e-6) {
+                const double mid = 0.5 * (lo + hi);
+                (good(mid, dir) ? lo : hi) = mid;
             }
+            m_valid_radius = lo;
+            break;
         }
     }
 }
