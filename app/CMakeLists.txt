@@ -4,6 +4,7 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Core)
 add_executable(hmanager-cli
     cli/main.cpp
     cli/cli_common.cpp
+    cli/cmd_advise.cpp
     cli/cmd_calibrate.cpp
     cli/cmd_evaluate.cpp
     cli/cmd_fit.cpp

@@ -12,6 +12,7 @@ int runSimulate(const QStringList &args);
 int runInfo(const QStringList &args);
 int runFit(const QStringList &args);
 int runEvaluate(const QStringList &args);
+int runAdvise(const QStringList &args);
 int runPush(const QStringList &args);
 int runPull(const QStringList &args);
 int runRollback(const QStringList &args);
@@ -34,6 +35,7 @@ const std::map<QString, Command> &commands()
         {"info", {"summarise and validate an image set", hmcli::runInfo}},
         {"fit", {"fit calibrations from image sets (fit extrinsic, fit intrinsic)", hmcli::runFit}},
         {"evaluate", {"the distance error table (paper Fig. 7) of a configuration", hmcli::runEvaluate}},
+        {"advise", {"where to put the robot for a pitch sweep and which pitch range to sweep", hmcli::runAdvise}},
         {"push", {"install a configuration on a robot over SSH (atomic, with backup)", hmcli::runPush}},
         {"pull", {"fetch a robot's configuration over SSH", hmcli::runPull}},
         {"calibrate", {"calibrate a live robot over the network (sweeps, offset, fits)", hmcli::runCalibrate}},

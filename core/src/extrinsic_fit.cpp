@@ -28,6 +28,9 @@ constexpr double kMaxCrossingMm = 6000.0;
 constexpr double kMinIncidenceRad = degToRad(25.0);
 // The largest servo pitch error the search expects (DESIGN: up to 5 degrees), with margin.
 constexpr double kMaxBiasRad = degToRad(8.0);
+// Line crossings a sweep's advice counts: near enough to be several pixels wide.
+constexpr double kAdviceMinMm = 500.0;
+constexpr double kAdviceMaxMm = 3500.0;
 // Width of painted lines in every SPL field file; measurePitchSweep gets no field.
 constexpr double kSplLineWidthMm = 50.0;
 
@@ -1414,6 +1417,67 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     return fit;
 }
 
+SweepAdvice adviseSweepAt(const FieldModel &field, const HeadGeometry &nominal,
+                          const Intrinsics &camera, const Placement &placement)
+{
+    SweepAdvice a;
+    a.placement = placement;
+    double dmin = 1e18, dmax = 0;
+    // The capture plan sweeps straight ahead and to both sides.
+    for (double yaw : {0.0, degToRad(-20.0), degToRad(20.0)})
+        for (const LineCrossing &c : field.crossingsAlongBearing(placement, yaw, kAdviceMaxMm)) {
+            if (c.distance_mm < kAdviceMinMm || c.incidence_rad < kMinIncidenceRad)
+                continue;
+            ++a.crossings;
+            dmin = std::min(dmin, c.distance_mm);
+            dmax = std::max(dmax, c.distance_mm);
+        }
+    if (a.crossings == 0)
+        return a;
+    a.spread_mm = dmax - dmin;
+    // Distinct distances over the range matter most: they separate profile from placement.
+    a.score = a.crossings * (1.0 + a.spread_mm / 1000.0);
+    // Pitch range that brings the nearest and farthest line to the image centre, clipped to the
+    // head's range (the top camera cannot look down far enough for the nearest lines).
+    const CameraModel pinhole(camera);
+    const HeadLimits limits;
+    HeadLimits unlimited = limits;
+    unlimited.min_pitch_rad = -0.5 * kPi;
+    unlimited.max_pitch_rad = 0.5 * kPi;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (double d : {dmin, dmax}) {
+            auto ang = aimCamera(nominal, pinhole, cam, {d, 0.0, 0.0}, {camera.u0, camera.v0}, {},
+                                 unlimited);
+            if (!ang)
+                continue;
+            lo = std::min(lo, ang->pitch_rad);
+            hi = std::max(hi, ang->pitch_rad);
+        }
+        lo = std::max(lo, limits.min_pitch_rad);
+        hi = std::min(hi, limits.max_pitch_rad);
+        const bool reaches = lo <= hi;
+        if (cam == CameraId::Bottom) {
+            a.bottom_reaches = reaches;
+            a.bottom_min_pitch_rad = reaches ? lo : 0.0;
+            a.bottom_max_pitch_rad = reaches ? hi : 0.0;
+        } else {
+            a.top_reaches = reaches;
+            a.top_min_pitch_rad = reaches ? lo : 0.0;
+            a.top_max_pitch_rad = reaches ? hi : 0.0;
+        }
+    }
+    return a;
+}
+
+std::vector<SweepAdvice> rankSweepAdvice(std::vector<SweepAdvice> advice)
+{
+    // Stable: equal scores keep the caller's order, so the ranking is reproducible.
+    std::stable_sort(advice.begin(), advice.end(),
+                     [](const SweepAdvice &a, const SweepAdvice &b) { return a.score > b.score; });
+    return advice;
+}
+
 std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const HeadGeometry &nominal,
                                                const Intrinsics &camera, std::size_t count)
 {
@@ -1427,48 +1491,13 @@ std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const He
             for (double h = -kPi; h < kPi; h += degToRad(30.0))
                 candidates.push_back({x, y, h});
 
-    const CameraModel pinhole(camera);
-    const HeadLimits limits;
     std::vector<SweepAdvice> out;
     for (const Placement &p : candidates) {
-        SweepAdvice a;
-        a.placement = p;
-        double dmin = 1e18, dmax = 0;
-        for (double yaw : {0.0, degToRad(-20.0), degToRad(20.0)})
-            for (const LineCrossing &c : field.crossingsAlongBearing(p, yaw, 3500.0)) {
-                if (c.distance_mm < 500.0 || c.incidence_rad < kMinIncidenceRad)
-                    continue;
-                ++a.crossings;
-                dmin = std::min(dmin, c.distance_mm);
-                dmax = std::max(dmax, c.distance_mm);
-            }
-        if (a.crossings == 0)
-            continue;
-        a.spread_mm = dmax - dmin;
-        // Distinct distances over the range matter most: they separate profile from placement.
-        a.score = a.crossings * (1.0 + a.spread_mm / 1000.0);
-        // Pitch range that brings the nearest and farthest line to the image centre.
-        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
-            double lo = limits.max_pitch_rad, hi = limits.min_pitch_rad;
-            for (double d : {dmin, dmax}) {
-                auto ang = aimCamera(nominal, pinhole, cam, {d, 0.0, 0.0},
-                                     {camera.u0, camera.v0});
-                if (!ang)
-                    continue;
-                lo = std::min(lo, ang->pitch_rad);
-                hi = std::max(hi, ang->pitch_rad);
-            }
-            if (cam == CameraId::Bottom) {
-                a.bottom_min_pitch_rad = lo;
-                a.bottom_max_pitch_rad = hi;
-            } else {
-                a.top_min_pitch_rad = lo;
-                a.top_max_pitch_rad = hi;
-            }
-        }
-        out.push_back(a);
+        SweepAdvice a = adviseSweepAt(field, nominal, camera, p);
+        if (a.crossings > 0)
+            out.push_back(a);
     }
-    std::sort(out.begin(), out.end(), [](const SweepAdvice &a, const SweepAdvice &b) { return a.score > b.score; });
+    out = rankSweepAdvice(std::move(out));
     if (out.size() > count)
         out.resize(count);
     return out;

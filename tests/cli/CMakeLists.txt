@@ -10,6 +10,13 @@ add_test(NAME cli_simulate_info
 set_tests_properties(cli_simulate_info PROPERTIES
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 600)
 
+# advise: searched and given placements, their ranking and pitch ranges, bad input.
+add_test(NAME cli_advise
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:hmanager-cli>
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/advise.cmake)
+set_tests_properties(cli_advise PROPERTIES
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 120)
+
 if(HM_BUILD_GUI)
     add_test(NAME gui_screenshot
         COMMAND $<TARGET_FILE:hmanager> --truth-seed 2

@@ -119,9 +119,21 @@ struct SweepAdvice {
     int crossings = 0;            ///< line crossings 500-3500 mm along the sweep's bearings
     double spread_mm = 0.0;       ///< range of their distances
     double score = 0.0;
-    double bottom_min_pitch_rad = 0.0, bottom_max_pitch_rad = 0.0; ///< pitch range to sweep
+    /// Head pitch range that centres the nearest to the farthest of those lines in each camera,
+    /// clipped to the head's range; `*_reaches` is false (and the range zero) when the camera
+    /// can centre none of them.
+    double bottom_min_pitch_rad = 0.0, bottom_max_pitch_rad = 0.0;
     double top_min_pitch_rad = 0.0, top_max_pitch_rad = 0.0;
+    bool bottom_reaches = false, top_reaches = false;
 };
+
+/// The line coverage a pitch sweep (straight ahead and 20 degrees to each side) would have at one
+/// placement. A placement that sees no line 500-3500 mm away gets crossings 0 and score 0.
+SweepAdvice adviseSweepAt(const FieldModel &field, const HeadGeometry &nominal,
+                          const Intrinsics &camera, const Placement &placement);
+
+/// Best score first; equal scores keep their order.
+std::vector<SweepAdvice> rankSweepAdvice(std::vector<SweepAdvice> advice);
 
 /// Ranks candidate placements (the field's marks and a grid of spots and headings) by the line
 /// coverage a pitch sweep would have there; best first.

@@ -1,0 +1,168 @@
+// hmanager-cli advise [--field F] [--placement X,Y,HEADING]... [--count N] [--json]: before a
+// pitch sweep, where to put the robot and which head pitch range to sweep (DESIGN §4.3).
+#include "cli_common.h"
+
+#include "hm/core/extrinsic_fit.h"
+#include "hm/core/field_model.h"
+#include "hm/core/units.h"
+
+#include <QJsonArray>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+namespace hmcli {
+
+namespace {
+
+// "X_MM,Y_MM,HEADING_DEG" in the field frame.
+bool parsePlacement(const QString &text, hm::Placement &out)
+{
+    const QStringList parts = text.split(',');
+    if (parts.size() != 3)
+        return false;
+    double v[3];
+    for (int i = 0; i < 3; ++i) {
+        bool ok = false;
+        v[i] = parts[i].trimmed().toDouble(&ok);
+        if (!ok || !std::isfinite(v[i]))
+            return false;
+    }
+    out = {v[0], v[1], hm::degToRad(v[2])};
+    return true;
+}
+
+QJsonObject pitchRangeJson(double lo_rad, double hi_rad)
+{
+    QJsonObject o;
+    o["min_deg"] = hm::radToDeg(lo_rad);
+    o["max_deg"] = hm::radToDeg(hi_rad);
+    return o;
+}
+
+QJsonObject adviceJson(const hm::SweepAdvice &a, int rank)
+{
+    QJsonObject o;
+    o["rank"] = rank;
+    QJsonObject p;
+    p["x_mm"] = a.placement.x_mm;
+    p["y_mm"] = a.placement.y_mm;
+    p["heading_deg"] = hm::radToDeg(a.placement.heading_rad);
+    o["placement"] = p;
+    o["crossings"] = a.crossings;
+    o["spread_mm"] = a.spread_mm;
+    o["score"] = a.score;
+    o["sees_lines"] = a.crossings > 0;
+    if (a.bottom_reaches)
+        o["bottom_pitch"] = pitchRangeJson(a.bottom_min_pitch_rad, a.bottom_max_pitch_rad);
+    if (a.top_reaches)
+        o["top_pitch"] = pitchRangeJson(a.top_min_pitch_rad, a.top_max_pitch_rad);
+    return o;
+}
+
+std::string pitchRangeText(bool reaches, double lo_rad, double hi_rad)
+{
+    if (!reaches)
+        return "out of reach";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%6.1f .. %5.1f", hm::radToDeg(lo_rad), hm::radToDeg(hi_rad));
+    return buf;
+}
+
+} // namespace
+
+int runAdvise(const QStringList &args)
+{
+    QCommandLineParser parser;
+    const QCommandLineOption fieldOpt("field", "Field preset (spl2012, spl2020) or field file "
+                                               "(default spl2012).", "F", "spl2012");
+    const QCommandLineOption placementOpt(
+        "placement", "Score this placement instead of searching the field: x and y in mm (field "
+                     "frame), heading in degrees. May be given several times.",
+        "X,Y,HEADING");
+    const QCommandLineOption countOpt("count", "How many advised placements to print when "
+                                               "searching (default 5).", "N", "5");
+    const QCommandLineOption jsonOpt("json", "Print the advice as one JSON object.");
+    parser.addOptions({fieldOpt, placementOpt, countOpt, jsonOpt});
+    int exit = kOk;
+    if (!parseCommand(parser, args, "advise",
+                      "Where to put the robot for a pitch sweep, and which head pitch range to "
+                      "sweep, ranked by line coverage.", exit))
+        return exit;
+    if (!parser.positionalArguments().isEmpty())
+        return usage("advise", "unexpected argument '" + parser.positionalArguments().first() + "'");
+
+    bool count_ok = false;
+    const int count = parser.value(countOpt).toInt(&count_ok);
+    if (!count_ok || count < 1 || count > 1000)
+        return usage("advise", "--count needs a number 1..1000, got '" + parser.value(countOpt) + "'");
+
+    const std::string field_name = str(parser.value(fieldOpt));
+    const bool is_file = std::filesystem::path(field_name).has_extension() ||
+                         field_name.find('/') != std::string::npos;
+    auto field = is_file ? hm::FieldModel::load(field_name) : hm::FieldModel::preset(field_name);
+    if (!field)
+        return fail("advise", qstr(field.message()));
+
+    std::vector<hm::Placement> given;
+    for (const QString &text : parser.values(placementOpt)) {
+        hm::Placement p;
+        if (!parsePlacement(text, p))
+            return usage("advise", "--placement needs X_MM,Y_MM,HEADING_DEG, got '" + text + "'");
+        if (!field->onCarpet({p.x_mm, p.y_mm}))
+            return fail("advise", "placement '" + text + "' is off the carpet of field '" +
+                                      qstr(field->name()) + "' (" +
+                                      QString::number(field->lengthMm(), 'f', 0) + " x " +
+                                      QString::number(field->widthMm(), 'f', 0) +
+                                      " mm between the lines, " +
+                                      QString::number(field->borderMm(), 'f', 0) + " mm border)");
+        given.push_back(p);
+    }
+
+    const hm::HeadGeometry head = hm::HeadGeometry::naoNominal();
+    const hm::Intrinsics camera = hm::naoV6NominalIntrinsics();
+    std::vector<hm::SweepAdvice> advice;
+    if (given.empty()) {
+        advice = hm::adviseSweepPlacements(*field, head, camera, std::size_t(count));
+        if (advice.empty())
+            return fail("advise", "no placement on field '" + qstr(field->name()) +
+                                      "' sees a field line 500-3500 mm away");
+    } else {
+        for (const hm::Placement &p : given)
+            advice.push_back(hm::adviseSweepAt(*field, head, camera, p));
+        advice = hm::rankSweepAdvice(std::move(advice));
+    }
+
+    if (parser.isSet(jsonOpt)) {
+        QJsonObject o;
+        o["field"] = qstr(field->name());
+        o["mode"] = given.empty() ? "search" : "given";
+        QJsonArray list;
+        for (std::size_t i = 0; i < advice.size(); ++i)
+            list.append(adviceJson(advice[i], int(i) + 1));
+        o["advice"] = list;
+        printJson(o);
+        return kOk;
+    }
+    std::printf("pitch-sweep advice on field '%s' (%s), best first:\n", field->name().c_str(),
+                given.empty() ? "searched over marks and a 500 mm grid" : "the given placements");
+    std::printf("%4s %9s %9s %8s %9s %9s %7s  %-16s %-16s\n", "rank", "x mm", "y mm", "heading",
+                "crossings", "spread mm", "score", "bottom pitch deg", "top pitch deg");
+    for (std::size_t i = 0; i < advice.size(); ++i) {
+        const hm::SweepAdvice &a = advice[i];
+        std::printf("%4zu %9.0f %9.0f %8.1f %9d %9.0f %7.1f  ", i + 1, a.placement.x_mm,
+                    a.placement.y_mm, hm::radToDeg(a.placement.heading_rad), a.crossings,
+                    a.spread_mm, a.score);
+        if (a.crossings > 0)
+            std::printf("%-16s %-16s\n",
+                        pitchRangeText(a.bottom_reaches, a.bottom_min_pitch_rad, a.bottom_max_pitch_rad).c_str(),
+                        pitchRangeText(a.top_reaches, a.top_min_pitch_rad, a.top_max_pitch_rad).c_str());
+        else
+            std::printf("no field line 500-3500 mm ahead\n");
+    }
+    return kOk;
+}
+
+} // namespace hmcli
