@@ -10,6 +10,8 @@ add_executable(hmanager-cli
     cli/cmd_fit.cpp
     cli/cmd_fit_extrinsic.cpp
     cli/cmd_fit_intrinsic.cpp
+    cli/cmd_history.cpp
+    cli/cmd_refit.cpp
     cli/cmd_info.cpp
     cli/cmd_pull.cpp
     cli/cmd_push.cpp

@@ -4,10 +4,18 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(tinyxml2 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(hm_core STATIC
     src/blobs.cpp
     src/camera_model.cpp
+    src/colour_statistics.cpp
+    src/config_compare.cpp
+    src/config_history.cpp
+    src/intrinsic_plot.cpp
+    src/plot_axes.cpp
+    src/refit.cpp
+    src/refit_report.cpp
     src/chessboard_render.cpp
     src/corner_detector.cpp
     src/colour_classes.cpp
@@ -45,5 +53,5 @@ target_compile_features(hm_core PUBLIC cxx_std_17)
 target_compile_definitions(hm_core PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}"
     HM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hm_core
-    PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+    PUBLIC Eigen3::Eigen opencv_core opencv_imgproc Threads::Threads
     PRIVATE hm_warnings tinyxml2::tinyxml2 opencv_imgcodecs opencv_calib3d)

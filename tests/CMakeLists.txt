@@ -32,6 +32,10 @@ hm_add_test(test_core_colour
     SOURCES core/test_lut.cpp core/test_segmentation.cpp core/test_lut_seed.cpp core/test_landmarks.cpp
     LIBS hm::core)
 
+hm_add_test(test_core_refit
+    SOURCES core/test_refit.cpp
+    LIBS hm::core)
+
 hm_add_test(test_core_intrinsic
     SOURCES core/test_intrinsic.cpp
     LIBS hm::core)

@@ -52,22 +52,32 @@ Progress::Progress(QString label, bool quiet)
 {
 }
 
-void Progress::update(int done, int total)
+void Progress::update(int done, int total, const QString &detail)
 {
     if (m_quiet || total <= 0)
         return;
+    if (!m_clock.isValid())
+        m_clock.start();
     const int percent = 100 * done / total;
+    QString eta;
+    const double elapsed = m_clock.elapsed() / 1000.0;
+    if (done > 0 && done < total && elapsed > 1.0)
+        eta = QString(" ~%1 s left").arg(int(elapsed * (total - done) / done + 0.5));
+    const QString tail = (detail.isEmpty() ? QString() : "  " + detail) + eta;
     if (m_tty) {
         constexpr int kWidth = 30;
         const int filled = kWidth * done / total;
-        std::fprintf(stderr, "\r%s [%s%s] %d/%d", qPrintable(m_label),
+        // Pad so that a shorter line overwrites the end of a longer one.
+        std::fprintf(stderr, "\r%s [%s%s] %d/%d%-40s", qPrintable(m_label),
                      std::string(std::size_t(filled), '#').c_str(),
-                     std::string(std::size_t(kWidth - filled), ' ').c_str(), done, total);
+                     std::string(std::size_t(kWidth - filled), ' ').c_str(), done, total,
+                     qPrintable(tail));
         std::fflush(stderr);
-    } else if (percent / 10 != m_last_percent / 10 || done == total) {
-        std::fprintf(stderr, "%s: %d/%d\n", qPrintable(m_label), done, total);
+    } else if (percent / 10 != m_last_percent / 10 || done == total || detail != m_last_detail) {
+        std::fprintf(stderr, "%s: %d/%d%s\n", qPrintable(m_label), done, total, qPrintable(tail));
     }
     m_last_percent = percent;
+    m_last_detail = detail;
 }
 
 void Progress::finish()

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <QCommandLineParser>
+#include <QElapsedTimer>
 #include <QJsonObject>
 #include <QString>
 #include <QStringList>
@@ -29,7 +30,9 @@ class Progress
 {
 public:
     Progress(QString label, bool quiet);
-    void update(int done, int total);
+    void update(int done, int total) { update(done, total, QString()); }
+    /// With what is being worked on now and, once some work is done, an estimate of time left.
+    void update(int done, int total, const QString &detail);
     void finish();
 
 private:
@@ -37,6 +40,8 @@ private:
     bool m_quiet;
     bool m_tty;
     int m_last_percent = -1;
+    QString m_last_detail;
+    QElapsedTimer m_clock;
 };
 
 inline std::string str(const QString &s) { return s.toStdString(); }

@@ -19,6 +19,8 @@ int runRollback(const QStringList &args);
 int runLut(const QStringList &args);
 int runSegment(const QStringList &args);
 int runCalibrate(const QStringList &args);
+int runRefit(const QStringList &args);
+int runHistory(const QStringList &args);
 } // namespace hmcli
 
 namespace {
@@ -42,6 +44,8 @@ const std::map<QString, Command> &commands()
         {"rollback", {"restore a backup of a robot's configuration", hmcli::runRollback}},
         {"lut", {"seed, describe and merge colour tables", hmcli::runLut}},
         {"segment", {"segment a frame with a colour table into an overlay", hmcli::runSegment}},
+        {"refit", {"re-fit everything from saved image sets in batch, with reports", hmcli::runRefit}},
+        {"history", {"the calibrations of one robot over time", hmcli::runHistory}},
     };
     return table;
 }

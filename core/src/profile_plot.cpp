@@ -2,6 +2,8 @@
 
 #include "hm/core/units.h"
 
+#include "plot_axes.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -11,43 +13,8 @@
 
 namespace hm {
 
-namespace {
-
-struct Axes {
-    cv::Rect area;
-    double x0, x1, y0, y1;
-    cv::Point map(double x, double y) const
-    {
-        const double fx = (x - x0) / (x1 - x0), fy = (y - y0) / (y1 - y0);
-        return {area.x + int(std::lround(fx * area.width)),
-                area.y + area.height - int(std::lround(fy * area.height))};
-    }
-};
-
-void drawAxes(cv::Mat &img, const Axes &a, const std::string &title, const std::string &xlabel,
-              const std::string &ylabel, double xstep, double ystep)
-{
-    const cv::Scalar grid(225, 225, 225), ink(40, 40, 40);
-    for (double x = std::ceil(a.x0 / xstep) * xstep; x <= a.x1 + 1e-9; x += xstep) {
-        cv::line(img, a.map(x, a.y0), a.map(x, a.y1), grid, 1);
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%g", x);
-        cv::putText(img, buf, a.map(x, a.y0) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
-    }
-    for (double y = std::ceil(a.y0 / ystep) * ystep; y <= a.y1 + 1e-9; y += ystep) {
-        cv::line(img, a.map(a.x0, y), a.map(a.x1, y), grid, 1);
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%g", y);
-        cv::putText(img, buf, a.map(a.x0, y) + cv::Point(-48, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
-    }
-    cv::rectangle(img, a.area, ink, 1);
-    cv::putText(img, title, {a.area.x, a.area.y - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
-    cv::putText(img, xlabel, {a.area.x + a.area.width / 2 - 60, a.area.y + a.area.height + 36},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
-    cv::putText(img, ylabel, {4, a.area.y + a.area.height / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
-}
-
-} // namespace
+using plot::Axes;
+using plot::drawAxes;
 
 cv::Mat plotPitchProfile(const ExtrinsicFit &fit, CameraId camera, int width, int height)
 {

@@ -25,3 +25,14 @@ if(HM_BUILD_GUI)
         ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}"
         PASS_REGULAR_EXPRESSION "screenshot saved to" TIMEOUT 120)
 endif()
+
+# refit over a batch with a broken set, reproducibility, --against, history.
+add_test(NAME cli_refit
+    COMMAND ${CMAKE_COMMAND}
+        -DCLI=$<TARGET_FILE:hmanager-cli>
+        -DWORK=${CMAKE_CURRENT_BINARY_DIR}/refit_work
+        -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+        -DXMLLINT=${XMLLINT}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/refit.cmake)
+set_tests_properties(cli_refit PROPERTIES
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 900)
