@@ -13,6 +13,7 @@ add_library(hm_core STATIC
     src/config_compare.cpp
     src/config_history.cpp
     src/intrinsic_plot.cpp
+    src/parallel.cpp
     src/plot_axes.cpp
     src/refit.cpp
     src/refit_report.cpp

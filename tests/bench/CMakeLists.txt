@@ -22,3 +22,7 @@ add_dependencies(bench_robot_link hm-robot-sim)
 add_executable(bench_extrinsic bench_extrinsic.cpp)
 target_link_libraries(bench_extrinsic PRIVATE hm::core benchmark::benchmark hm_warnings)
 target_compile_definitions(bench_extrinsic PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
+
+add_executable(bench_refit bench_refit.cpp)
+target_link_libraries(bench_refit PRIVATE hm::core benchmark::benchmark hm_warnings)
+target_compile_definitions(bench_refit PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
