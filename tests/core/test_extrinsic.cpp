@@ -15,9 +15,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -178,6 +181,28 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_FALSE(fit.candidates.empty());
 }
 
+TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.nominal_lens.has_value()) << s.error;
+    ExtrinsicRunOptions ro;
+    ro.tool_version = "test";
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    // The scenario's nominal-lens calibration, run again on the same sets.
+    auto again = calibrateExtrinsicFromSets(
+        {(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()}, nullptr, ro);
+    ASSERT_TRUE(again.ok()) << again.message();
+    const ExtrinsicFit &a = again->fit, &b = s.nominal_lens->fit;
+    EXPECT_EQ(a.placements.front().x_mm, b.placements.front().x_mm);
+    EXPECT_EQ(a.placements.front().y_mm, b.placements.front().y_mm);
+    EXPECT_EQ(a.placements.front().heading_rad, b.placements.front().heading_rad);
+    EXPECT_EQ(a.height_offset_mm, b.height_offset_mm);
+    ASSERT_TRUE(a.bottom_angle && b.bottom_angle);
+    EXPECT_EQ(a.bottom_angle->coefficients, b.bottom_angle->coefficients);
+    EXPECT_EQ(a.rms_residual_mm, b.rms_residual_mm);
+    EXPECT_EQ(a.outliers, b.outliers);
+}
+
 TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
 {
     Scenario &s = scenario();
@@ -312,4 +337,87 @@ TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
     EXPECT_GE(advice[0].score, advice[1].score);
     EXPECT_GE(advice[0].crossings, 4);
     EXPECT_LT(advice[0].bottom_min_pitch_rad, advice[0].bottom_max_pitch_rad);
+}
+
+// Not part of the suite (a few minutes of rendering): the table of docs/extrinsic.md, "Over
+// random robots". Run with
+//   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic \
+//     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProfileAccuracyOverRandomRobots'
+// HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run.
+TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
+{
+    std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 6, 7, 8, 9};
+    if (const char *env = std::getenv("HM_STUDY_SEEDS")) {
+        seeds.clear();
+        std::istringstream in(env);
+        for (std::uint64_t s; in >> s;)
+            seeds.push_back(s);
+    }
+    const char *keep = std::getenv("HM_STUDY_DIR");
+    const fs::path root = keep ? fs::path(keep)
+                               : fs::temp_directory_path() /
+                                     ("hm_study_extrinsic_" + std::to_string(::getpid()));
+    const FieldModel field = spl2012();
+    std::printf("| seed | degree | bottom profile max err deg (at reading deg) | top | height offset err mm | "
+                "placement err mm | offset err deg | adjusted mean / max %% |\n");
+    for (std::uint64_t seed : seeds) {
+        const SimTruth t = SimTruth::random(seed, field);
+        const fs::path dir = root / std::to_string(seed);
+        SimulateOptions o;
+        o.seed = seed;
+        for (Plan p : {Plan::PitchSweep, Plan::Offset, Plan::Validation})
+            if (!fs::exists(dir / toString(p) / "manifest.xml")) {
+                fs::remove_all(dir / toString(p));
+                auto r = simulateImageSet(t, p, (dir / toString(p)).string(), o);
+                ASSERT_TRUE(r.ok()) << r.message();
+            }
+        RobotConfig lens;
+        lens.robot_id = t.robot_id;
+        for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+            LensCalibration l;
+            l.intrinsics = t.camera(c).intrinsics;
+            l.distortion = t.camera(c).distortion;
+            lens.camera(c).lens = l;
+        }
+        ExtrinsicRunOptions ro;
+        ro.tool_version = "study";
+        if (const char *d = std::getenv("HM_STUDY_DEGREE"))
+            ro.fit.degree = std::atoi(d);
+        ro.date_utc = "2026-01-01T00:00:00Z";
+        auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()},
+                                              &lens, ro);
+        ASSERT_TRUE(cal.ok()) << cal.message();
+        const ExtrinsicFit &fit = cal->fit;
+        double worst[2] = {0, 0}, at[2] = {0, 0};
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+            const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+            ASSERT_TRUE(prof.has_value());
+            const int c = cam == CameraId::Top ? 1 : 0;
+            const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+            for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25)) {
+                const double e = std::abs(evaluateProfilePolynomial(*prof, q) -
+                                          (t.pitch_error.errorRad(q) + dtilt));
+                if (e > worst[c]) {
+                    worst[c] = e;
+                    at[c] = q;
+                }
+            }
+        }
+        auto set = ImageSet::read((dir / "validation").string());
+        ASSERT_TRUE(set.ok());
+        auto ev = evaluateDistances(*set, field, cal->config);
+        ASSERT_TRUE(ev.ok()) << ev.message();
+        const Placement &p = fit.placements.front();
+        std::printf("| %llu | %d | %.3f (%.0f) | %.3f (%.0f) | %.1f | %.1f | %.3f | %.2f / %.2f |\n",
+                    static_cast<unsigned long long>(seed), fit.bottom_angle->degree,
+                    radToDeg(worst[0]), radToDeg(at[0]),
+                    radToDeg(worst[1]), radToDeg(at[1]),
+                    fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
+                    std::hypot(p.x_mm - t.placement.x_mm, p.y_mm - t.placement.y_mm),
+                    cal->offset ? radToDeg(cal->offset->pitch_rad - t.offsetPitchRad()) : 0.0,
+                    ev->adjusted_mean_pct, ev->adjusted_max_pct);
+        std::fflush(stdout);
+    }
+    if (!keep)
+        fs::remove_all(root);
 }
