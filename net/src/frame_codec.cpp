@@ -9,15 +9,23 @@ namespace {
 
 constexpr char kMagic[4] = {'H', 'M', 'R', 'P'};
 
-std::array<std::uint32_t, 256> makeCrcTable()
+/// CRC-32 (IEEE 802.3, reflected 0xEDB88320) tables for slicing by 8: table[0] is the classic
+/// byte table, table[k][i] the CRC of byte i followed by k zero bytes. Eight bytes per step makes
+/// the checksum of a 614 KB YUYV frame several times cheaper than byte by byte.
+using CrcTables = std::array<std::array<std::uint32_t, 256>, 8>;
+
+CrcTables makeCrcTables()
 {
-    std::array<std::uint32_t, 256> t{};
+    CrcTables t{};
     for (std::uint32_t i = 0; i < 256; ++i) {
         std::uint32_t c = i;
         for (int k = 0; k < 8; ++k)
             c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-        t[i] = c;
+        t[0][i] = c;
     }
+    for (std::uint32_t i = 0; i < 256; ++i)
+        for (std::size_t k = 1; k < 8; ++k)
+            t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xff];
     return t;
 }
 
@@ -50,10 +58,22 @@ std::uint32_t getU32(const char *p)
 
 std::uint32_t crc32(const char *data, std::size_t size)
 {
-    static const auto table = makeCrcTable();
+    static const CrcTables t = makeCrcTables();
+    const auto *p = reinterpret_cast<const unsigned char *>(data);
     std::uint32_t c = 0xFFFFFFFFu;
-    for (std::size_t i = 0; i < size; ++i)
-        c = table[(c ^ std::uint8_t(data[i])) & 0xff] ^ (c >> 8);
+    while (size >= 8) {
+        // Little-endian assembly of the next eight bytes, independent of the host's byte order.
+        const std::uint32_t lo = c ^ (std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 |
+                                      std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24);
+        const std::uint32_t hi = std::uint32_t(p[4]) | std::uint32_t(p[5]) << 8 |
+                                 std::uint32_t(p[6]) << 16 | std::uint32_t(p[7]) << 24;
+        c = t[7][lo & 0xff] ^ t[6][(lo >> 8) & 0xff] ^ t[5][(lo >> 16) & 0xff] ^ t[4][lo >> 24] ^
+            t[3][hi & 0xff] ^ t[2][(hi >> 8) & 0xff] ^ t[1][(hi >> 16) & 0xff] ^ t[0][hi >> 24];
+        p += 8;
+        size -= 8;
+    }
+    while (size-- > 0)
+        c = t[0][(c ^ *p++) & 0xff] ^ (c >> 8);
     return c ^ 0xFFFFFFFFu;
 }
 

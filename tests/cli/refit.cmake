@@ -94,6 +94,21 @@ foreach(f summary.json summary.txt)
     endif()
 endforeach()
 
+# A failed set leaves the configuration an earlier run wrote there as it was.
+file(COPY_FILE "${WORK}/out/sweep8/config.xml" "${WORK}/out/broken/config.xml")
+file(SHA256 "${WORK}/out/broken/config.xml" before)
+run(1 ${CLI} refit ${WORK}/broken --out ${WORK}/out --quiet)
+require_contains("${last_out}" "FAILED" "the text summary marks the failed set")
+file(SHA256 "${WORK}/out/broken/config.xml" after)
+if(NOT before STREQUAL after)
+    message(FATAL_ERROR "a failed refit touched the previous configuration")
+endif()
+# Progress without a terminal: plain lines naming the set.
+run(0 ${CLI} refit ${WORK}/sweep8 --out ${WORK}/plain)
+require_contains("${last_err}" "refit: " "progress lines on stderr")
+require_contains("${last_err}" "[sweep8]" "progress names the set being fitted")
+require_contains("${last_out}" "1 of 1 sets ok" "the text summary")
+
 # The same session again, against the first result: byte-identical but for the date, nothing moved.
 run(0 ${CLI} refit ${WORK}/session6 --out ${WORK}/again --against ${config6} --jobs 1 --json --quiet)
 string(JSON moved LENGTH "${last_out}" sets 0 moved)

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <random>
 
 using namespace hm::net;
@@ -89,6 +91,32 @@ TEST(Protocol, HeaderLayoutIsTheDocumentedOne)
     const std::uint32_t crc = crc32(&one, 1);
     EXPECT_EQ(std::uint8_t(b[12]), crc & 0xff);
     EXPECT_EQ(crc32("123456789", 9), 0xCBF43926u); // the CRC-32/ISO-HDLC check value
+}
+
+TEST(Protocol, Crc32EqualsTheBitwiseDefinitionAtEveryLengthAndAlignment)
+{
+    // The definition, one bit at a time, against the table-sliced implementation.
+    auto reference = [](const char *data, std::size_t n) {
+        std::uint32_t c = 0xFFFFFFFFu;
+        for (std::size_t i = 0; i < n; ++i) {
+            c ^= std::uint8_t(data[i]);
+            for (int k = 0; k < 8; ++k)
+                c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        }
+        return c ^ 0xFFFFFFFFu;
+    };
+    std::string bytes(4099, '\0');
+    std::uint32_t x = 12345;
+    for (char &b : bytes) {
+        x = x * 1664525u + 1013904223u;
+        b = char(x >> 24);
+    }
+    for (std::size_t offset = 0; offset < 8; ++offset)
+        for (std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(8),
+                              std::size_t(9), std::size_t(15), std::size_t(16), std::size_t(63),
+                              std::size_t(4000)})
+            EXPECT_EQ(crc32(bytes.data() + offset, n), reference(bytes.data() + offset, n))
+                << "offset " << offset << " length " << n;
 }
 
 TEST(Protocol, FramesSplitAtEveryByteBoundaryReassemble)
