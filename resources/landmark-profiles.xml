@@ -13,7 +13,7 @@
 
   This file is for yellow goals (SPL 2012); landmark-profiles-white-goals.xml is for white goals.
 -->
-<hmanager-landmark-profiles version="1" field_class="field">
+<hmanager-landmark-profiles version="1" field_class="field" ground_classes="field line">
   <landmark name="field-border" kind="field-border" classes="field">
     <limit quantity="points" min="8"/>
     <limit quantity="inlier_share" min="0.3"/>
@@ -29,7 +29,8 @@
     <limit quantity="width_px" min="2"/>
     <limit quantity="aspect" min="1.5"/>
     <limit quantity="fill_ratio" min="0.6"/>
-    <limit quantity="field_below" min="0.3"/>
+    <limit quantity="lean_deg" max="20"/>
+    <limit quantity="ground_below" min="0.5"/>
     <limit quantity="base_below_border_px" min="-8"/>
     <limit quantity="base_below_horizon_px" min="-60"/>
     <limit quantity="top_above_horizon_px" min="-60"/>
@@ -47,12 +48,14 @@
   </landmark>
 
   <landmark name="l-corner" kind="l-corner" classes="line">
-    <limit quantity="angle_deg" min="25" max="155"/>
+    <limit quantity="angle_deg" min="10" max="170"/>
     <limit quantity="arm_px" min="12"/>
+    <limit quantity="room_px" min="40"/>
     <limit quantity="field_around" min="0.8"/>
+    <limit quantity="behind_field" min="0.4"/>
     <limit quantity="below_border_px" min="5"/>
     <limit quantity="below_horizon_px" min="-40"/>
-    <limit quantity="ground_angle_deg" min="55" max="125"/>
+    <limit quantity="ground_angle_deg" min="25" max="155"/>
     <limit quantity="arm_mm" min="150"/>
   </landmark>
 </hmanager-landmark-profiles>

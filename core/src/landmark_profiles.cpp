@@ -21,11 +21,14 @@ constexpr const char *kRootName = "hmanager-landmark-profiles";
 
 const std::vector<LandmarkQuantity> kGoalPost = {
     {"area_px", "px", false, "pixels of the post (after splitting it from the crossbar)"},
-    {"width_px", "px", false, "width of the post's bounding box"},
-    {"height_px", "px", false, "height of the post's bounding box"},
+    {"width_px", "px", false, "width of the post across its principal axis"},
+    {"height_px", "px", false, "length of the post along its principal axis"},
     {"aspect", "", false, "height over width"},
-    {"fill_ratio", "", false, "pixels over bounding-box area"},
-    {"field_below", "", false, "share of field pixels in a band under the base"},
+    {"fill_ratio", "", false, "pixels over the area of its axis-aligned rectangle"},
+    {"lean_deg", "deg", false,
+     "angle of the post's axis from the world's vertical (from the image's without a view)"},
+    {"ground_below", "", false,
+     "share of ground pixels (ground_classes: carpet or paint) in a band under the base"},
     {"base_below_border_px", "px", false, "base below the field border (image rows)"},
     {"base_below_horizon_px", "px", true, "base below the horizon (image rows)"},
     {"top_above_horizon_px", "px", true, "top above the horizon (image rows)"},
@@ -61,7 +64,11 @@ const std::vector<LandmarkQuantity> kFieldBorder = {
 const std::vector<LandmarkQuantity> kLCorner = {
     {"angle_deg", "deg", false, "angle between the two arms in the image"},
     {"arm_px", "px", false, "length of the shorter traced arm"},
+    {"room_px", "px", false,
+     "frame left behind the junction against either arm (where a T's through line would go on)"},
     {"field_around", "", false, "share of field among the non-paint pixels around the corner"},
+    {"behind_field", "", false,
+     "share of field behind each arm (where a T's through line would go on), the lower of two"},
     {"below_border_px", "px", false, "corner below the field border (image rows)"},
     {"below_horizon_px", "px", true, "corner below the horizon (image rows)"},
     {"ground_angle_deg", "deg", true, "angle between the arms on the ground"},
@@ -216,6 +223,13 @@ Result<LandmarkProfiles> LandmarkProfiles::parse(const std::string &text, const 
     LandmarkProfiles out;
     out.m_source = source;
     HM_XML_TRY(r.nonEmptyText("field_class", out.m_field_class));
+    std::string ground;
+    if (r.has("ground_classes")) {
+        HM_XML_TRY(r.nonEmptyText("ground_classes", ground));
+        out.m_ground_classes = splitWords(ground);
+    }
+    if (out.m_ground_classes.empty())
+        out.m_ground_classes = {out.m_field_class};
     HM_XML_TRY(r.finishAttributes());
     HM_XML_TRY(r.noText());
     std::set<std::string> names;
@@ -257,6 +271,9 @@ Status LandmarkProfiles::checkClasses(const ColourClasses &classes) const
     if (!classes.find(m_field_class))
         return makeError(m_source + ": field_class '" + m_field_class +
                          "' is not a class of the colour table");
+    for (const std::string &c : m_ground_classes)
+        if (!classes.find(c))
+            return makeError(m_source + ": ground class '" + c + "' is not a class of the colour table");
     for (const LandmarkProfile &p : m_profiles)
         for (const std::string &c : p.classes)
             if (!classes.find(c) || c == classes.at(kUnknownClass).name)

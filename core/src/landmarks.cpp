@@ -83,6 +83,25 @@ double classShare(const cv::Mat &classes, cv::Rect r, ClassId want,
     return total ? double(hit) / double(total) : -1.0;
 }
 
+/// Share of pixels of any class in `want` among a rectangle's pixels inside the image; -1 when
+/// there are none.
+double classShare(const cv::Mat &classes, cv::Rect r, const std::vector<bool> &want,
+                  const std::vector<bool> &skip)
+{
+    r &= cv::Rect(0, 0, classes.cols, classes.rows);
+    std::size_t hit = 0, total = 0;
+    for (int v = r.y; v < r.y + r.height; ++v) {
+        const ClassId *row = classes.ptr<ClassId>(v);
+        for (int u = r.x; u < r.x + r.width; ++u) {
+            if (skip[row[u]])
+                continue;
+            ++total;
+            hit += want[row[u]];
+        }
+    }
+    return total ? double(hit) / double(total) : -1.0;
+}
+
 void measureHorizon(Measures &m, const char *q, const std::optional<Horizon> &horizon, double u,
                     double below_v)
 {
@@ -274,77 +293,131 @@ void blobsOf(const cv::Mat &classes, const LandmarkProfile &profile, const Colou
 }
 
 void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
-                   const ColourLut &lut, ClassId field, const std::optional<CameraView> &view,
+                   const ColourLut &lut, const std::vector<bool> &ground,
+                   const std::optional<CameraView> &view,
                    const LandmarkOptions &o)
 {
     BlobFinder finder;
     blobsOf(classes, profile, lut, o.min_blob_area_px, finder);
     const std::vector<Blob> &blobs = finder.blobs();
-    // Per blob and column: pixel count and vertical extent.
-    std::vector<std::size_t> offset(blobs.size() + 1, 0);
+    std::vector<bool> own(256, false);
+    for (const std::string &name : profile.classes)
+        own[*lut.classes().find(name)] = true;
+    // Each blob's pixels in a mask of its bounding box.
+    std::vector<cv::Mat> masks(blobs.size());
     for (std::size_t b = 0; b < blobs.size(); ++b)
-        offset[b + 1] = offset[b] + std::size_t(blobs[b].width());
-    std::vector<int> count(offset.back(), 0), top(offset.back(), 1 << 30), bottom(offset.back(), -1);
+        masks[b] = cv::Mat::zeros(blobs[b].height(), blobs[b].width(), CV_8UC1);
     for (const Run &r : finder.runs()) {
         if (r.blob < 0)
             continue;
         const Blob &b = blobs[std::size_t(r.blob)];
-        for (int u = r.start; u < r.end; ++u) {
-            const std::size_t k = offset[std::size_t(r.blob)] + std::size_t(u - b.min_u);
-            ++count[k];
-            top[k] = std::min(top[k], r.row);
-            bottom[k] = std::max(bottom[k], r.row);
-        }
+        masks[std::size_t(r.blob)](cv::Rect(r.start - b.min_u, r.row - b.min_v, r.end - r.start, 1)).setTo(1);
     }
+    cv::Mat labels, stats, centroids;
     for (std::size_t b = 0; b < blobs.size(); ++b) {
         const Blob &blob = blobs[b];
-        const int *cnt = count.data() + offset[b];
-        const int tallest = *std::max_element(cnt, cnt + blob.width());
-        const int tall = std::max(1, int(std::ceil(o.post_column_share * tallest)));
-        // Groups of tall columns (a gap of one column is bridged): the posts.
-        int u = 0;
-        while (u < blob.width()) {
-            if (cnt[u] < tall) {
-                ++u;
+        cv::Mat &mask = masks[b];
+        // The crossbar joins the posts into one blob. Posts stand upright and the crossbar lies
+        // across, so an opening with a vertical bar a quarter of the blob's height removes the
+        // crossbar (thin vertically) and keeps the posts; the rest falls apart into posts.
+        // Small holes first (a post's shaded side is speckled with unclassified pixels), or the
+        // opening would cut the post's columns at every hole.
+        // Both on a copy padded with empty pixels: OpenCV's default border would count as set
+        // for the erosion and keep a crossbar that touches the box's edge.
+        // Odd, so that the kernel is centred: with an even length OpenCV's erosion and dilation
+        // shift by a pixel against each other.
+        const int k_len = std::max(3, int(std::lround(o.crossbar_open_share * mask.rows))) | 1;
+        const int pad = k_len + 3;
+        cv::Mat padded;
+        cv::copyMakeBorder(mask, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+        cv::morphologyEx(padded, padded, cv::MORPH_CLOSE,
+                         cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+        cv::morphologyEx(padded, padded, cv::MORPH_OPEN,
+                         cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, k_len)));
+        padded(cv::Rect(pad, pad, mask.cols, mask.rows)).copyTo(mask);
+        const int parts = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 4, CV_32S);
+        for (int k = 1; k < parts; ++k) {
+            const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+            if (area < o.min_blob_area_px)
                 continue;
+            // Principal axes of the part: a post leans in the image (perspective, lens), so its
+            // length and width are measured along them, not along the image axes.
+            const cv::Mat part = labels == k;
+            const cv::Moments mo = cv::moments(part, true);
+            Eigen::Matrix2d cov;
+            cov << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+            Eigen::Vector2d dir = es.eigenvectors().col(1);
+            if (dir.y() < 0)
+                dir = -dir;
+            const double length = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1))) ;
+            const double width = std::max(1.0, std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(0))));
+            const Eigen::Vector2d centre(blob.min_u + mo.m10 / mo.m00, blob.min_v + mo.m01 / mo.m00);
+            // Base and top: the part's extreme pixels along the axis (a post's foot or a
+            // remnant of the crossbar make it no rectangle).
+            double t_min = 0.0, t_max = 0.0;
+            for (int v = 0; v < part.rows; ++v) {
+                const std::uint8_t *row = part.ptr<std::uint8_t>(v);
+                for (int u = 0; u < part.cols; ++u)
+                    if (row[u]) {
+                        const double t = dir.dot(Eigen::Vector2d(blob.min_u + u, blob.min_v + v) - centre);
+                        t_min = std::min(t_min, t);
+                        t_max = std::max(t_max, t);
+                    }
             }
-            int e = u + 1;
-            while (e < blob.width() && (cnt[e] >= tall || (e + 1 < blob.width() && cnt[e + 1] >= tall)))
-                ++e;
             LandmarkCandidate c;
-            int area = 0, v0 = 1 << 30, v1 = -1;
-            for (int k = u; k < e; ++k) {
-                area += cnt[k];
-                v0 = std::min(v0, top[offset[b] + std::size_t(k)]);
-                v1 = std::max(v1, bottom[offset[b] + std::size_t(k)]);
-            }
-            c.min_u = blob.min_u + u;
-            c.max_u = blob.min_u + e - 1;
-            c.min_v = v0;
-            c.max_v = v1;
-            const int width = e - u, height = v1 - v0 + 1;
-            c.pixel = Eigen::Vector2d(0.5 * (c.min_u + c.max_u), double(c.max_v));
+            c.min_u = blob.min_u + stats.at<int>(k, cv::CC_STAT_LEFT);
+            c.min_v = blob.min_v + stats.at<int>(k, cv::CC_STAT_TOP);
+            c.max_u = c.min_u + stats.at<int>(k, cv::CC_STAT_WIDTH) - 1;
+            c.max_v = c.min_v + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
+            c.pixel = centre + t_max * dir; // the base: the lower end of the axis
+            const Eigen::Vector2d top = centre + t_min * dir;
+            c.ends = {top, c.pixel};
             Measures m;
             m.set("area_px", area);
             m.set("width_px", width);
-            m.set("height_px", height);
-            m.set("aspect", double(height) / double(width));
-            m.set("fill_ratio", double(area) / (double(width) * height));
-            const bool base_cut = c.max_v >= classes.rows - 1;
-            const int band = std::max(3, width / 2);
-            if (base_cut) {
-                m.miss("field_below", "base at the image's lower edge");
-            } else {
-                m.set("field_below", std::max(0.0, classShare(classes,
-                                                              cv::Rect(c.min_u, c.max_v + 1, width, band),
-                                                              field)));
-            }
-            measureBorder(m, "base_below_border_px", found, c.pixel.x(), c.max_v);
-            measureHorizon(m, "base_below_horizon_px", found.horizon, c.pixel.x(), c.max_v);
-            if (found.horizon)
-                m.set("top_above_horizon_px", found.horizon->vAt(c.pixel.x()) - c.min_v);
+            m.set("height_px", length);
+            const bool top_cut = c.min_v <= 1; // a dark first row may stay unclassified
+            if (top_cut) // only a lower bound: the rest of the post is above the frame
+                m.miss("aspect", "top cut by the image's upper edge");
             else
+                m.set("aspect", length / width);
+            m.set("fill_ratio", std::min(1.0, double(area) / std::max(1.0, length * width)));
+            // Lean: the axis against the image of the world's vertical at the base (with a view),
+            // or against the image's vertical.
+            Eigen::Vector2d up_dir(0.0, -1.0);
+            if (view) {
+                const GroundPoint g = view->pixelToGround(c.pixel);
+                if (g.onGround()) {
+                    const auto p0 = view->robotToPixel(Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), 0.0));
+                    const auto p1 = view->robotToPixel(Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), 100.0));
+                    if (p0 && p1 && (*p1 - *p0).norm() > 1e-6)
+                        up_dir = (*p1 - *p0).normalized();
+                }
+            }
+            if (top_cut && length < 2.0 * width) // a stub: its axis says nothing about its lean
+                m.miss("lean_deg", "too short a stub below the image's upper edge");
+            else
+                m.set("lean_deg", radToDeg(std::acos(std::clamp(std::abs(up_dir.dot(dir)), 0.0, 1.0))));
+            const bool base_cut = c.max_v >= classes.rows - 1;
+            const int band = std::max(3, int(std::lround(width / 2)));
+            const int band_w = std::max(3, int(std::lround(width)));
+            if (base_cut) {
+                m.miss("ground_below", "base at the image's lower edge");
+            } else {
+                const cv::Rect under(int(std::lround(c.pixel.x())) - band_w / 2,
+                                     int(std::lround(c.pixel.y())) + 1, band_w, band);
+                // The post's own pixels do not count (its foot may reach below the axis' end).
+                m.set("ground_below", std::max(0.0, classShare(classes, under, ground, own)));
+            }
+            measureBorder(m, "base_below_border_px", found, c.pixel.x(), c.pixel.y());
+            measureHorizon(m, "base_below_horizon_px", found.horizon, c.pixel.x(), c.pixel.y());
+            if (!found.horizon)
                 m.miss("top_above_horizon_px", "no camera view");
+            else if (top_cut)
+                m.miss("top_above_horizon_px", "top cut by the image's upper edge");
+            else
+                m.set("top_above_horizon_px", found.horizon->vAt(top.x()) - top.y());
             if (!view) {
                 m.miss("size_ratio", "no camera view");
                 m.miss("distance_mm", "no camera view");
@@ -353,21 +426,23 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                 m.miss("distance_mm", "base at the image's lower edge");
             } else {
                 const GroundPoint g = view->pixelToGround(c.pixel);
+                const bool side_cut = c.min_u <= 0 || c.max_u >= classes.cols - 1;
                 if (!g.onGround()) {
                     m.miss("size_ratio", "base above the horizon");
                     m.miss("distance_mm", "base above the horizon");
                 } else {
                     m.set("distance_mm", g.distance_mm);
-                    if (auto w = expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm);
-                        w && profile.size_mm > 0)
-                        m.set("size_ratio", double(width) / *w);
+                    if (side_cut)
+                        m.miss("size_ratio", "cut by the image's side");
+                    else if (auto w = expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm);
+                             w && profile.size_mm > 0)
+                        m.set("size_ratio", width / *w);
                     else
                         m.miss("size_ratio", "no size_mm in the profile");
                 }
             }
             judge(c, profile, m);
             found.candidates.push_back(std::move(c));
-            u = e;
         }
     }
 }
@@ -426,6 +501,34 @@ void findBalls(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &
     }
 }
 
+/// Junctions at full and at half resolution: near the robot the paint is wider than the line
+/// detector takes at full resolution, far away it is too thin at half. Half-resolution
+/// junctions that repeat a full-resolution one are dropped.
+std::vector<DetectedJunction> junctionsAtTwoScales(const cv::Mat &bgr, const LandmarkOptions &o)
+{
+    std::vector<DetectedJunction> out = detectJunctions(bgr, o.corners);
+    cv::Mat half;
+    cv::pyrDown(bgr, half);
+    // (0,0) is the centre of the top-left pixel at both scales: full = 2 half + 0.5.
+    const auto up = [](const Eigen::Vector2d &p) { return Eigen::Vector2d(2.0 * p.x() + 0.5, 2.0 * p.y() + 0.5); };
+    const std::size_t full_count = out.size();
+    for (DetectedJunction j : detectJunctions(half, o.corners)) {
+        j.pixel = up(j.pixel);
+        j.sigma_px *= 2.0;
+        for (JunctionArm &arm : j.arms) {
+            arm.width_px *= 2.0;
+            for (Eigen::Vector2d &p : arm.points_px)
+                p = up(p);
+        }
+        bool repeat = false;
+        for (std::size_t i = 0; i < full_count && !repeat; ++i)
+            repeat = (out[i].pixel - j.pixel).norm() < std::max(8.0, 2.0 * o.corners.max_width_px / 4);
+        if (!repeat)
+            out.push_back(std::move(j));
+    }
+    return out;
+}
+
 void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
                   const cv::Mat &bgr, const ColourLut &lut, ClassId field,
                   const std::optional<CameraView> &view, const LandmarkOptions &o,
@@ -462,6 +565,48 @@ void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Ma
             width_px = std::max(width_px, j.arms[a].width_px);
         }
         m.set("arm_px", arm_px);
+        // A T whose through line leaves the frame right behind the junction looks like an L:
+        // the frame must leave room where the missing arm would be.
+        double room = 1e18;
+        for (const JunctionArm &arm : j.arms) {
+            const Eigen::Vector2d d = -arm.direction;
+            double t = 1e18;
+            if (d.x() > 1e-9)
+                t = std::min(t, (classes.cols - 1 - j.pixel.x()) / d.x());
+            if (d.x() < -1e-9)
+                t = std::min(t, -j.pixel.x() / d.x());
+            if (d.y() > 1e-9)
+                t = std::min(t, (classes.rows - 1 - j.pixel.y()) / d.y());
+            if (d.y() < -1e-9)
+                t = std::min(t, -j.pixel.y() / d.y());
+            room = std::min(room, std::max(0.0, t));
+        }
+        m.set("room_px", room);
+        // Behind each arm, where a T's through line would go on, there must be open carpet: a
+        // T whose third arm is hidden by a post, a robot or the ball shows an occluder there,
+        // one whose third arm is too thin for the line detector shows paint.
+        double behind = 1.0;
+        bool behind_seen = true;
+        for (const JunctionArm &arm : j.arms) {
+            const double s0 = 2.0 * width_px + 3.0;
+            int inside = 0, carpet = 0;
+            for (double s = s0; s <= s0 + 20.0; s += 1.0) {
+                const Eigen::Vector2d q = j.pixel - s * arm.direction;
+                const int u = int(std::lround(q.x())), v = int(std::lround(q.y()));
+                if (u < 0 || v < 0 || u >= classes.cols || v >= classes.rows)
+                    continue;
+                ++inside;
+                carpet += classes.at<ClassId>(v, u) == field;
+            }
+            if (inside < 5)
+                behind_seen = false;
+            else
+                behind = std::min(behind, double(carpet) / inside);
+        }
+        if (behind_seen)
+            m.set("behind_field", behind);
+        else
+            m.miss("behind_field", "the frame ends behind an arm");
         // Around the corner, what is not paint must be carpet: robots, goals and the ball's black
         // patches make corner-like junctions too, but not on open carpet.
         const int r = int(std::ceil(std::max(12.0, 4.0 * width_px)));
@@ -529,13 +674,17 @@ Horizon Horizon::fromView(const CameraView &view)
     for (double d = -89.5; d <= 89.5; d += 0.25) {
         const double a = yaw + degToRad(d);
         const Eigen::Vector3d p = c + kFarMm * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
-        if (auto px = view.robotToPixel(p); px && view.inImage(*px))
+        // Also beyond the frame (up to a frame's size): a horizon just above the image still
+        // places what is in it.
+        const Intrinsics &in = view.model().intrinsics();
+        if (auto px = view.robotToPixel(p); px && px->x() > -in.width && px->x() < 2.0 * in.width &&
+                                            px->y() > -in.height && px->y() < 2.0 * in.height)
             h.m_points.push_back(*px);
     }
     std::sort(h.m_points.begin(), h.m_points.end(),
               [](const Eigen::Vector2d &a, const Eigen::Vector2d &b) { return a.x() < b.x(); });
     if (h.m_points.empty()) {
-        // Entirely above the frame when the optical axis points below the horizontal.
+        // Far above the frame when the optical axis points below the horizontal.
         const Intrinsics &in = view.model().intrinsics();
         h.m_outside_v = forward.z() < 0 ? -10.0 * in.height : 11.0 * in.height;
     }
@@ -623,6 +772,9 @@ Result<Landmarks> recogniseLandmarks(const LandmarkProfiles &profiles, const Col
     if (Status s = profiles.checkClasses(lut.classes()); !s)
         return makeError(s.message());
     const ClassId field = *lut.classes().find(profiles.fieldClass());
+    std::vector<bool> ground(256, false);
+    for (const std::string &name : profiles.groundClasses())
+        ground[*lut.classes().find(name)] = true;
 
     Landmarks found;
     if (view)
@@ -637,7 +789,7 @@ Result<Landmarks> recogniseLandmarks(const LandmarkProfiles &profiles, const Col
         case LandmarkKind::FieldBorder:
             break;
         case LandmarkKind::GoalPost:
-            findGoalPosts(found, p, classes, lut, field, view, options);
+            findGoalPosts(found, p, classes, lut, ground, view, options);
             break;
         case LandmarkKind::Ball:
             findBalls(found, p, classes, lut, field, view, options);
@@ -646,7 +798,7 @@ Result<Landmarks> recogniseLandmarks(const LandmarkProfiles &profiles, const Col
             if (bgr.empty())
                 break;
             if (!junctions)
-                junctions = detectJunctions(bgr, options.corners);
+                junctions = junctionsAtTwoScales(bgr, options);
             findLCorners(found, p, classes, bgr, lut, field, view, options, *junctions);
             break;
         }

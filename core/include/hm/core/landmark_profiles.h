@@ -66,8 +66,11 @@ public:
     static Result<LandmarkProfiles> standard();
 
     const std::string &source() const { return m_source; }
-    /// The colour class of the carpet, for the field_below / field_around quantities.
+    /// The colour class of the carpet, for the field_around quantities.
     const std::string &fieldClass() const { return m_field_class; }
+    /// What the ground is made of (carpet and paint: a goal post stands on the goal line), for
+    /// ground_below. Defaults to the field class alone.
+    const std::vector<std::string> &groundClasses() const { return m_ground_classes; }
     const std::vector<LandmarkProfile> &profiles() const { return m_profiles; }
 
     /// Every class a profile names must exist in the table's classes; the error names the line.
@@ -76,6 +79,7 @@ public:
 private:
     std::string m_source;
     std::string m_field_class = "field";
+    std::vector<std::string> m_ground_classes;
     std::vector<LandmarkProfile> m_profiles;
 };
 

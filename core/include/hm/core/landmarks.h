@@ -23,8 +23,8 @@ public:
     static Horizon fromView(const CameraView &view);
     /// Image row of the horizon at column u (may lie above or below the image).
     double vAt(double u) const;
-    /// Samples of the curve inside the image, by increasing u; empty when the horizon is
-    /// outside the frame (then vAt is far above or below it).
+    /// Samples of the curve, by increasing u, in and up to a frame's size around the image;
+    /// empty when the horizon is farther out (then vAt is far above or below the frame).
     const std::vector<Eigen::Vector2d> &points() const { return m_points; }
 
 private:
@@ -61,7 +61,7 @@ struct LandmarkCandidate {
     Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
     /// Goal post and ball: bounding box (inclusive). Border: the samples' extent.
     int min_u = 0, min_v = 0, max_u = 0, max_v = 0;
-    /// Border: the line's end points. L-corner: the far ends of the two arms.
+    /// Border: the line's end points. L-corner: the far ends of the arms. Goal post: top, base.
     std::vector<Eigen::Vector2d> ends;
 
     std::optional<double> value(const std::string &quantity) const;
@@ -79,9 +79,9 @@ struct LandmarkOptions {
     double border_inlier_px = 3.0;
     /// At most this many border lines (two meet at a field corner).
     int max_border_lines = 2;
-    /// A goal-class blob is split into posts at columns whose height is at least this share of
-    /// the tallest column (the crossbar joins the posts into one blob).
-    double post_column_share = 0.5;
+    /// The crossbar joins a goal's posts into one blob: an opening with a vertical bar of this
+    /// share of the blob's height removes it.
+    double crossbar_open_share = 0.25;
     CornerDetectorOptions corners;
 };
 
@@ -98,9 +98,10 @@ struct Landmarks {
 };
 
 /// Recognition (DESIGN §4.7): field border lines from the top edge of the field colour (column
-/// scan + RANSAC), goal posts and balls from blobs of their profile's classes (a goal blob is
-/// split into posts by its column heights), L-corners from the line junctions of
-/// detectJunctions() on the frame. Every candidate is measured and checked against its profile;
+/// scan + RANSAC), goal posts and balls from blobs of their profile's classes (a goal blob loses
+/// its crossbar to a vertical opening and falls apart into posts, measured along their principal axes),
+/// L-corners from the line junctions of detectJunctions() on the frame at full and half
+/// resolution. Every candidate is measured and checked against its profile;
 /// quantities that need the horizon or ground distances use the view when given and are listed
 /// as unchecked without it.
 ///
