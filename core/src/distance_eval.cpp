@@ -1,5 +1,7 @@
 #include "hm/core/distance_eval.h"
 
+#include "hm/core/parallel.h"
+
 #include "hm/core/line_scan.h"
 #include "hm/core/pitch_profile.h"
 
@@ -57,27 +59,42 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                                              const RobotConfig &config, const HeadGeometry &nominal)
 {
     DistanceEvaluation ev;
-    bool warned_profile[2] = {false, false};
     int unmatched = 0;
     int with_placement = 0;
+    std::vector<std::size_t> frames;
+    bool warned_profile[2] = {false, false};
     for (std::size_t i = 0; i < set.frames.size(); ++i) {
         const FrameInfo &f = set.frames[i];
         if (!f.placement || f.placement->kind != PlacementKind::Measured)
             continue;
         ++with_placement;
-        auto image = set.loadBgr(f);
-        if (!image)
-            return image.error();
-        ++ev.frames;
-        const CameraModel lens = lensFor(config, f.camera, f);
-        const Intrinsics &in = lens.intrinsics();
-        const CameraView raw_view(lens, robotFromCamera(nominal, f.camera, f.head));
-        const std::optional<PitchProfile> &profile = config.camera(f.camera).pitch_profile;
-        if (!profile && !warned_profile[f.camera == CameraId::Top]) {
+        frames.push_back(i);
+        if (!config.camera(f.camera).pitch_profile && !warned_profile[f.camera == CameraId::Top]) {
             ev.warnings.push_back("the configuration has no pitch profile for the " +
                                   toString(f.camera) + " camera: adjusted equals raw");
             warned_profile[f.camera == CameraId::Top] = true;
         }
+    }
+    // Frames are measured in parallel, each into its own slot, and merged in frame order.
+    struct Slot {
+        std::vector<DistanceSample> samples;
+        int unmatched = 0;
+        std::string error;
+    };
+    std::vector<Slot> slots(frames.size());
+    parallelFor(int(frames.size()), [&](int k) {
+        const std::size_t i = frames[std::size_t(k)];
+        Slot &slot = slots[std::size_t(k)];
+        const FrameInfo &f = set.frames[i];
+        auto image = set.loadBgr(f);
+        if (!image) {
+            slot.error = image.message();
+            return;
+        }
+        const CameraModel lens = lensFor(config, f.camera, f);
+        const Intrinsics &in = lens.intrinsics();
+        const CameraView raw_view(lens, robotFromCamera(nominal, f.camera, f.head));
+        const std::optional<PitchProfile> &profile = config.camera(f.camera).pitch_profile;
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
         opt.expected_width_px = lineWidthOnColumn(raw_view, in.u0, field.lineWidthMm());
@@ -122,11 +139,11 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                                      (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
                                                          std::max(150.0, 0.15 * best->distance_mm));
             if (grazing_nearby) {
-                ++unmatched;
+                ++slot.unmatched;
                 continue;
             }
             if (!best || std::abs(best->distance_mm - est) > std::max(100.0, 0.08 * best->distance_mm)) {
-                ++unmatched;
+                ++slot.unmatched;
                 continue;
             }
             DistanceSample s;
@@ -149,8 +166,15 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                 // as 100 % (the paper's worst cases were above that).
                 s.raw_mm = 2.0 * s.true_mm;
             }
-            ev.samples.push_back(s);
+            slot.samples.push_back(s);
         }
+    });
+    for (Slot &slot : slots) {
+        if (!slot.error.empty())
+            return makeError(slot.error);
+        ++ev.frames;
+        unmatched += slot.unmatched;
+        ev.samples.insert(ev.samples.end(), slot.samples.begin(), slot.samples.end());
     }
     if (unmatched > 0)
         ev.warnings.push_back(std::to_string(unmatched) +

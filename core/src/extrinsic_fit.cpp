@@ -1,5 +1,7 @@
 #include "hm/core/extrinsic_fit.h"
 
+#include "hm/core/parallel.h"
+
 #include "hm/core/head_aiming.h"
 #include "hm/core/line_scan.h"
 #include "hm/core/pitch_profile.h"
@@ -8,6 +10,8 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <mutex>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -879,24 +883,38 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
         return makeError(set.dir + ": the pitch-sweep frames record no placement; the fit needs "
                                    "the spot the robot was put down at");
 
-    int done = 0;
-    for (int idx : indices) {
+    // Frames are decoded and scanned in parallel, each into its own slot, and merged in frame
+    // order: the measurement does not depend on the thread count.
+    struct Slot {
+        SweepFrame frame;
+        std::string error;
+    };
+    std::vector<Slot> slots(indices.size());
+    std::atomic<int> done{0};
+    std::mutex progress_mutex;
+    parallelFor(int(indices.size()), [&](int k) {
+        const int idx = indices[std::size_t(k)];
+        Slot &slot = slots[std::size_t(k)];
         const FrameInfo &info = set.frames[std::size_t(idx)];
         auto image = set.loadBgr(info);
-        if (!image)
-            return image.error();
+        if (!image) {
+            slot.error = image.message();
+            return;
+        }
         const CameraModel &lens = lenses.lens(info.camera);
         const Intrinsics &in = lens.intrinsics();
-        if (in.width != info.width || in.height != info.height)
-            return makeError(set.dir + ": " + info.file + " is " + std::to_string(info.width) + "x" +
-                             std::to_string(info.height) + " but the camera model is " +
-                             std::to_string(in.width) + "x" + std::to_string(in.height));
+        if (in.width != info.width || in.height != info.height) {
+            slot.error = set.dir + ": " + info.file + " is " + std::to_string(info.width) + "x" +
+                         std::to_string(info.height) + " but the camera model is " +
+                         std::to_string(in.width) + "x" + std::to_string(in.height);
+            return;
+        }
         const CameraView view(lens, robotFromCamera(nominal, info.camera, info.head));
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
         // The SPL line width, only as a loose expectation (a factor 3.5 either way is accepted).
         opt.expected_width_px = lineWidthOnColumn(view, in.u0, kSplLineWidthMm);
-        SweepFrame sf;
+        SweepFrame &sf = slot.frame;
         sf.frame = idx;
         sf.camera = info.camera;
         sf.reading = info.head;
@@ -911,12 +929,19 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
             sf.v_px.push_back(c.v_px);
             sf.pixel_angle_rad.push_back(*angle);
         }
-        if (sf.v_px.empty())
+        const int n = ++done;
+        if (progress) {
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            progress(n, int(indices.size()));
+        }
+    });
+    for (Slot &slot : slots) {
+        if (!slot.error.empty())
+            return makeError(slot.error);
+        if (slot.frame.v_px.empty())
             ++m.frames_without_lines;
         else
-            m.frames.push_back(std::move(sf));
-        if (progress)
-            progress(++done, int(indices.size()));
+            m.frames.push_back(std::move(slot.frame));
     }
     if (m.frames_without_lines > 0)
         m.warnings.push_back(std::to_string(m.frames_without_lines) + " of " +
