@@ -1,9 +1,13 @@
-// hmanager-cli segment FRAME --lut TABLE --out OVERLAY.png [--json]: classes and blobs of a frame.
+// hmanager-cli segment FRAME --lut TABLE [--profiles P.xml] --out OVERLAY.png [--json]: classes,
+// blobs and recognised landmarks of a frame.
 #include "cli_common.h"
 
 #include "hm/core/blobs.h"
+#include "hm/core/landmarks.h"
 #include "hm/core/lut.h"
+#include "hm/core/lut_seed.h"
 #include "hm/core/segmentation.h"
+#include "hm/core/units.h"
 
 #include <QJsonArray>
 
@@ -14,16 +18,64 @@
 
 namespace hmcli {
 
+namespace {
+
+QJsonValue optionalNumber(const std::optional<double> &v)
+{
+    return v ? QJsonValue(*v) : QJsonValue(QJsonValue::Null);
+}
+
+QJsonObject candidateJson(const hm::LandmarkCandidate &c)
+{
+    QJsonObject o;
+    o["profile"] = qstr(c.profile);
+    o["kind"] = qstr(hm::toString(c.kind));
+    o["verdict"] = c.accepted ? "accepted" : "rejected";
+    o["reason"] = qstr(c.reason);
+    o["pixel"] = QJsonArray{c.pixel.x(), c.pixel.y()};
+    if (c.kind == hm::LandmarkKind::GoalPost || c.kind == hm::LandmarkKind::Ball)
+        o["bbox_px"] = QJsonArray{c.min_u, c.min_v, c.max_u, c.max_v};
+    QJsonArray ends;
+    for (const Eigen::Vector2d &e : c.ends)
+        ends.append(QJsonArray{e.x(), e.y()});
+    if (!ends.isEmpty())
+        o["ends"] = ends;
+    QJsonArray failed;
+    for (const hm::LandmarkCheck &f : c.failed) {
+        QJsonObject k;
+        k["quantity"] = qstr(f.quantity);
+        k["measured"] = f.measured;
+        k["min"] = optionalNumber(f.min);
+        k["max"] = optionalNumber(f.max);
+        failed.append(k);
+    }
+    o["failed"] = failed;
+    QJsonObject measured;
+    for (const auto &[q, v] : c.measured)
+        measured[qstr(q)] = v;
+    o["measured"] = measured;
+    QJsonArray unchecked;
+    for (const std::string &u : c.unchecked)
+        unchecked.append(qstr(u));
+    o["unchecked"] = unchecked;
+    return o;
+}
+
+} // namespace
+
 int runSegment(const QStringList &args)
 {
     QCommandLineParser parser;
     parser.addPositionalArgument("FRAME", "PNG or JPEG frame.");
     const QCommandLineOption lut_opt("lut", "Colour table.", "TABLE");
     const QCommandLineOption out("out", "Overlay to write (PNG).", "OVERLAY");
-    const QCommandLineOption profiles("profiles", "Landmark profiles (not implemented yet).", "P");
+    const QCommandLineOption profiles("profiles", "Landmark profiles: recognise landmarks.", "P.xml");
+    const QCommandLineOption camera("camera", "Camera of the frame (top or bottom), for the horizon.", "CAMERA");
+    const QCommandLineOption head_yaw("head-yaw", "Head yaw of the frame (degrees).", "DEG");
+    const QCommandLineOption head_pitch("head-pitch", "Head pitch of the frame (degrees).", "DEG");
     const QCommandLineOption min_area("min-area", "Smallest blob drawn and listed (pixels).", "N", "30");
-    const QCommandLineOption json("json", "Print classes and blobs as one JSON object.");
-    parser.addOptions({lut_opt, out, profiles, min_area, json});
+    const QCommandLineOption json("json", "Print classes, blobs and landmarks as one JSON object.");
+    parser.addOptions({lut_opt, out, profiles, camera, head_yaw, head_pitch, min_area, json});
     int exit = kOk;
     if (!parseCommand(parser, args, "segment", "Segment a frame with a colour table.", exit))
         return exit;
@@ -32,8 +84,33 @@ int runSegment(const QStringList &args)
         return usage("segment", "expected one frame");
     if (!parser.isSet(lut_opt) || !parser.isSet(out))
         return usage("segment", "--lut TABLE and --out OVERLAY.png are required");
-    if (parser.isSet(profiles))
-        return fail("segment", "landmark recognition (--profiles) is not implemented yet");
+    const bool any_head = parser.isSet(camera) || parser.isSet(head_yaw) || parser.isSet(head_pitch);
+    if (any_head && !parser.isSet(profiles))
+        return usage("segment", "--camera, --head-yaw and --head-pitch need --profiles");
+    std::optional<hm::FrameInfo> head_info;
+    if (any_head) {
+        if (!parser.isSet(camera) || !parser.isSet(head_pitch))
+            return usage("segment", "the horizon needs --camera and --head-pitch (--head-yaw defaults to 0)");
+        const auto cam = hm::cameraIdFromString(str(parser.value(camera)));
+        if (!cam)
+            return usage("segment", "--camera must be top or bottom, not '" + parser.value(camera) + "'");
+        bool pitch_ok = false, yaw_ok = true;
+        hm::FrameInfo info;
+        info.camera = *cam;
+        info.head.pitch_rad = hm::degToRad(parser.value(head_pitch).toDouble(&pitch_ok));
+        if (parser.isSet(head_yaw))
+            info.head.yaw_rad = hm::degToRad(parser.value(head_yaw).toDouble(&yaw_ok));
+        if (!pitch_ok || !yaw_ok)
+            return usage("segment", "--head-yaw and --head-pitch must be numbers (degrees)");
+        head_info = info;
+    }
+    std::optional<hm::LandmarkProfiles> landmark_profiles;
+    if (parser.isSet(profiles)) {
+        auto p = hm::LandmarkProfiles::load(str(parser.value(profiles)));
+        if (!p)
+            return fail("segment", qstr(p.message()));
+        landmark_profiles = std::move(*p);
+    }
     bool ok = false;
     const int min_area_px = parser.value(min_area).toInt(&ok);
     if (!ok || min_area_px < 1)
@@ -49,6 +126,20 @@ int runSegment(const QStringList &args)
         return fail("segment", pos.at(0) + ": " + qstr(s.message()));
     hm::BlobFinder finder;
     finder.find(classes, min_area_px);
+    std::optional<hm::Landmarks> landmarks;
+    if (landmark_profiles) {
+        // The horizon from the head angles and the nominal Nao V6 head and lens at the frame's size.
+        std::optional<hm::CameraView> view;
+        if (head_info) {
+            head_info->width = bgr.cols;
+            head_info->height = bgr.rows;
+            view = hm::nominalView(*head_info);
+        }
+        auto found = hm::recogniseLandmarks(*landmark_profiles, *lut, classes, bgr, view);
+        if (!found)
+            return fail("segment", pos.at(0) + ": " + qstr(found.message()));
+        landmarks = std::move(*found);
+    }
 
     cv::Mat overlay = hm::renderClasses(*lut, classes, bgr);
     for (const hm::Blob &b : finder.blobs()) {
@@ -57,6 +148,8 @@ int runSegment(const QStringList &args)
         const cv::Scalar colour(255 - c.display_b, 255 - c.display_g, 255 - c.display_r);
         cv::rectangle(overlay, cv::Point(b.min_u, b.min_v), cv::Point(b.max_u, b.max_v), colour, 1);
     }
+    if (landmarks)
+        hm::drawLandmarks(overlay, *landmarks);
     if (!cv::imwrite(str(parser.value(out)), overlay))
         return fail("segment", parser.value(out) + ": cannot write the overlay");
 
@@ -83,7 +176,12 @@ int runSegment(const QStringList &args)
             blobs.append(k);
         }
         o["blobs"] = blobs;
-        o["landmarks"] = QJsonArray(); // recognition not implemented yet
+        QJsonArray lm;
+        if (landmarks)
+            for (const hm::LandmarkCandidate &c : landmarks->candidates)
+                lm.append(candidateJson(c));
+        o["landmarks"] = lm;
+        o["horizon"] = landmarks && landmarks->horizon ? QJsonValue(true) : QJsonValue(false);
         printJson(o);
     } else {
         std::printf("%s: %zu blobs of at least %d px, overlay %s\n", qPrintable(pos.at(0)),
@@ -92,6 +190,18 @@ int runSegment(const QStringList &args)
             if (share[std::size_t(i)] > 0)
                 std::printf("  %-12s %5.1f %%\n", lut->classes().at(hm::ClassId(i)).name.c_str(),
                             100.0 * share[std::size_t(i)]);
+        if (landmarks) {
+            std::printf("landmarks (%s):\n", landmarks->horizon ? "horizon from the head angles"
+                                                                 : "no head angles: no horizon");
+            for (const hm::LandmarkCandidate &c : landmarks->candidates)
+                if (c.accepted)
+                    std::printf("  %-12s accepted at (%.0f, %.0f)\n", c.profile.c_str(), c.pixel.x(),
+                                c.pixel.y());
+            std::size_t rejected = 0;
+            for (const hm::LandmarkCandidate &c : landmarks->candidates)
+                rejected += c.accepted ? 0 : 1;
+            std::printf("  %zu candidates rejected (--json lists every one with its reason)\n", rejected);
+        }
     }
     return kOk;
 }

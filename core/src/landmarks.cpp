@@ -552,8 +552,7 @@ void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Ma
             c.kind = profile.kind;
             c.accepted = false;
             c.failed.push_back(LandmarkCheck{"arms", double(j.arms.size()), 2.0, 2.0});
-            c.reason = "a " + toString(j.type) + " junction (" + std::to_string(j.arms.size()) +
-                       " arms), not an L";
+            c.reason = c.failed.front().describe() + " (a " + toString(j.type) + " junction, not an L)";
             found.candidates.push_back(std::move(c));
             continue;
         }

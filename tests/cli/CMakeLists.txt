@@ -17,6 +17,16 @@ add_test(NAME cli_advise
 set_tests_properties(cli_advise PROPERTIES
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 120)
 
+# segment --profiles: landmark verdicts in the overlay and the JSON, bad profile files.
+add_test(NAME cli_segment_landmarks
+    COMMAND ${CMAKE_COMMAND}
+        -DCLI=$<TARGET_FILE:hmanager-cli>
+        -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_segment_work
+        -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/segment_landmarks.cmake)
+set_tests_properties(cli_segment_landmarks PROPERTIES
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 300)
+
 if(HM_BUILD_GUI)
     add_test(NAME gui_screenshot
         COMMAND $<TARGET_FILE:hmanager> --truth-seed 2
