@@ -35,18 +35,6 @@ std::vector<const ValueChange *> ConfigComparison::moved(double threshold) const
 
 namespace {
 
-/// Standard error of the profile polynomial at x from the coefficients' errors alone.
-double profileStdAt(const PitchProfile &p, double x)
-{
-    const double t = (x - p.centre_rad) / p.scale_rad;
-    double var = 0.0, tj = 1.0;
-    for (std::size_t j = 0; j < p.std_errors.size(); ++j) {
-        var += (p.std_errors[j] * tj) * (p.std_errors[j] * tj);
-        tj *= t;
-    }
-    return std::sqrt(var);
-}
-
 void compareProfiles(const std::string &cam, const PitchProfile &a, const PitchProfile &b,
                      ConfigComparison &out)
 {
@@ -73,8 +61,8 @@ void compareProfiles(const std::string &cam, const PitchProfile &a, const PitchP
         v.unit = angle ? "deg" : "mm";
         v.old_value = evaluateProfilePolynomial(a, x) * scale;
         v.new_value = evaluateProfilePolynomial(b, x) * scale;
-        v.old_std = profileStdAt(a, x) * scale;
-        v.new_std = profileStdAt(b, x) * scale;
+        v.old_std = profileStdErrorAt(a, x) * scale;
+        v.new_std = profileStdErrorAt(b, x) * scale;
         out.values.push_back(v);
     }
     if (angle) {

@@ -20,17 +20,6 @@ namespace hm {
 
 namespace {
 
-double profileStd(const PitchProfile &p, double x)
-{
-    const double t = (x - p.centre_rad) / p.scale_rad;
-    double var = 0.0, tj = 1.0;
-    for (double e : p.std_errors) {
-        var += (e * tj) * (e * tj);
-        tj *= t;
-    }
-    return std::sqrt(var);
-}
-
 bool looksLikeConfig(const fs::path &file)
 {
     std::ifstream in(file, std::ios::binary);
@@ -64,10 +53,10 @@ std::vector<HeadlineValue> headlineValues(const RobotConfig &c)
             const double mid = 0.5 * (p.min_alpha_rad + p.max_alpha_rad);
             if (p.form == PitchProfile::Form::AngleCorrection) {
                 out.push_back({name + ".correction_mid", "deg", radToDeg(evaluateProfilePolynomial(p, mid)),
-                               radToDeg(profileStd(p, mid))});
+                               radToDeg(profileStdErrorAt(p, mid))});
                 out.push_back({name + ".height_offset", "mm", p.height_offset_mm, 0.0});
             } else {
-                out.push_back({name + ".distance_mid", "mm", evaluateProfilePolynomial(p, mid), profileStd(p, mid)});
+                out.push_back({name + ".distance_mid", "mm", evaluateProfilePolynomial(p, mid), profileStdErrorAt(p, mid)});
             }
         }
         if (cc.lens) {

@@ -13,6 +13,17 @@ double evaluateProfilePolynomial(const PitchProfile &profile, double x)
     return value;
 }
 
+double profileStdErrorAt(const PitchProfile &p, double x)
+{
+    const double t = (x - p.centre_rad) / p.scale_rad;
+    double var = 0.0, tj = 1.0;
+    for (double e : p.std_errors) {
+        var += (e * tj) * (e * tj);
+        tj *= t;
+    }
+    return std::sqrt(var);
+}
+
 double correctedPitchRad(const PitchProfile &profile, double reading_rad)
 {
     return reading_rad + evaluateProfilePolynomial(profile, reading_rad);

@@ -11,6 +11,10 @@ namespace hm {
 /// p(t) = sum c_j t^j with t = (x - centre) / scale.
 double evaluateProfilePolynomial(const PitchProfile &profile, double x);
 
+/// Standard error of the profile polynomial at x from the coefficients' standard errors alone
+/// (their correlation is not stored, so this is an approximation).
+double profileStdErrorAt(const PitchProfile &profile, double x);
+
 /// The head pitch the camera really has for a sensor reading (AngleCorrection form).
 double correctedPitchRad(const PitchProfile &profile, double reading_rad);
 
