@@ -9,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
@@ -80,22 +81,18 @@ const Session &session()
                 out.error = w.message();
                 return out;
             }
+            // Every purpose, then the start of a second sweep from the same spot, to 500 frames.
             std::size_t total = 0;
-            for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+            for (std::size_t k = 0; k < parts.size() && total < 500; ++k) {
                 if (!lens && parts[k].frames.front().purpose == hm::Purpose::RadialSweep)
                     continue;
-                if (const hm::Status st = append(*w, parts[k], 100000, [](const hm::FrameInfo &) { return true; }); !st) {
+                const std::size_t take = std::min(parts[k].frames.size(), 500 - total);
+                if (const hm::Status st = append(*w, parts[k], take, [](const hm::FrameInfo &) { return true; }); !st) {
                     out.error = st.message();
                     return out;
                 }
-                total += parts[k].frames.size();
+                total += take;
             }
-            // Top up to 500 with the start of a second sweep from the same spot.
-            if (total < 500)
-                if (const hm::Status st = append(*w, parts.back(), 500 - total, [](const hm::FrameInfo &) { return true; }); !st) {
-                    out.error = st.message();
-                    return out;
-                }
             auto done = w->finish();
             if (!done) {
                 out.error = done.message();
