@@ -158,7 +158,9 @@ cv::Mat plotConfigHistory(const ConfigHistory &history, int width)
             lo = std::min(lo, p[1] - p[2]);
             hi = std::max(hi, p[1] + p[2]);
         }
-        const double pad = std::max(1e-9, 0.15 * (hi - lo) + 1e-6 * std::abs(hi));
+        // A value that never changed gets a window of 2 % around it, not one of rounding noise.
+        const double pad = hi - lo > 1e-9 * std::max(1.0, std::abs(hi)) ? 0.15 * (hi - lo)
+                                                                       : std::max(0.02 * std::abs(hi), 1e-3);
         lo -= pad;
         hi += pad;
         const double step = plot::niceStep(hi - lo, 3);
