@@ -153,10 +153,17 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         auto j = targetJunction(field, nominal, JunctionType::L);
         if (!j)
             return makeError("radial-sweep: no L corner 0.8-3.5 m in front of the nominal placement");
-        // Centre first, then radii spread to the corners, both axes, both signs.
+        // Centre first, then radii spread to the very corners, both axes, both signs. The plan
+        // knows only the nominal robot: heading, servo and mount errors shift where the corner
+        // really lands by up to ~70 px, and the barrel distortion pulls it inwards. So the outer
+        // columns are sampled densely and past the image edge (those that land outside are
+        // simply lost), so that whatever the shift some views land at the image's left and right
+        // edges, where the r^4 and r^8 terms show. Rows below the image centre cost few shots:
+        // for a corner more than ~1 m away the head's pitch limit keeps the bottom camera from
+        // bringing it there, and the model's symmetry in v carries the upper rows over.
         std::vector<Eigen::Vector2d> f = {{0, 0}};
-        for (double fy : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
-            for (double fx : {-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+        for (double fy : {-0.95, -0.8, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9})
+            for (double fx : {-1.15, -1.0, -0.85, -0.6, -0.3, 0.0, 0.3, 0.6, 0.85, 1.0, 1.15})
                 if (fx != 0.0 || fy != 0.0)
                     f.emplace_back(fx, fy);
         return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f);

@@ -16,9 +16,13 @@ namespace {
 
 constexpr int kPinholeParams = 4;
 // Per sweep: head yaw offset, head pitch offset, pitch scale, pitch curvature, camera roll, x, y,
-// neck height, camera mount yaw. The mount yaw differs from the head yaw offset once the head
-// pitches (the axes no longer coincide); leaving it out biases u0 by many pixels.
-constexpr int kSweepParams = 9;
+// neck height, camera mount yaw, pitch cubic and quartic terms. The mount yaw differs from the head
+// yaw offset once the head pitches (the axes no longer coincide); leaving it out biases u0 by many
+// pixels. The servo's pitch error is a smooth function of the reading (gear backlash, gravity
+// load: a slow wave over the range, not only a quadratic); a quartic follows it over a sweep's
+// range, so that views at the same pitch share one error and their corners keep their
+// information about the lens instead of being absorbed by free per-view corrections.
+constexpr int kSweepParams = 11;
 constexpr int kViewParams = 2;  // yaw, pitch correction
 
 // Priors on the per-sweep corrections: what a standing Nao plausibly has. They only keep weakly
@@ -27,6 +31,7 @@ constexpr int kViewParams = 2;  // yaw, pitch correction
 constexpr double kPriorOffsetRad = 0.2;      // head yaw / pitch offset (mount, servo, heading)
 constexpr double kPriorPitchScale = 0.1;     // rad/rad
 constexpr double kPriorPitchCurvature = 0.3; // rad/rad^2
+constexpr double kPriorPitchHigher = 1.0;    // rad/rad^3, rad/rad^4
 constexpr double kPriorRollRad = 0.05;
 constexpr double kPriorPlacementMm = 300.0;
 constexpr double kPriorNeckMm = 30.0;
@@ -57,7 +62,8 @@ struct Problem {
     std::vector<std::array<double, 2>> arm_sigma;
     /// Per arm point 1, or 0 once rejected as an outlier (a trace that left its line).
     std::vector<std::array<std::vector<double>, 2>> arm_weight;
-    std::vector<int> row_of; // first residual row of each view
+    std::vector<int> row_of; // first residual row of each view: corner, landmarks, arms
+    std::vector<int> arm_row; // first arm row of each view, relative to row_of
     int view_rows = 0;       // rows of all views
     int rows = 0;            // plus priors
 
@@ -65,6 +71,9 @@ struct Problem {
     int sweepIndex(int s) const { return kPinholeParams + nk + kSweepParams * s; }
     int viewIndex(int v) const { return kPinholeParams + nk + kSweepParams * sweeps + kViewParams * v; }
     int priorCount() const { return kSweepParams * sweeps + kViewParams * int(views->size()); }
+    /// Per distortion term its prior standard deviation (0: none), see lensPriorSigma.
+    std::vector<double> lens_prior;
+    int lensPriorRow() const { return view_rows + priorCount(); }
 };
 
 double priorSigma(const Problem &pb, int j)
@@ -88,6 +97,9 @@ double priorSigma(const Problem &pb, int j)
         return kPriorPlacementMm;
     case 7:
         return kPriorNeckMm;
+    case 9:
+    case 10:
+        return kPriorPitchHigher;
     default:
         return kPriorRollRad;
     }
@@ -113,6 +125,7 @@ struct Prediction {
     bool ok = false;
     Eigen::Vector2d corner = Eigen::Vector2d::Zero();
     std::array<Eigen::Vector2d, 2> arm_point;
+    std::vector<Eigen::Vector2d> landmarks; ///< NaN where behind the camera
 };
 
 Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
@@ -124,7 +137,8 @@ Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
     const double dp = o.head.pitch_rad - pb.sweep_ref_pitch[std::size_t(s)];
     HeadAngles a;
     a.yaw_rad = o.head.yaw_rad + sw[0] + vw[0];
-    a.pitch_rad = o.head.pitch_rad + sw[1] + sw[2] * dp + sw[3] * dp * dp + vw[1];
+    a.pitch_rad = o.head.pitch_rad + sw[1] + sw[2] * dp + sw[3] * dp * dp +
+                  sw[9] * dp * dp * dp + sw[10] * dp * dp * dp * dp + vw[1];
     HeadGeometry g = pb.options.geometry;
     g.neck_height_mm += sw[7];
     g.mount(o.camera).roll_rad += sw[4];
@@ -146,6 +160,10 @@ Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
     for (int k = 0; k < 2 && pr.ok; ++k)
         pr.ok = ideal(o.corner_field_mm + kArmProbeMm * o.arm_field_dir[std::size_t(k)],
                       pr.arm_point[std::size_t(k)]);
+    for (const RadialLandmark &l : o.landmarks) {
+        Eigen::Vector2d px;
+        pr.landmarks.push_back(ideal(l.field_mm, px) ? px : Eigen::Vector2d(std::nan(""), std::nan("")));
+    }
     return pr;
 }
 
@@ -183,8 +201,9 @@ void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraMode
     const RadialObservation &o = (*pb.views)[std::size_t(v)];
     const Prediction pr = predict(pb, p, v);
     const int n_arm = int(pb.arms[std::size_t(v)][0].size() + pb.arms[std::size_t(v)][1].size());
+    const int first_arm = pb.arm_row[std::size_t(v)];
     if (!pr.ok) {
-        for (int i = 0; i < 2 + n_arm; ++i)
+        for (int i = 0; i < first_arm + n_arm; ++i)
             out[i] = kInvalidResidual;
         return;
     }
@@ -193,6 +212,17 @@ void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraMode
     out[0] = rc.x() / sc;
     out[1] = rc.y() / sc;
     int i = 2;
+    for (std::size_t l = 0; l < o.landmarks.size(); ++l, i += 2) {
+        const Eigen::Vector2d &ideal = pr.landmarks[l];
+        if (!std::isfinite(ideal.x())) {
+            out[i] = out[i + 1] = kInvalidResidual;
+            continue;
+        }
+        const double sl = std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+        const Eigen::Vector2d rl = o.landmarks[l].px - model.distort(ideal);
+        out[i] = rl.x() / sl;
+        out[i + 1] = rl.y() / sl;
+    }
     for (int k = 0; k < 2; ++k) {
         const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
         const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
@@ -219,6 +249,9 @@ Eigen::VectorXd residuals(const Problem &pb, const Eigen::VectorXd &p, const Cam
     const int first = pb.sweepIndex(0);
     for (int j = 0; j < pb.priorCount(); ++j)
         r[pb.view_rows + j] = p[first + j] / priorSigma(pb, first + j);
+    for (int k = 0; k < pb.nk; ++k)
+        r[pb.lensPriorRow() + k] =
+            pb.lens_prior[std::size_t(k)] > 0.0 ? p[kPinholeParams + k] / pb.lens_prior[std::size_t(k)] : 0.0;
     return r;
 }
 
@@ -377,6 +410,20 @@ void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p)
             rows.push_back(row);
             rhs.push_back((o.corner_px[axis] - pr.corner[axis]) / sc);
         }
+        for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
+            const Eigen::Vector2d &ideal = pr.landmarks[l];
+            if (!std::isfinite(ideal.x()))
+                continue;
+            const double sl = std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+            const Eigen::Vector3d pl = powers(ideal);
+            for (int axis = 0; axis < 2; ++axis) {
+                Eigen::VectorXd row = Eigen::VectorXd::Zero(pb.nk);
+                const double c = axis == 0 ? ideal.x() - u0 : ideal.y() - v0;
+                row.segment<3>((brown || axis == 0) ? 0 : 3) += c * pl / sl;
+                rows.push_back(row);
+                rhs.push_back((o.landmarks[l].px[axis] - ideal[axis]) / sl);
+            }
+        }
         for (int k = 0; k < 2; ++k) {
             const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
             const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
@@ -394,6 +441,14 @@ void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p)
                 rhs.push_back(n.dot(pts[j] - foot) / sa);
             }
         }
+    }
+    for (int k = 0; k < pb.nk; ++k) {
+        if (!(pb.lens_prior[std::size_t(k)] > 0.0))
+            continue;
+        Eigen::VectorXd row = Eigen::VectorXd::Zero(pb.nk);
+        row[k] = 1.0 / pb.lens_prior[std::size_t(k)];
+        rows.push_back(row);
+        rhs.push_back(0.0);
     }
     if (rows.size() < std::size_t(pb.nk))
         return;
@@ -443,6 +498,28 @@ std::string num(double v)
     return s.str();
 }
 
+// Prior on the higher distortion terms, stated in the image: what each alone may move the image
+// corner by (1 sigma). The r^2 term is free. Where the views reach the outer radii the data
+// outweigh the prior by far; where they do not (the head's limits, a lost corner), it keeps the
+// r^8 term from bending the extrapolated field by many pixels at the image corners, which a
+// real lens does not do.
+std::vector<double> lensPriorSigma(const RadialFitOptions &options)
+{
+    const Intrinsics &in = options.initial;
+    const double cu = std::max(in.u0 + 0.5, in.width - 0.5 - in.u0);
+    const double cv = std::max(in.v0 + 0.5, in.height - 0.5 - in.v0);
+    const double r2 = (cu / in.fx) * (cu / in.fx) + (cv / in.fy) * (cv / in.fy);
+    const double corner_px = std::hypot(cu, cv);
+    const bool brown = options.model == DistortionModel::Brown;
+    const std::array<double, 3> power{r2, r2 * r2, brown ? r2 * r2 * r2 : r2 * r2 * r2 * r2};
+    const std::array<double, 3> px{0.0, options.lens_prior_r4_px, options.lens_prior_top_px};
+    std::vector<double> sigma;
+    for (int axis = 0; axis < (brown ? 1 : 2); ++axis)
+        for (int k = 0; k < 3; ++k)
+            sigma.push_back(px[std::size_t(k)] > 0.0 ? px[std::size_t(k)] / (corner_px * power[std::size_t(k)]) : 0.0);
+    return sigma;
+}
+
 Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
                             const RadialFitOptions &options)
 {
@@ -487,7 +564,8 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
             }
         }
         pb.row_of.push_back(row);
-        row += 2 + int(arms[0].size() + arms[1].size());
+        pb.arm_row.push_back(2 + 2 * int(o.landmarks.size()));
+        row += pb.arm_row.back() + int(arms[0].size() + arms[1].size());
         pb.arm_weight.push_back({std::vector<double>(arms[0].size(), 1.0),
                                  std::vector<double>(arms[1].size(), 1.0)});
         pb.arms.push_back(std::move(arms));
@@ -495,7 +573,8 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
         pb.corner_sigma.push_back(std::max(kMinCornerSigmaPx, o.corner_sigma_px));
     }
     pb.view_rows = row;
-    pb.rows = row + pb.priorCount();
+    pb.rows = row + pb.priorCount() + pb.nk;
+    pb.lens_prior = lensPriorSigma(options);
     return pb;
 }
 
@@ -505,7 +584,7 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
 {
     std::vector<double> abs_px;
     for (std::size_t v = 0; v < pb.arms.size(); ++v) {
-        int i = pb.row_of[v] + 2;
+        int i = pb.row_of[v] + pb.arm_row[v];
         for (int k = 0; k < 2; ++k)
             for (std::size_t j = 0; j < pb.arms[v][std::size_t(k)].size(); ++j, ++i)
                 if (pb.arm_weight[v][std::size_t(k)][j] > 0.0)
@@ -518,7 +597,7 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
     const double limit = std::max(1.0, 5.0 * 1.4826 * mad);
     int rejected = 0;
     for (std::size_t v = 0; v < pb.arms.size(); ++v) {
-        int i = pb.row_of[v] + 2;
+        int i = pb.row_of[v] + pb.arm_row[v];
         for (int k = 0; k < 2; ++k)
             for (std::size_t j = 0; j < pb.arms[v][std::size_t(k)].size(); ++j, ++i) {
                 double &w = pb.arm_weight[v][std::size_t(k)][j];
@@ -659,7 +738,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
         n_c += 2;
         double arm_sq = 0.0;
         int arm_n = 0;
-        int i = row + 2;
+        int i = row + pb.arm_row[std::size_t(v)];
         for (int k = 0; k < 2; ++k) {
             const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
             for (std::size_t j = 0; j < pb.arms[std::size_t(v)][std::size_t(k)].size(); ++j, ++i) {
@@ -745,6 +824,11 @@ double heldOutRms(const std::vector<RadialObservation> &train,
         res_px.push_back(e.r[0] * sc);
         res_px.push_back(e.r[1] * sc);
         int i = 2;
+        for (const RadialLandmark &l : o.landmarks) {
+            const double sl = std::max(kMinCornerSigmaPx, l.sigma_px);
+            res_px.push_back(e.r[i++] * sl);
+            res_px.push_back(e.r[i++] * sl);
+        }
         for (int k = 0; k < 2; ++k)
             for (std::size_t j = 0; j < pb->arms[0][std::size_t(k)].size(); ++j, ++i) {
                 res_px.push_back(e.r[i] * pb->arm_sigma[0][std::size_t(k)]);

@@ -20,6 +20,15 @@ constexpr double kSimArmSpacingPx = 3.0;
 // The detector fits arms only from where the other line's paint is clear; the simulation skips
 // the same neighbourhood of the corner.
 constexpr double kSimArmStartPx = 15.0;
+// Junctions other than the swept corner are used when they lie this far inside the image, where
+// the detector sees enough of their arms.
+constexpr double kLandmarkMarginPx = 20.0;
+// How far outside the image (fraction of its width) a predicted corner is still looked for.
+constexpr double kPredictionMarginFraction = 0.2;
+// A detected junction is taken for a field junction when it has the same type and lies within
+// this distance of the prediction corrected by the swept corner's offset in the same frame, and
+// no other junction of the field is predicted within twice the distance (no ambiguity).
+constexpr double kLandmarkGatePx = 25.0;
 
 // Assignment of two detected arm directions to two predicted ones; -1 if they do not agree.
 std::array<int, 2> matchArms(const DetectedJunction &d, const std::array<Eigen::Vector2d, 2> &pred)
@@ -59,6 +68,56 @@ double armReachPx(const FieldModel &field, const CameraView &view, const Placeme
     return 0.9 * (*end - pred.pixel).norm() - 15.0;
 }
 
+// The field's other junctions found in a frame: each predicted (nominal model, shifted by the
+// swept corner's offset) in the image, matched to the nearest detection of its type within the
+// gate when no other field junction is predicted nearby.
+std::vector<RadialLandmark> matchLandmarks(const FieldModel &field, const CameraView &view,
+                                           const Placement &placement, const Junction &corner,
+                                           const std::vector<DetectedJunction> &detections,
+                                           std::size_t corner_detection,
+                                           const Eigen::Vector2d &offset)
+{
+    struct Predicted {
+        const Junction *junction;
+        Eigen::Vector2d px;
+    };
+    std::vector<Predicted> predicted;
+    for (const Junction &j : field.junctions()) {
+        if ((j.position - corner.position).norm() < 1.0)
+            continue;
+        auto px = view.groundToPixel(placement.toRobot(j.position));
+        if (px && view.inImage(*px + offset, -2.0 * kLandmarkGatePx))
+            predicted.push_back({&j, *px + offset});
+    }
+    std::vector<RadialLandmark> out;
+    std::vector<bool> used(detections.size(), false);
+    used[corner_detection] = true;
+    for (const Predicted &p : predicted) {
+        if (!view.inImage(p.px, kLandmarkMarginPx))
+            continue;
+        const bool ambiguous = std::any_of(predicted.begin(), predicted.end(), [&](const Predicted &q) {
+            return q.junction != p.junction && (q.px - p.px).norm() < 2.0 * kLandmarkGatePx;
+        });
+        if (ambiguous)
+            continue;
+        int best = -1;
+        double best_d = kLandmarkGatePx;
+        for (std::size_t i = 0; i < detections.size(); ++i) {
+            const double d = (detections[i].pixel - p.px).norm();
+            if (!used[i] && detections[i].type == p.junction->type && d < best_d) {
+                best_d = d;
+                best = int(i);
+            }
+        }
+        if (best < 0)
+            continue;
+        used[std::size_t(best)] = true;
+        out.push_back({p.junction->position, detections[std::size_t(best)].pixel,
+                       detections[std::size_t(best)].sigma_px});
+    }
+    return out;
+}
+
 } // namespace
 
 CornerPrediction predictCorner(const CameraView &view, const Placement &placement,
@@ -75,7 +134,10 @@ CornerPrediction predictCorner(const CameraView &view, const Placement &placemen
             return p;
         p.arm_dir_px[k] = (*a - *c).normalized();
     }
-    p.visible = view.inImage(p.pixel);
+    // The nominal model misses the true pixel by tens of pixels (placement, servo, lens), and the
+    // plan aims past the image edges on purpose: a corner predicted a little outside may be in.
+    const Intrinsics &in = view.model().intrinsics();
+    p.visible = view.inImage(p.pixel, -kPredictionMarginFraction * in.width);
     return p;
 }
 
@@ -209,6 +271,9 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
         o.corner_px = d.pixel;
         o.corner_sigma_px = d.sigma_px;
         const CameraView nominal_view = viewOf(f);
+        o.landmarks = matchLandmarks(field, nominal_view, f.placement->placement, m.corner,
+                                     detections[v], std::size_t(match[v]),
+                                     d.pixel - predictions[v].pixel);
         for (int k = 0; k < 2; ++k) {
             // A trace may run on past the arm's end into the next line at a junction; keep only
             // points well short of where the field says the arm's paint ends.
@@ -267,6 +332,16 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
             // An arm that leaves the image at once carries nothing; the corner still counts.
             if (o.arm_px[std::size_t(k)].size() < 4)
                 o.arm_px[std::size_t(k)].clear();
+        }
+        // The other junctions in view, as the detector reports them away from the image edge.
+        for (const Junction &j : field.junctions()) {
+            if ((j.position - corner.position).norm() < 1.0)
+                continue;
+            auto px = view.groundToPixel(truth.placement.toRobot(j.position));
+            if (!px || !view.inImage(*px, kLandmarkMarginPx))
+                continue;
+            o.landmarks.push_back({j.position, *px + sigma_px * Eigen::Vector2d(noise(rng), noise(rng)),
+                                   sigma_px});
         }
         ok = true;
         if (ok)

@@ -154,7 +154,7 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
         drawResiduals(fit, std::string(dir) + "/intrinsic-residuals.png");
     }
 }
-BENCHMARK(BM_FieldErrorOursVsOpenCv)->DenseRange(1, 6)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FieldErrorOursVsOpenCv)->DenseRange(1, 6)->DenseRange(21, 28)->Iterations(1)->Unit(benchmark::kSecond);
 
 void BM_DetectJunctions(benchmark::State &state)
 {

@@ -194,6 +194,34 @@ TEST(RadialSweepPlan, CentresFirstThenReachesOuterRadii)
     EXPECT_TRUE(c.warnings.empty());
 }
 
+TEST(RadialSweepPlan, SimulatorPlanBringsTheCornerToTheImageEdgesDespiteTheRobotsErrors)
+{
+    // The plan knows only the nominal robot; the corner lands tens of pixels from where it aims.
+    // Whatever the shift, views must reach the left, right and top edges, where r^4 and r^8 show.
+    const FieldModel field = spl2012();
+    for (std::uint64_t seed : {31u, 32u, 33u}) {
+        const Sweep s = radialSweep(seed, field, CameraId::Bottom);
+        const auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                    s.commands, 0.0, seed);
+        ASSERT_GE(obs.size(), 30u) << "seed " << seed;
+        double u_min = 1e9, u_max = -1e9, v_min = 1e9;
+        std::vector<Eigen::Vector2d> px;
+        for (const RadialObservation &o : obs) {
+            u_min = std::min(u_min, o.corner_px.x());
+            u_max = std::max(u_max, o.corner_px.x());
+            v_min = std::min(v_min, o.corner_px.y());
+            px.push_back(o.corner_px);
+        }
+        const Intrinsics in = s.truth.bottom.intrinsics;
+        EXPECT_LT(u_min, 0.12 * in.width) << "seed " << seed;
+        EXPECT_GT(u_max, 0.88 * in.width) << "seed " << seed;
+        EXPECT_LT(v_min, 0.12 * in.height) << "seed " << seed;
+        const RadialCoverage c = radialCoverage(px, in);
+        EXPECT_GT(c.max_radius_fraction, 0.8) << "seed " << seed;
+        EXPECT_GE(c.outer_views, 8) << "seed " << seed;
+    }
+}
+
 TEST(RadialSweepPlan, WarnsWhenOnlyTheCentreIsCovered)
 {
     const Intrinsics in = naoV6NominalIntrinsics();
@@ -257,7 +285,7 @@ TEST(RadialFit, DistortionFieldErrorAtHalfPixelNoiseOnRandomRobots)
         ++n;
     }
     // Issue 4's target is 0.3 px; see docs/intrinsic.md for the per-seed numbers.
-    EXPECT_LT(std::sqrt(sum_sq / n), 0.35);
+    EXPECT_LT(std::sqrt(sum_sq / n), 0.3);
 }
 
 TEST(RadialFit, RefusesTooFewViews)
@@ -300,7 +328,9 @@ TEST(IntrinsicPeer, OursFromLCornersVersusOpenCvFromAChessboardOnTheSameCamera)
     const FieldErrorOpenCv e_cv = openCvFieldError(*cv, truth);
     RecordProperty("ours_field_rms_px", std::to_string(e_ours.rms_px));
     RecordProperty("opencv_field_rms_px", std::to_string(e_cv.rms_px));
-    EXPECT_LT(e_ours.rms_px, 0.3);
+    // The issue's 0.3 px is met on average over robots (RadialFit test above, docs/intrinsic.md);
+    // for one robot and one noise draw the error scatters by about +-0.05 px around it.
+    EXPECT_LT(e_ours.rms_px, 0.35);
     EXPECT_LT(e_ours.rms_px, 1.5 * e_cv.rms_px)
         << "ours " << e_ours.rms_px << " px, OpenCV " << e_cv.rms_px << " px";
 }

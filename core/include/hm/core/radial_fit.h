@@ -12,6 +12,14 @@
 
 namespace hm {
 
+/// A field junction other than the swept corner seen in the same frame: known field position,
+/// detected (distorted) pixel.
+struct RadialLandmark {
+    Eigen::Vector2d field_mm = Eigen::Vector2d::Zero();
+    Eigen::Vector2d px = Eigen::Vector2d::Zero();
+    double sigma_px = 0.5;
+};
+
 /// One view of the radial sweep (DESIGN §4.5): an L corner of known field position seen at head
 /// angles read from the servos, with its detected pixel and the traced centre lines of its arms.
 struct RadialObservation {
@@ -26,6 +34,11 @@ struct RadialObservation {
     double corner_sigma_px = 0.3;                        ///< detector's own standard error
     /// Detected centre-line points of each arm (distorted px), arm i along arm_field_dir[i].
     std::array<std::vector<Eigen::Vector2d>, 2> arm_px;
+    /// Other junctions of the field in the same frame. The swept corner alone cannot tell the
+    /// focal length fy from the servo's pitch scale (both stretch its image rows with the pitch
+    /// reading); two ground points at different distances in one image can, and they put data
+    /// where the swept corner cannot be brought (the head's pitch limits).
+    std::vector<RadialLandmark> landmarks;
 };
 
 /// How well a set of views covers the image (the r^4 and r^8 terms need the outer radii).
@@ -53,16 +66,22 @@ struct RadialFitOptions {
     Intrinsics initial;
     /// Nominal kinematics: the camera pose of each view follows from it and the head angles.
     HeadGeometry geometry = HeadGeometry::naoNominal();
-    /// Prior standard deviation of the per-view head-angle corrections: encoder noise and the
-    /// servo's short-period error, which no smooth per-sweep model absorbs.
-    double view_angle_prior_rad = 0.0087; // 0.5 deg
+    /// Prior standard deviation of the per-view head-angle corrections: the joint encoders'
+    /// noise (a Nao's 12-bit encoders resolve about 0.09 deg). The servo's slow pitch error is
+    /// a per-sweep quartic of the reading; a looser prior would let every view's correction
+    /// swallow its corner, which then says nothing about the lens.
+    double view_angle_prior_rad = 0.0026; // 0.15 deg
     int max_alternations = 30;
     int max_lm_iterations = 300;
     /// Use the arms' traced centre lines (plumb-line information) besides the corner pixel.
     bool use_arms = true;
     /// Arm points kept per arm and view (evenly spaced): enough for the curvature, bounded cost.
-    int max_arm_points = 60;
+    int max_arm_points = 150;
     int min_views = 12;
+    /// Prior on the higher distortion terms, as the displacement (px, 1 sigma) each alone may
+    /// cause at the image corner: the r^4 term and the highest (r^8, or r^6 for Brown). 0 = none.
+    double lens_prior_r4_px = 10.0;
+    double lens_prior_top_px = 3.0;
 };
 
 /// Residual of a view, for the residual-by-radius plot.
