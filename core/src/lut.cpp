@@ -136,6 +136,7 @@ Result<ColourLut> ColourLut::create(ColourClasses classes, int bits)
     lut.m_classes = std::move(classes);
     lut.m_bits = bits;
     lut.m_cells.assign(std::size_t(1) << (3 * bits), kUnknownClass);
+    lut.m_cells_uvy = lut.m_cells;
     return lut;
 }
 
@@ -281,6 +282,9 @@ Result<ColourLut> ColourLut::decode(const std::uint8_t *data, std::size_t size,
     lut.m_classes = std::move(*classes);
     lut.m_bits = int(bits);
     lut.m_cells = std::move(table);
+    lut.m_cells_uvy.resize(lut.m_cells.size());
+    for (std::size_t i = 0; i < lut.m_cells.size(); ++i)
+        lut.m_cells_uvy[lut.uvyIndexOf(i)] = lut.m_cells[i];
     return lut;
 }
 

@@ -57,6 +57,36 @@ TEST(Segmentation, YuyvPixelsClassifyAsTheirCellWithThePairsChroma)
         }
 }
 
+TEST(Segmentation, EveryWidthAndBothDepthsMatchTheTableAfterEditsAndReload)
+{
+    // 11 pairs a row: the 4-pair (SSE2), 2-pair and 1-pair paths all run; 6 and 7 bits; the
+    // chroma-major copy the classifier reads must follow setCell and survive encode/decode.
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    std::mt19937 rng(5);
+    for (int bits : {6, 7}) {
+        auto lut = ColourLut::create(*classes, bits);
+        ASSERT_TRUE(lut.ok());
+        std::uniform_int_distribution<int> cls(0, lut->classes().size() - 1);
+        for (std::size_t i = 0; i < lut->cellCount(); ++i)
+            lut->setCell(i, ClassId(cls(rng)));
+        auto reloaded = ColourLut::decode(lut->encode().data(), lut->encode().size());
+        ASSERT_TRUE(reloaded.ok()) << reloaded.message();
+        for (const ColourLut *table : {&*lut, &*reloaded}) {
+            cv::Mat yuyv(5, 22, CV_8UC2);
+            cv::randu(yuyv, 0, 256);
+            cv::Mat out;
+            ASSERT_TRUE(classifyYuyv(*table, yuyv, Resolution::Full, out).ok());
+            for (int v = 0; v < yuyv.rows; ++v)
+                for (int u = 0; u < yuyv.cols; ++u) {
+                    const std::uint8_t *pair = yuyv.ptr<std::uint8_t>(v) + 4 * (u / 2);
+                    ASSERT_EQ(out.at<ClassId>(v, u), table->classify(pair[2 * (u % 2)], pair[1], pair[3]))
+                        << bits << " bits, pixel " << u << "," << v;
+                }
+        }
+    }
+}
+
 TEST(Segmentation, BgrClassifiesLikeItsYuyvConversion)
 {
     // A frame of uniform pairs: then YUYV's shared chroma equals each pixel's own, and the two

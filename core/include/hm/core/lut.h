@@ -74,8 +74,24 @@ public:
     ClassId classify(int y, int u, int v) const { return m_cells[cellIndex(y, u, v)]; }
     ClassId cell(std::size_t index) const { return m_cells[index]; }
     /// id must be below classes().size() (the editing commands guarantee it).
-    void setCell(std::size_t index, ClassId id) { m_cells[index] = id; }
+    void setCell(std::size_t index, ClassId id)
+    {
+        m_cells[index] = id;
+        m_cells_uvy[uvyIndexOf(index)] = id;
+    }
     const ClassId *data() const { return m_cells.data(); }
+
+    /// The same cells in (u', v', y') order, index ((u' << bits) | v') << bits | y', kept in step
+    /// by setCell. Classification reads this one: a YUYV pair's two pixels share U and V, so
+    /// both lookups fall in one 64-byte line (at 6 bits), and a frame's colours, clustered in
+    /// chroma, touch few lines. The (y', u', v') order stays the file order.
+    const ClassId *dataUvy() const { return m_cells_uvy.data(); }
+    std::size_t uvyIndexOf(std::size_t index) const
+    {
+        const std::size_t mask = (std::size_t(1) << m_bits) - 1;
+        const std::size_t y = index >> (2 * m_bits), uv = index & ((mask << m_bits) | mask);
+        return (uv << m_bits) | y;
+    }
 
     /// Number of cells per class id.
     std::vector<std::size_t> cellsPerClass() const;
@@ -105,6 +121,7 @@ private:
     ColourClasses m_classes;
     int m_bits = kDefaultBits;
     std::vector<ClassId> m_cells;
+    std::vector<ClassId> m_cells_uvy; ///< m_cells in (u', v', y') order
 };
 
 } // namespace hm
