@@ -83,75 +83,66 @@ void BlobFinder::find(const cv::Mat &classes, int min_area_px)
         }
     }
 
-    // 3. Statistics per set, in flat arrays. Roots have the smallest index of their set, so in
-    //    index order a run's parent is already resolved to its root when the run is reached: one
-    //    assignment flattens the whole forest.
+    // 3. Statistics, straight into one Blob record per set. Roots have the smallest index of
+    //    their set, so in index order a run's parent is already resolved to its root when the run
+    //    is reached: one assignment flattens the whole forest. Until step 4 the centroid fields
+    //    hold sums (2 x sum of u, sum of v; exact in a double up to 2^53).
     grow(m_label, n);
-    for (auto *v : {&m_area, &m_runs_of, &m_min_u, &m_max_u, &m_min_v, &m_max_v})
-        grow(*v, n);
-    grow(m_sum_u2, n);
-    grow(m_sum_v, n);
     std::int32_t *label = m_label.data();
-    std::int32_t *area = m_area.data(), *count = m_runs_of.data();
-    std::int32_t *min_u = m_min_u.data(), *max_u = m_max_u.data();
-    std::int32_t *min_v = m_min_v.data(), *max_v = m_max_v.data();
-    std::int64_t *sum_u2 = m_sum_u2.data(), *sum_v = m_sum_v.data();
-    std::int32_t sets = 0;
+    Run *out = m_runs.data();
+    m_blobs.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
-        const Run &run = runs[i];
+        Run &run = out[i];
         const std::int32_t len = run.end - run.start;
         std::int32_t p = parent[i];
         if (std::size_t(p) == i) {
-            const std::int32_t s = sets++;
-            label[i] = s;
-            area[s] = len;
-            count[s] = 1;
-            min_u[s] = run.start;
-            max_u[s] = run.end - 1;
-            min_v[s] = max_v[s] = run.row;
-            sum_u2[s] = std::int64_t(run.start + run.end - 1) * len; // 2 x sum of u
-            sum_v[s] = std::int64_t(run.row) * len;
+            Blob blob;
+            blob.cls = run.cls;
+            blob.area_px = len;
+            blob.runs = 1;
+            blob.min_u = run.start;
+            blob.max_u = run.end - 1;
+            blob.min_v = blob.max_v = run.row;
+            blob.centroid_u = double(std::int64_t(run.start + run.end - 1) * len);
+            blob.centroid_v = double(std::int64_t(run.row) * len);
+            run.blob = label[i] = std::int32_t(m_blobs.size());
+            m_blobs.push_back(blob);
             continue;
         }
         p = parent[p]; // a root, see above
         parent[i] = p;
         const std::int32_t s = label[p];
-        area[s] += len;
-        ++count[s];
-        min_u[s] = std::min(min_u[s], run.start);
-        max_u[s] = std::max(max_u[s], run.end - 1);
-        max_v[s] = run.row; // rows never decrease with the run index
-        sum_u2[s] += std::int64_t(run.start + run.end - 1) * len;
-        sum_v[s] += std::int64_t(run.row) * len;
+        run.blob = s;
+        Blob &blob = m_blobs[std::size_t(s)];
+        blob.area_px += len;
+        ++blob.runs;
+        blob.min_u = std::min(blob.min_u, run.start);
+        blob.max_u = std::max(blob.max_u, run.end - 1);
+        blob.max_v = run.row; // rows never decrease with the run index
+        blob.centroid_u += double(std::int64_t(run.start + run.end - 1) * len);
+        blob.centroid_v += double(std::int64_t(run.row) * len);
     }
 
-    // 4. Blob records only for the kept sets; area[s] then holds the set's blob index (or -1).
-    m_blobs.reserve(std::size_t(sets));
-    for (std::int32_t s = 0; s < sets; ++s) {
-        if (area[s] < min_area_px) {
-            area[s] = -1;
+    // 4. Centroids, and the small blobs dropped in place (label then maps old -> new index).
+    const std::size_t sets = m_blobs.size();
+    std::size_t kept = 0;
+    for (std::size_t b = 0; b < sets; ++b) {
+        Blob &blob = m_blobs[b];
+        if (blob.area_px < min_area_px) {
+            label[b] = -1;
             continue;
         }
-        Blob blob;
-        blob.cls = kUnknownClass; // set below from the root run
-        blob.area_px = area[s];
-        blob.runs = count[s];
-        blob.min_u = min_u[s];
-        blob.max_u = max_u[s];
-        blob.min_v = min_v[s];
-        blob.max_v = max_v[s];
-        blob.centroid_u = 0.5 * double(sum_u2[s]) / area[s];
-        blob.centroid_v = double(sum_v[s]) / area[s];
-        area[s] = std::int32_t(m_blobs.size());
-        m_blobs.push_back(blob);
+        blob.centroid_u = 0.5 * blob.centroid_u / blob.area_px;
+        blob.centroid_v = blob.centroid_v / blob.area_px;
+        label[b] = std::int32_t(kept);
+        if (kept != b) // only once a blob was dropped does anything move
+            m_blobs[kept] = blob;
+        ++kept;
     }
-    Run *out = m_runs.data();
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::int32_t b = area[label[parent[i]]];
-        out[i].blob = b;
-        if (b >= 0 && std::size_t(parent[i]) == i)
-            m_blobs[std::size_t(b)].cls = out[i].cls;
-    }
+    m_blobs.resize(kept);
+    if (kept < sets)
+        for (std::size_t i = 0; i < n; ++i)
+            out[i].blob = label[std::size_t(out[i].blob)];
 }
 
 } // namespace hm

@@ -54,12 +54,10 @@ private:
 
     std::vector<Run> m_runs;
     std::vector<std::int32_t> m_row_start; ///< first run of each row, plus one past the end
-    // Flat per-run and per-set arrays (structure of arrays): union-find touches only m_parent,
-    // and a set's statistics are only turned into a Blob when it is kept.
+    // Union-find links in their own flat array (union-find touches nothing else); statistics
+    // go straight into the Blob records, which are compacted in place when some are too small.
     std::vector<std::int32_t> m_parent; ///< union-find link; a root points to itself
-    std::vector<std::int32_t> m_label;  ///< set index of a root run
-    std::vector<std::int32_t> m_area, m_runs_of, m_min_u, m_max_u, m_min_v, m_max_v;
-    std::vector<std::int64_t> m_sum_u2, m_sum_v;
+    std::vector<std::int32_t> m_label;  ///< blob of a root run; later old -> kept blob index
     std::vector<Blob> m_blobs;
 };
 
