@@ -1,4 +1,5 @@
-// hmanager-cli fit intrinsic DIR... --out CONFIG.xml [--config EXISTING.xml] [--export-opencv FILE.yml] [--json]
+// hmanager-cli fit intrinsic DIR... --out CONFIG.xml [--config EXISTING.xml] [--export-opencv FILE.yml]
+//                            [--camera top|bottom] [--json]
 #include "cli_common.h"
 
 #include "hm/core/opencv_export.h"
@@ -95,9 +96,11 @@ int runFitIntrinsic(const QStringList &args)
     const QCommandLineOption exportOpt("export-opencv", "Also write OpenCV FileStorage (one file "
                                        "per camera, -top/-bottom added when both are fitted).",
                                        "FILE.yml");
+    const QCommandLineOption cameraOpt("camera", "Fit only this camera: top or bottom (default "
+                                       "both that have radial sweeps).", "CAMERA");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress on stderr.");
-    parser.addOptions({outOpt, configOpt, exportOpt, jsonOpt, quietOpt});
+    parser.addOptions({outOpt, configOpt, exportOpt, cameraOpt, jsonOpt, quietOpt});
     int exit = kOk;
     if (!parseCommand(parser, args, "fit intrinsic",
                       "Fit the lens distortion (paper eq. 1, or Brown) from radial sweeps.", exit))
@@ -108,6 +111,16 @@ int runFitIntrinsic(const QStringList &args)
     if (!parser.isSet(outOpt))
         return usage("fit intrinsic", "needs --out CONFIG.xml");
 
+    std::optional<hm::CameraId> only;
+    if (parser.isSet(cameraOpt)) {
+        const QString c = parser.value(cameraOpt);
+        if (c == "top")
+            only = hm::CameraId::Top;
+        else if (c == "bottom")
+            only = hm::CameraId::Bottom;
+        else
+            return usage("fit intrinsic", "--camera must be top or bottom, got '" + c + "'");
+    }
     std::optional<hm::RobotConfig> existing;
     if (parser.isSet(configOpt)) {
         auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
@@ -120,7 +133,8 @@ int runFitIntrinsic(const QStringList &args)
         set_dirs.push_back(str(d));
     Progress progress("fit intrinsic", parser.isSet(quietOpt) || parser.isSet(jsonOpt));
     auto cal = hm::calibrateIntrinsics(set_dirs, existing,
-                                       [&](int done, int total) { progress.update(done, total); });
+                                       [&](int done, int total) { progress.update(done, total); },
+                                       only);
     progress.finish();
     if (!cal)
         return fail("fit intrinsic", qstr(cal.message()));

@@ -612,10 +612,19 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
 
 Result<Solution> solve(const std::vector<RadialObservation> &views, const RadialFitOptions &options)
 {
-    if (int(views.size()) < options.min_views)
+    if (int(views.size()) < options.min_views) {
+        // Say also what the few views lack: a set taken only near the centre fails here too.
+        std::vector<Eigen::Vector2d> pixels;
+        for (const RadialObservation &o : views)
+            pixels.push_back(o.corner_px);
+        std::string why;
+        if (!pixels.empty())
+            for (const std::string &w : radialCoverage(pixels, options.initial).warnings)
+                why += "; " + w;
         return makeError("intrinsic fit: " + std::to_string(views.size()) +
                          " views of the L corner, at least " + std::to_string(options.min_views) +
-                         " are needed");
+                         " are needed" + why);
+    }
     auto problem = makeProblem(views, options);
     if (!problem)
         return problem.error();

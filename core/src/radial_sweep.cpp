@@ -352,7 +352,8 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
 
 Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> &dirs,
                                                  const std::optional<RobotConfig> &existing,
-                                                 const std::function<void(int, int)> &progress)
+                                                 const std::function<void(int, int)> &progress,
+                                                 const std::optional<CameraId> &only)
 {
     if (dirs.empty())
         return makeError("intrinsic fit: no image set given");
@@ -371,9 +372,11 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
     int total = 0;
     for (const ImageSet &s : sets)
         for (const FrameInfo &f : s.frames)
-            total += f.purpose == Purpose::RadialSweep ? 1 : 0;
+            total += f.purpose == Purpose::RadialSweep && (!only || f.camera == *only) ? 1 : 0;
     if (total == 0)
-        return makeError("intrinsic fit: none of the image sets has radial-sweep frames");
+        return makeError(only ? "intrinsic fit: none of the image sets has radial-sweep frames of the " +
+                                    toString(*only) + " camera"
+                              : "intrinsic fit: none of the image sets has radial-sweep frames");
 
     int done = 0;
     Provenance prov;
@@ -393,6 +396,8 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
             prov.imageset_digests.push_back(*digest);
     }
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        if (only && cam != *only)
+            continue;
         CameraIntrinsicResult res;
         res.camera = cam;
         std::vector<RadialObservation> views;

@@ -27,6 +27,14 @@ add_test(NAME cli_segment_landmarks
 set_tests_properties(cli_segment_landmarks PROPERTIES
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 300)
 
+add_test(NAME cli_fit_intrinsic
+    COMMAND ${CMAKE_COMMAND}
+        -DCLI=$<TARGET_FILE:hmanager-cli>
+        -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_fit_intrinsic_work
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/fit_intrinsic.cmake)
+set_tests_properties(cli_fit_intrinsic PROPERTIES
+    ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 300)
+
 if(HM_BUILD_GUI)
     add_test(NAME gui_screenshot
         COMMAND $<TARGET_FILE:hmanager> --truth-seed 2

@@ -82,8 +82,10 @@ struct IntrinsicCalibration {
     std::vector<std::string> problems;
 };
 
+/// `only` restricts the fit to one camera (the other camera's lens in `existing` is kept).
 Result<IntrinsicCalibration> calibrateIntrinsics(
     const std::vector<std::string> &dirs, const std::optional<RobotConfig> &existing,
-    const std::function<void(int, int)> &progress = {});
+    const std::function<void(int, int)> &progress = {},
+    const std::optional<CameraId> &only = std::nullopt);
 
 } // namespace hm
