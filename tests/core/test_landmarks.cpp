@@ -26,6 +26,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -658,4 +659,94 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
     EXPECT_GE(posts.precision(), 0.95);
     EXPECT_GE(corners.recall(), 0.95);
     EXPECT_GE(corners.precision(), 0.95);
+}
+
+namespace {
+
+const std::string kRealDir = std::string(HM_TEST_DATA_DIR) + "/nao-v6-uva";
+
+std::optional<HeadAngles> readRealHead(const std::string &csv)
+{
+    std::ifstream in(csv);
+    std::string header, values;
+    if (!std::getline(in, header) || !std::getline(in, values))
+        return std::nullopt;
+    std::vector<std::string> cells;
+    std::stringstream ss(values);
+    for (std::string cell; std::getline(ss, cell, ',');)
+        cells.push_back(cell);
+    if (cells.size() < 5)
+        return std::nullopt;
+    return HeadAngles{std::stod(cells[4]), std::stod(cells[2])}; // headyawsens, headpitchsens
+}
+
+} // namespace
+
+TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
+{
+    if (!fs::is_directory(kRealDir))
+        GTEST_SKIP() << "real frames not found in " << kRealDir;
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    // The table of LutSeedReal: seeded from the ten frames, the dark curtains erased from field.
+    std::vector<SeedFrame> seed;
+    cv::Mat p1top;
+    CameraView p1view;
+    for (int point = 1; point <= 5; ++point) {
+        const std::string dir = kRealDir + "/point" + std::to_string(point);
+        auto head = readRealHead(dir + "/record.csv");
+        ASSERT_TRUE(head.has_value()) << dir;
+        for (CameraId cam : {CameraId::Top, CameraId::Bottom}) {
+            cv::Mat bgr = cv::imread(dir + "/image" + toString(cam) + ".jpg");
+            ASSERT_FALSE(bgr.empty());
+            FrameInfo info;
+            info.camera = cam;
+            info.head = *head;
+            seed.push_back({bgr, nominalView(info)});
+            if (point == 1 && cam == CameraId::Top) {
+                p1top = bgr;
+                p1view = nominalView(info);
+            }
+        }
+    }
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    cv::Mat curtain(p1top.size(), CV_8UC1, cv::Scalar(0));
+    curtain(cv::Rect(280, 10, 150, 200)).setTo(255);
+    auto samples = yuvSamples(p1top, curtain);
+    ASSERT_TRUE(samples.ok());
+    LutUndoStack stack;
+    stack.push(std::make_unique<EraseColoursCommand>(*lut, *samples, 0.0, *lut->classes().find("field")));
+
+    // White goals: the posts share the paint's class.
+    auto profiles = LandmarkProfiles::load(kResources + "/landmark-profiles-white-goals.xml");
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    cv::Mat cls;
+    ASSERT_TRUE(classifyBgr(*lut, p1top, Resolution::Full, cls).ok());
+    auto found = recogniseLandmarks(*profiles, *lut, cls, p1top, p1view);
+    ASSERT_TRUE(found.ok()) << found.message();
+    for (const LandmarkCandidate &c : found->candidates)
+        if (c.accepted)
+            std::printf("accepted %s at (%.0f, %.0f)\n", c.profile.c_str(), c.pixel.x(), c.pixel.y());
+    // Checked by eye on the overlay (docs/images/colour-real-landmarks.png): the carpet's top
+    // edge runs at rows ~256, ~244 and ~247 at columns 20, 320 and 620; five balls lie on the carpet, the two at the
+    // far border and the left edge are small or cut, the three nearer ones must be found, and
+    // nothing else may be taken for a ball.
+    const std::vector<Eigen::Vector2d> balls = {{390, 286}, {502, 293}, {146, 362}, {492, 252}, {6, 342}};
+    int near_balls = 0;
+    for (const LandmarkCandidate *c : found->accepted(LandmarkKind::Ball)) {
+        const auto hit = std::find_if(balls.begin(), balls.end(),
+                                      [&](const Eigen::Vector2d &b) { return (c->pixel - b).norm() < 10; });
+        EXPECT_NE(hit, balls.end()) << "a ball accepted at " << c->pixel.transpose();
+        near_balls += hit != balls.end() && hit - balls.begin() < 3;
+    }
+    EXPECT_EQ(near_balls, 3);
+    ASSERT_TRUE(found->borderVAt(320).has_value());
+    for (const auto &[u, v] : std::vector<std::pair<double, double>>{{20, 256}, {320, 244}, {620, 247}})
+        EXPECT_NEAR(*found->borderVAt(u), v, 6.0) << "column " << u;
+    if (const char *dir = std::getenv("HM_OVERLAY_DIR")) {
+        cv::Mat overlay = renderClasses(*lut, cls, p1top);
+        drawLandmarks(overlay, *found);
+        cv::imwrite(std::string(dir) + "/real-point1-top-landmarks.png", overlay);
+    }
 }
