@@ -1,6 +1,7 @@
 #include "hm/core/blobs.h"
 
 #include <algorithm>
+#include <cstring>
 
 namespace hm {
 
@@ -30,7 +31,7 @@ std::int32_t BlobFinder::root(std::int32_t i)
 
 void BlobFinder::find(const cv::Mat &classes, int min_area_px)
 {
-    m_runs.clear();
+    m_run_count = 0;
     m_blobs.clear();
     m_row_start.resize(std::size_t(classes.rows) + 1);
     if (classes.empty() || classes.type() != CV_8UC1) {
@@ -38,25 +39,44 @@ void BlobFinder::find(const cv::Mat &classes, int min_area_px)
         return;
     }
 
-    // 1. Runs per row.
+    // 1. Runs per row, without a branch per pixel: every pixel writes the run it would close
+    //    into the next slot, and the slot is kept (the write pointer advances) only where the
+    //    class changes and the closed run is not unknown. A noise frame (a run every pixel or
+    //    two) would otherwise mispredict at nearly every pixel.
+    grow(m_runs, classes.total() + 1);
+    grow(m_parent, classes.total() + 1);
+    Run *const first = m_runs.data();
+    Run *o = first;
     for (int v = 0; v < classes.rows; ++v) {
-        m_row_start[std::size_t(v)] = std::int32_t(m_runs.size());
+        m_row_start[std::size_t(v)] = std::int32_t(o - first);
         const ClassId *p = classes.ptr<ClassId>(v);
         const int w = classes.cols;
-        int u = 0;
-        while (u < w) {
-            const ClassId c = p[u];
-            int e = u + 1;
-            while (e < w && p[e] == c)
-                ++e;
-            if (c != kUnknownClass)
-                m_runs.push_back(Run{v, u, e, c, -1});
-            u = e;
+        ClassId c = p[0];
+        int start = 0;
+        for (int u = 1; u < w; ++u) {
+            // Inside a long run (most of a real frame) eight pixels at a time. The test is
+            // predictable both ways: nearly always true in a run, nearly never in noise.
+            if (u + 8 <= w) {
+                std::uint64_t x;
+                std::memcpy(&x, p + u, 8);
+                if (x == 0x0101010101010101ull * c) {
+                    u += 7;
+                    continue;
+                }
+            }
+            const ClassId d = p[u];
+            *o = Run{v, start, u, c, -1};
+            const bool boundary = d != c;
+            o += int(boundary & (c != kUnknownClass));
+            start = boundary ? u : start;
+            c = d;
         }
+        *o = Run{v, start, w, c, -1};
+        o += int(c != kUnknownClass);
     }
-    m_row_start[std::size_t(classes.rows)] = std::int32_t(m_runs.size());
-    const std::size_t n = m_runs.size();
-    grow(m_parent, n);
+    m_run_count = std::size_t(o - first);
+    m_row_start[std::size_t(classes.rows)] = std::int32_t(m_run_count);
+    const std::size_t n = m_run_count;
     std::int32_t *parent = m_parent.data();
     for (std::size_t i = 0; i < n; ++i)
         parent[i] = std::int32_t(i);

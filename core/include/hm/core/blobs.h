@@ -20,6 +20,22 @@ struct Run {
     std::int32_t blob = -1;
 };
 
+/// The runs of the last frame (a view into the finder's buffer, valid until the next find()).
+class RunList
+{
+public:
+    RunList(const Run *first, std::size_t count) : m_first(first), m_count(count) {}
+    const Run *begin() const { return m_first; }
+    const Run *end() const { return m_first + m_count; }
+    std::size_t size() const { return m_count; }
+    bool empty() const { return m_count == 0; }
+    const Run &operator[](std::size_t i) const { return m_first[i]; }
+
+private:
+    const Run *m_first;
+    std::size_t m_count;
+};
+
 /// Connected pixels of one class (4-connected: runs in touching rows that share a column).
 /// Coordinates are class-image pixels, (0,0) the centre of the top-left pixel.
 struct Blob {
@@ -46,13 +62,14 @@ public:
     /// raster order of their first run.
     void find(const cv::Mat &classes, int min_area_px = 1);
 
-    const std::vector<Run> &runs() const { return m_runs; }
+    RunList runs() const { return RunList(m_runs.data(), m_run_count); }
     const std::vector<Blob> &blobs() const { return m_blobs; }
 
 private:
     std::int32_t root(std::int32_t i);
 
-    std::vector<Run> m_runs;
+    std::vector<Run> m_runs; ///< one slot per pixel (plus one), kept between frames
+    std::size_t m_run_count = 0;
     std::vector<std::int32_t> m_row_start; ///< first run of each row, plus one past the end
     // Union-find links in their own flat array (union-find touches nothing else); statistics
     // go straight into the Blob records, which are compacted in place when some are too small.
