@@ -143,6 +143,70 @@ cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorO
     return mask;
 }
 
+// Per image column the row where the carpet begins: the topmost row from which the next rows
+// are mostly green, then the lower convex envelope of those rows over the columns (the field seen
+// from inside is convex in the image; goals and robots standing on it interrupt the green but not
+// the envelope). Empty when hardly any of the frame is green.
+std::vector<double> carpetTop(const cv::Mat &bgr)
+{
+    constexpr int kRun = 12;           // rows that must be mostly green below the boundary
+    constexpr double kRunFraction = 0.7;
+    constexpr int kMinGreenDiff = 10;  // green above red and blue by this many grey levels
+    const int w = bgr.cols, h = bgr.rows;
+    cv::Mat green(h, w, CV_8UC1);
+    long count = 0;
+    for (int y = 0; y < h; ++y) {
+        const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
+        std::uint8_t *g = green.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+            const bool is = c[x][1] > c[x][0] + kMinGreenDiff && c[x][1] > c[x][2] + kMinGreenDiff;
+            g[x] = is ? 1 : 0;
+            count += is ? 1 : 0;
+        }
+    }
+    if (count < long(0.05 * double(w) * double(h)))
+        return {};
+    std::vector<double> top(static_cast<std::size_t>(w), static_cast<double>(h));
+    for (int x = 0; x < w; ++x) {
+        int run = 0;
+        // Scan upwards keeping a window sum of the kRun rows below each row.
+        for (int y = h - 1; y >= 0; --y) {
+            run += green.at<std::uint8_t>(y, x);
+            if (y + kRun < h)
+                run -= green.at<std::uint8_t>(y + kRun, x);
+            if (y + kRun <= h && run >= int(kRunFraction * kRun))
+                top[std::size_t(x)] = y;
+        }
+    }
+    // Lower convex envelope (in image rows, y down) of the points (x, top): monotone chain.
+    std::vector<Eigen::Vector2d> hull;
+    for (int x = 0; x < w; ++x) {
+        if (top[std::size_t(x)] >= h)
+            continue;
+        const Eigen::Vector2d p(x, top[std::size_t(x)]);
+        while (hull.size() >= 2) {
+            const Eigen::Vector2d &a = hull[hull.size() - 2], &b = hull.back();
+            const double cross = (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
+            if (cross <= 0.0)
+                hull.pop_back();
+            else
+                break;
+        }
+        hull.push_back(p);
+    }
+    if (hull.empty())
+        return {};
+    std::vector<double> env(static_cast<std::size_t>(w), hull.front().y());
+    for (std::size_t i = 0; i + 1 < hull.size(); ++i)
+        for (int x = int(hull[i].x()); x <= int(hull[i + 1].x()); ++x) {
+            const double t = (x - hull[i].x()) / std::max(1.0, hull[i + 1].x() - hull[i].x());
+            env[std::size_t(x)] = hull[i].y() + t * (hull[i + 1].y() - hull[i].y());
+        }
+    for (int x = int(hull.back().x()); x < w; ++x)
+        env[std::size_t(x)] = hull.back().y();
+    return env;
+}
+
 std::vector<LineGroup> groupSegments(std::vector<Segment> segments)
 {
     std::sort(segments.begin(), segments.end(), [](const Segment &l, const Segment &r) {
@@ -353,6 +417,7 @@ struct CurveFit {
     Eigen::Vector3d coef = Eigen::Vector3d::Zero();
     double sigma_a = 1.0;  ///< standard error of a (px)
     double scatter = 0.0;  ///< residual RMS of the points (px)
+    double sigma_c = 0.0;  ///< standard error of the curvature coefficient c (1/px)
     bool ok = false;
 
     Eigen::Vector2d at(double t) const
@@ -402,8 +467,10 @@ CurveFit fitCurve(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d
     f.sigma_a = std::sqrt(std::max(0.0, cov(0, 0)));
     f.coef[0] = x[0];
     f.coef[1] = x[1] / scale;
-    if (terms == 3)
+    if (terms == 3) {
         f.coef[2] = x[2] / (scale * scale);
+        f.sigma_c = std::sqrt(std::max(0.0, cov(2, 2))) / (scale * scale);
+    }
     f.ok = true;
     return f;
 }
@@ -437,6 +504,14 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
         segments.push_back({Eigen::Vector2d(l[0], l[1]), Eigen::Vector2d(l[2], l[3])});
     const std::vector<LineGroup> lines = groupSegments(segments);
 
+    const std::vector<double> carpet = options.carpet_only ? carpetTop(bgr) : std::vector<double>{};
+    auto onCarpet = [&](const Eigen::Vector2d &x) {
+        if (carpet.empty())
+            return true;
+        const int col = std::clamp(int(std::lround(x.x())), 0, int(carpet.size()) - 1);
+        return x.y() >= carpet[std::size_t(col)] - 3.0;
+    };
+
     // Edge strength a profile must show: a fraction of the paint's contrast threshold per pixel.
     const double min_edge = 0.25 * options.min_contrast;
 
@@ -456,7 +531,7 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
             m.col(1) = -b.dir;
             const Eigen::Vector2d ts = m.inverse() * (b.point - a.point);
             const Eigen::Vector2d x = a.point + ts[0] * a.dir;
-            if (!insideImage(grey, x, 2.0))
+            if (!insideImage(grey, x, 2.0) || !onCarpet(x))
                 continue;
             constexpr double kReach = 20.0; // px a junction may lie beyond a segment's end
             if (ts[0] < a.t_min - kReach || ts[0] > a.t_max + kReach)
@@ -570,6 +645,15 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
             else
                 fit[std::size_t(k)] = fitCurve(near[std::size_t(k)], c.x, c.dir[std::size_t(k)]);
             lost = lost || !fit[std::size_t(k)].ok;
+        }
+        // A line that bends like the centre circle meets the other line in a curve-line
+        // crossing, not a junction of straight lines: its position and type mean nothing here.
+        // Only a bend the points measure clearly (4 standard errors) counts: over a short arm
+        // the noise alone gives radii of a few hundred px.
+        for (int k = 0; k < 2 && !lost; ++k) {
+            const CurveFit &cf = fit[std::size_t(k)];
+            lost = 2.0 * std::abs(cf.coef[2]) * options.min_line_radius_px > 1.0 &&
+                   std::abs(cf.coef[2]) > 4.0 * cf.sigma_c;
         }
         if (lost)
             continue;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -109,6 +110,38 @@ TEST(CornerDetector, FindsNothingOnBareCarpet)
     cv::Mat img(480, 640, CV_8UC3, cv::Scalar(40, 140, 40));
     cv::randn(img, cv::Scalar(40, 140, 40), cv::Scalar(4, 4, 4));
     EXPECT_TRUE(detectJunctions(img).empty());
+}
+
+TEST(CornerDetector, KeepsOnlyJunctionsOnTheCarpet)
+{
+    // The same white L painted on the carpet (lower half) and on a grey wall above the field's
+    // boundary: only the one on the carpet is a field junction.
+    cv::Mat img(480, 640, CV_8UC3, cv::Scalar(40, 140, 40));
+    img(cv::Rect(0, 0, 640, 200)).setTo(cv::Scalar(150, 150, 150));
+    auto drawL = [&](cv::Point c) {
+        cv::line(img, c, c + cv::Point(150, 0), cv::Scalar(235, 235, 235), 7, cv::LINE_AA);
+        cv::line(img, c, c + cv::Point(30, -120), cv::Scalar(235, 235, 235), 7, cv::LINE_AA);
+    };
+    drawL({100, 160});
+    drawL({300, 400});
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 0.8);
+    cv::Mat noise(img.size(), CV_8UC3);
+    cv::randn(noise, cv::Scalar(0, 0, 0), cv::Scalar(3, 3, 3));
+    img += noise;
+    CornerDetectorOptions everywhere;
+    everywhere.carpet_only = false;
+    const auto all = detectJunctions(img, everywhere);
+    const auto field = detectJunctions(img);
+    auto near = [](const std::vector<DetectedJunction> &d, const Eigen::Vector2d &p) {
+        return std::any_of(d.begin(), d.end(), [&](const DetectedJunction &j) {
+            return j.type == JunctionType::L && (j.pixel - p).norm() < 3.0;
+        });
+    };
+    // Without the carpet mask the wall's L is found too, so the mask is what rejects it.
+    EXPECT_TRUE(near(all, {100, 160}));
+    EXPECT_TRUE(near(all, {300, 400}));
+    EXPECT_FALSE(near(field, {100, 160}));
+    EXPECT_TRUE(near(field, {300, 400}));
 }
 
 TEST(CornerDetector, TracksTheSweepCornerThroughRenderedViews)

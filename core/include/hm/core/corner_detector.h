@@ -44,6 +44,14 @@ struct CornerDetectorOptions {
     double fit_length_px = 70.0;
     /// Longest trace along each arm (px); 0 traces until the paint ends or leaves the image.
     double max_trace_px = 0.0;
+    /// An arm whose fitted centre line bends tighter than this radius is a curve (the centre
+    /// circle), not a straight field line: its junction is rejected. The lens bends straight
+    /// lines far less (radius thousands of px).
+    double min_line_radius_px = 800.0;
+    /// Keep only junctions on the carpet: below the field's boundary, the lower convex envelope
+    /// of each column's topmost green run (walls, boards and windows above it are not field).
+    /// Frames with hardly any green are searched everywhere.
+    bool carpet_only = true;
 };
 
 /// Finds L, T and X junctions of painted field lines in a BGR image: paint mask (white, brighter
