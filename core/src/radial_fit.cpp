@@ -1,8 +1,10 @@
 #include "hm/core/radial_fit.h"
 
 #include "hm/core/head_aiming.h"
+#include "hm/core/parallel.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 #include <algorithm>
 #include <cmath>
@@ -327,6 +329,18 @@ Eigen::MatrixXd jacobian(const Problem &pb, const Eigen::VectorXd &p, const Eval
     return J;
 }
 
+// J^T J (and J^T r) through a sparse copy of J: a view's pose columns touch only that view's rows,
+// so nearly all of J is zero, and the dense product was most of a fit's time.
+Eigen::MatrixXd normalMatrix(const Eigen::MatrixXd &J, const Eigen::VectorXd *r = nullptr,
+                             Eigen::VectorXd *g = nullptr)
+{
+    const Eigen::SparseMatrix<double> S = J.sparseView();
+    const Eigen::SparseMatrix<double> St = S.transpose();
+    if (r && g)
+        *g = St * *r;
+    return Eigen::MatrixXd(St * S);
+}
+
 struct LmResult {
     int iterations = 0;
     std::string stop;
@@ -343,8 +357,8 @@ LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::ve
     for (int it = 0; it < max_iterations; ++it) {
         res.iterations = it + 1;
         const Eigen::MatrixXd J = jacobian(pb, p, cur, free);
-        const Eigen::MatrixXd A = J.transpose() * J;
-        const Eigen::VectorXd g = J.transpose() * cur.r;
+        Eigen::VectorXd g;
+        const Eigen::MatrixXd A = normalMatrix(J, &cur.r, &g);
         Eigen::VectorXd diag = A.diagonal().cwiseMax(1e-12);
         bool accepted = false;
         double decrease = 0.0;
@@ -702,7 +716,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
 
     // Covariance from the Jacobian at the solution, scaled by the residual variance.
     const Eigen::MatrixXd J = jacobian(pb, p, e, all);
-    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::MatrixXd A = normalMatrix(J);
     const int dof = std::max(1, pb.rows - pb.n());
     const double s2 = e.cost / dof;
     const Eigen::MatrixXd cov = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n())) * s2;
@@ -951,24 +965,34 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
     std::array<DistortionModel, 2> models{DistortionModel::PerAxisRadial, DistortionModel::Brown};
     std::array<Result<Solution>, 2> full{Result<Solution>(makeError("")),
                                         Result<Solution>(makeError(""))};
+    // Both models' full fits and every fold's fit are independent: they run on all cores, each
+    // into its own slot, and are combined in a fixed order (the choice does not depend on the
+    // thread count). Folds are by view index, so every fold keeps views across the whole image.
+    const int per_model = folds + 1; // the folds, then the full fit
+    std::vector<double> held_out(std::size_t(2 * per_model), -1.0);
+    parallelFor(2 * per_model, [&](int task) {
+        const int m = task / per_model, f = task % per_model;
+        RadialFitOptions o = options;
+        o.model = models[std::size_t(m)];
+        if (f == folds) {
+            full[std::size_t(m)] = solve(views, o);
+            return;
+        }
+        std::vector<RadialObservation> train, test;
+        for (std::size_t i = 0; i < views.size(); ++i)
+            (int(i) % folds == f ? test : train).push_back(views[i]);
+        o.min_views = std::min(o.min_views, int(train.size()));
+        auto sol = solve(train, o);
+        if (sol)
+            held_out[std::size_t(task)] = heldOutRms(train, test, *sol, o);
+    });
     for (int m = 0; m < 2; ++m) {
-        options.model = models[std::size_t(m)];
-        full[std::size_t(m)] = solve(views, options);
         if (!full[std::size_t(m)])
             continue;
-        // Folds by view index: every fold keeps views across the whole image.
         double sum = 0.0;
         int counted = 0;
         for (int f = 0; f < folds; ++f) {
-            std::vector<RadialObservation> train, test;
-            for (std::size_t i = 0; i < views.size(); ++i)
-                (int(i) % folds == f ? test : train).push_back(views[i]);
-            RadialFitOptions o = options;
-            o.min_views = std::min(o.min_views, int(train.size()));
-            auto s = solve(train, o);
-            if (!s)
-                continue;
-            const double r = heldOutRms(train, test, *s, o);
+            const double r = held_out[std::size_t(m * per_model + f)];
             if (r >= 0.0) {
                 sum += r * r;
                 ++counted;
