@@ -1,25 +1,6 @@
 # hmanager-cli advise as a user types it: a search over the field, given placements ranked by
 # their coverage, and one-line errors on bad input. Variables: CLI.
-function(run expect_ok)
-    execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-    if(expect_ok AND NOT rc EQUAL 0)
-        message(FATAL_ERROR "expected success: ${ARGN}\nexit ${rc}\n${out}\n${err}")
-    endif()
-    if(NOT expect_ok AND rc EQUAL 0)
-        message(FATAL_ERROR "expected failure: ${ARGN}\n${out}\n${err}")
-    endif()
-    set(last_out "${out}" PARENT_SCOPE)
-    set(last_err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_error_mentioning text)
-    string(STRIP "${last_err}" e)
-    string(FIND "${e}" "\n" nl)
-    string(FIND "${e}" "${text}" at)
-    if(e STREQUAL "" OR NOT nl EQUAL -1 OR at EQUAL -1)
-        message(FATAL_ERROR "expected a one-line error mentioning '${text}', got:\n${last_err}")
-    endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_test_lib.cmake)
 
 run(TRUE ${CLI} advise --help)
 string(FIND "${last_out}" "Usage: hmanager-cli advise" at)

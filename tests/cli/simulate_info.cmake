@@ -3,25 +3,7 @@
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
-function(run expect_ok)
-    execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-    if(expect_ok AND NOT rc EQUAL 0)
-        message(FATAL_ERROR "expected success: ${ARGN}\nexit ${rc}\n${out}\n${err}")
-    endif()
-    if(NOT expect_ok AND rc EQUAL 0)
-        message(FATAL_ERROR "expected failure: ${ARGN}\n${out}\n${err}")
-    endif()
-    set(last_out "${out}" PARENT_SCOPE)
-    set(last_err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_one_line_error)
-    string(STRIP "${last_err}" e)
-    string(FIND "${e}" "\n" nl)
-    if(e STREQUAL "" OR NOT nl EQUAL -1)
-        message(FATAL_ERROR "expected a one-line reason on stderr, got:\n${last_err}")
-    endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_test_lib.cmake)
 
 # Help of every command.
 run(TRUE ${CLI} --help)
