@@ -431,6 +431,7 @@ struct TruthCorner {
     double width_px = 0.0;
     double angle_deg = 0.0; ///< between the arms in the image
     bool in_view = false;   ///< in the frame, unoccluded, both arms showing paint
+    bool clear = false;     ///< no robot, goal or ball within 40 px
     bool expected = false;  ///< in view and within the junction detector's reach
 };
 
@@ -488,8 +489,10 @@ std::vector<TruthPost> truthPosts(const FieldModel &field, const TruthFrame &f)
 
 // L junctions of the truth projected through the true camera. One is in view when it is in the
 // frame with room for the arms around it (25 px margin), it is not occluded and both arms show
-// paint at 150 and 300 mm from it. It counts for recall when, in addition, its paint is at least
-// 5.5 px wide across both arms and its arms are at least 25 degrees apart in the image: the
+// paint at 150 and 300 mm from it. It counts for recall when, in addition, no robot, goal or ball
+// lies within 40 px of it (the detector rejects junctions with such clutter beside them by
+// design), its paint is at least 5.5 px wide across both arms and its arms are at least 25
+// degrees apart in the image: the
 // junction detector (corner_detector.h) fits edge profiles across the paint and separates two
 // lines by their directions, and does not find thinner or more grazing corners reliably (corners
 // beyond ~2-3 m, or seen along a line). Precision counts every accepted corner, near or far.
@@ -527,8 +530,20 @@ std::vector<TruthCorner> truthCorners(const FieldModel &field, const TruthFrame 
                 unoccluded = unoccluded || labelAt(f.labels, t.pixel + Eigen::Vector2d(du, dv)) == Label::Line;
         if (arm_px.size() == 2)
             t.angle_deg = radToDeg(std::acos(std::clamp(arm_px[0].dot(arm_px[1]), -1.0, 1.0)));
+        // The junction detector rejects junctions with a robot, goal or ball beside them (a
+        // white object there makes corner-like paint): such corners are not expected either.
+        bool clutter = false;
+        for (int dv = -40; dv <= 40 && !clutter; dv += 2)
+            for (int du = -40; du <= 40 && !clutter; du += 2) {
+                if (du * du + dv * dv > 40 * 40)
+                    continue;
+                const Eigen::Vector2d q = t.pixel + Eigen::Vector2d(du, dv);
+                const Label l = insideFrame(f.labels, q, 0) ? labelAt(f.labels, q) : Label::Field;
+                clutter = l == Label::Robot || l == Label::Ball || l == Label::Goal;
+            }
         t.in_view = insideFrame(f.labels, t.pixel, 25.0) && arms_ok && unoccluded;
-        t.expected = t.in_view && t.width_px >= 5.5 && t.angle_deg >= 25.0;
+        t.clear = !clutter;
+        t.expected = t.in_view && t.clear && t.width_px >= 5.5 && t.angle_deg >= 25.0;
         out.push_back(t);
     }
     return out;
