@@ -172,15 +172,87 @@ Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
 // Undistorted arm points of every view for a lens; NaN where undistortion fails.
 using Undistorted = std::vector<std::array<std::vector<Eigen::Vector2d>, 2>>;
 
-Undistorted undistortArms(const Problem &pb, const CameraModel &model)
+// CameraModel::undistort with Newton started at a nearby ideal pixel: the same pixel's solution
+// under a slightly different lens (a finite-difference column, an LM trial step). It converges to
+// the same root to the same tolerance in one or two steps instead of five or more, and keeps the
+// same checks (valid radius, consistency); false where CameraModel::undistort would fail.
+bool undistortNear(const CameraModel &model, const Eigen::Vector2d &distorted_px,
+                   const Eigen::Vector2d &start_ideal_px, Eigen::Vector2d &out)
 {
+    constexpr int kNewtonIterations = 60;
+    constexpr double kNewtonTolerance = 1e-13;
+    constexpr double kMaxRadius = 4.0;
+    const Intrinsics &in = model.intrinsics();
+    const Distortion &d = model.distortion();
+    const Eigen::Vector2d target((distorted_px.x() - in.u0) / in.fx,
+                                 (distorted_px.y() - in.v0) / in.fy);
+    const bool brown = d.model == DistortionModel::Brown;
+    const std::array<double, 3> &kv = brown ? d.k_u : d.k_v;
+    auto derivative = [&](const std::array<double, 3> &k, double r2) {
+        return brown ? k[0] + 2.0 * k[1] * r2 + 3.0 * k[2] * r2 * r2
+                     : k[0] + 2.0 * k[1] * r2 + 4.0 * k[2] * r2 * r2 * r2;
+    };
+    auto map = [&](const Eigen::Vector2d &q, Eigen::Matrix2d *jac) {
+        const double r2 = q.squaredNorm();
+        const double fu = d.factorU(r2);
+        const double fv = d.factorV(r2);
+        if (jac) {
+            const double dfu = derivative(d.k_u, r2);
+            const double dfv = derivative(kv, r2);
+            *jac << 1.0 + fu + 2.0 * q.x() * q.x() * dfu, 2.0 * q.x() * q.y() * dfu,
+                2.0 * q.x() * q.y() * dfv, 1.0 + fv + 2.0 * q.y() * q.y() * dfv;
+        }
+        return Eigen::Vector2d(q.x() * (1.0 + fu), q.y() * (1.0 + fv));
+    };
+    Eigen::Vector2d q((start_ideal_px.x() - in.u0) / in.fx, (start_ideal_px.y() - in.v0) / in.fy);
+    bool converged = false;
+    for (int it = 0; it < kNewtonIterations; ++it) {
+        Eigen::Matrix2d jac;
+        const Eigen::Vector2d value = map(q, &jac);
+        const double det = jac.determinant();
+        if (!(det > 0.0))
+            break;
+        const Eigen::Vector2d step = jac.inverse() * (value - target);
+        q -= step;
+        if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || q.norm() > kMaxRadius)
+            break;
+        if (step.norm() < kNewtonTolerance * (1.0 + q.norm())) {
+            converged = true;
+            break;
+        }
+    }
+    if (!converged || q.norm() > model.validRadius())
+        return false;
+    if ((map(q, nullptr) - target).norm() * std::max(in.fx, in.fy) > 1e-7)
+        return false;
+    out = Eigen::Vector2d(in.u0 + in.fx * q.x(), in.v0 + in.fy * q.y());
+    return true;
+}
+
+// With start (the same points undistorted under a nearby lens), Newton starts from there.
+Undistorted undistortArms(const Problem &pb, const CameraModel &model,
+                          const Undistorted *start = nullptr)
+{
+    const Eigen::Vector2d invalid(std::nan(""), std::nan(""));
+    const bool none = model.distortion().model == DistortionModel::None;
     Undistorted u(pb.arms.size());
     for (std::size_t v = 0; v < pb.arms.size(); ++v) {
         for (int k = 0; k < 2; ++k) {
-            for (const Eigen::Vector2d &m : pb.arms[v][std::size_t(k)]) {
+            const auto &pts = pb.arms[v][std::size_t(k)];
+            auto &out = u[v][std::size_t(k)];
+            out.reserve(pts.size());
+            for (std::size_t j = 0; j < pts.size(); ++j) {
+                const Eigen::Vector2d &m = pts[j];
+                const Eigen::Vector2d *s0 = start && !none ? &(*start)[v][std::size_t(k)][j] : nullptr;
+                if (s0 && std::isfinite(s0->x()) && std::isfinite(s0->y())) {
+                    Eigen::Vector2d x;
+                    if (undistortNear(model, m, *s0, x)) {
+                        out.push_back(x);
+                        continue;
+                    }
+                }
                 auto x = model.undistort(m);
-                u[v][std::size_t(k)].push_back(
-                    x ? *x : Eigen::Vector2d(std::nan(""), std::nan("")));
+                out.push_back(x ? *x : invalid);
             }
         }
     }
@@ -264,11 +336,11 @@ struct Evaluation {
     double cost = 0.0;
 };
 
-Evaluation evaluate(const Problem &pb, const Eigen::VectorXd &p)
+Evaluation evaluate(const Problem &pb, const Eigen::VectorXd &p, const Undistorted *start = nullptr)
 {
     Evaluation e;
     e.model = modelFrom(pb, p);
-    e.und = undistortArms(pb, e.model);
+    e.und = undistortArms(pb, e.model, start);
     e.r = residuals(pb, p, e.model, e.und);
     e.cost = e.r.squaredNorm();
     return e;
@@ -302,7 +374,7 @@ Eigen::MatrixXd jacobian(const Problem &pb, const Eigen::VectorXd &p, const Eval
         Eigen::VectorXd q = p;
         q[j] += h;
         if (j < first_sweep) {
-            const Evaluation e = evaluate(pb, q);
+            const Evaluation e = evaluate(pb, q, &at.und);
             J.col(long(c)) = (e.r - at.r) / h;
             continue;
         }
@@ -369,7 +441,7 @@ LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::ve
             Eigen::VectorXd q = p;
             for (std::size_t c = 0; c < free.size(); ++c)
                 q[free[c]] += delta[long(c)];
-            Evaluation e = evaluate(pb, q);
+            Evaluation e = evaluate(pb, q, &cur.und);
             if (std::isfinite(e.cost) && e.cost < cur.cost) {
                 decrease = (cur.cost - e.cost) / std::max(cur.cost, 1e-300);
                 p = q;
