@@ -360,13 +360,47 @@ double stepFor(const Problem &pb, int j, double value)
 }
 
 // Forward-difference Jacobian of the free columns, exploiting that sweep and view parameters only
-// move their own views' rows.
-Eigen::MatrixXd jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation &at,
-                         const std::vector<int> &free)
+// move their own views' rows. Stored by view: a view's rows depend only on the pinhole and lens
+// columns, its sweep's columns and its own two corrections, so each view keeps a dense block of
+// just those columns; the prior rows (one per sweep / view term, one per lens term) apart.
+struct Jacobian {
+    std::vector<std::vector<int>> cols;  // per view: its columns (indices into free), ascending
+    std::vector<Eigen::MatrixXd> blocks; // per view: its rows x its columns
+    Eigen::MatrixXd prior;               // the rows after the views' x free
+};
+
+int viewRowCount(const Problem &pb, int v)
 {
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(pb.rows, long(free.size()));
+    return (v + 1 < int(pb.views->size()) ? pb.row_of[std::size_t(v + 1)] : pb.view_rows) -
+           pb.row_of[std::size_t(v)];
+}
+
+Jacobian jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation &at,
+                  const std::vector<int> &free)
+{
+    const int views = int(pb.views->size());
     const int first_sweep = pb.sweepIndex(0);
     const int first_view = pb.viewIndex(0);
+    Jacobian J;
+    J.cols.resize(std::size_t(views));
+    J.blocks.resize(std::size_t(views));
+    J.prior = Eigen::MatrixXd::Zero(pb.rows - pb.view_rows, long(free.size()));
+    // Column c's position in each view's block (-1: the column does not touch the view).
+    std::vector<std::vector<int>> local(std::size_t(views), std::vector<int>(free.size(), -1));
+    for (int v = 0; v < views; ++v) {
+        for (std::size_t c = 0; c < free.size(); ++c) {
+            const int j = free[c];
+            const bool touches =
+                j < first_sweep ||
+                (j < first_view && (j - first_sweep) / kSweepParams == pb.sweep_of[std::size_t(v)]) ||
+                (j >= first_view && (j - first_view) / kViewParams == v);
+            if (touches) {
+                local[std::size_t(v)][c] = int(J.cols[std::size_t(v)].size());
+                J.cols[std::size_t(v)].push_back(int(c));
+            }
+        }
+        J.blocks[std::size_t(v)].resize(viewRowCount(pb, v), long(J.cols[std::size_t(v)].size()));
+    }
     std::vector<double> buf;
     for (std::size_t c = 0; c < free.size(); ++c) {
         const int j = free[c];
@@ -375,42 +409,69 @@ Eigen::MatrixXd jacobian(const Problem &pb, const Eigen::VectorXd &p, const Eval
         q[j] += h;
         if (j < first_sweep) {
             const Evaluation e = evaluate(pb, q, &at.und);
-            J.col(long(c)) = (e.r - at.r) / h;
+            for (int v = 0; v < views; ++v) {
+                const int row = pb.row_of[std::size_t(v)];
+                Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
+                B.col(local[std::size_t(v)][c]) = (e.r.segment(row, B.rows()) - at.r.segment(row, B.rows())) / h;
+            }
+            const long tail = pb.rows - pb.view_rows;
+            J.prior.col(long(c)) = (e.r.tail(tail) - at.r.tail(tail)) / h;
             continue;
         }
-        std::vector<int> touched;
-        if (j >= first_view) {
-            touched.push_back((j - first_view) / kViewParams);
-        } else {
-            const int s = (j - first_sweep) / kSweepParams;
-            for (int v = 0; v < int(pb.views->size()); ++v)
-                if (pb.sweep_of[std::size_t(v)] == s)
-                    touched.push_back(v);
-        }
-        for (int v : touched) {
+        for (int v = 0; v < views; ++v) {
+            const int lc = local[std::size_t(v)][c];
+            if (lc < 0)
+                continue;
             const int row = pb.row_of[std::size_t(v)];
-            const int len = (v + 1 < int(pb.views->size()) ? pb.row_of[std::size_t(v + 1)]
-                                                            : pb.view_rows) - row;
+            const int len = viewRowCount(pb, v);
             buf.assign(std::size_t(len), 0.0);
             viewResiduals(pb, q, at.model, at.und, v, buf.data());
+            Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
             for (int i = 0; i < len; ++i)
-                J(row + i, long(c)) = (buf[std::size_t(i)] - at.r[row + i]) / h;
+                B(i, lc) = (buf[std::size_t(i)] - at.r[row + i]) / h;
         }
-        J(pb.view_rows + (j - first_sweep), long(c)) = 1.0 / priorSigma(pb, j);
+        J.prior(j - first_sweep, long(c)) = 1.0 / priorSigma(pb, j);
     }
     return J;
 }
 
-// J^T J (and J^T r) through a sparse copy of J: a view's pose columns touch only that view's rows,
-// so nearly all of J is zero, and the dense product was most of a fit's time.
-Eigen::MatrixXd normalMatrix(const Eigen::MatrixXd &J, const Eigen::VectorXd *r = nullptr,
+// J^T J (and J^T r) block by block: each view's block product lands on its columns; the prior
+// rows have one or two non-zeros each.
+Eigen::MatrixXd normalMatrix(const Problem &pb, const Jacobian &J, const Eigen::VectorXd *r = nullptr,
                              Eigen::VectorXd *g = nullptr)
 {
-    const Eigen::SparseMatrix<double> S = J.sparseView();
-    const Eigen::SparseMatrix<double> St = S.transpose();
+    const long n = J.prior.cols();
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
     if (r && g)
-        *g = St * *r;
-    return Eigen::MatrixXd(St * S);
+        *g = Eigen::VectorXd::Zero(n);
+    Eigen::MatrixXd M;
+    for (std::size_t v = 0; v < J.blocks.size(); ++v) {
+        const Eigen::MatrixXd &B = J.blocks[v];
+        const std::vector<int> &cols = J.cols[v];
+        M.noalias() = B.transpose() * B;
+        for (std::size_t a = 0; a < cols.size(); ++a)
+            for (std::size_t b = 0; b < cols.size(); ++b)
+                A(cols[a], cols[b]) += M(long(a), long(b));
+        if (r && g) {
+            const Eigen::VectorXd gv = B.transpose() * r->segment(pb.row_of[v], B.rows());
+            for (std::size_t a = 0; a < cols.size(); ++a)
+                (*g)[cols[a]] += gv[long(a)];
+        }
+    }
+    std::vector<long> nz;
+    for (long i = 0; i < J.prior.rows(); ++i) {
+        nz.clear();
+        for (long c = 0; c < n; ++c)
+            if (J.prior(i, c) != 0.0)
+                nz.push_back(c);
+        for (long a : nz) {
+            for (long b : nz)
+                A(a, b) += J.prior(i, a) * J.prior(i, b);
+            if (r && g)
+                (*g)[a] += J.prior(i, a) * (*r)[pb.view_rows + i];
+        }
+    }
+    return A;
 }
 
 struct LmResult {
@@ -428,9 +489,9 @@ LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::ve
     res.stop = "iteration limit";
     for (int it = 0; it < max_iterations; ++it) {
         res.iterations = it + 1;
-        const Eigen::MatrixXd J = jacobian(pb, p, cur, free);
+        const Jacobian J = jacobian(pb, p, cur, free);
         Eigen::VectorXd g;
-        const Eigen::MatrixXd A = normalMatrix(J, &cur.r, &g);
+        const Eigen::MatrixXd A = normalMatrix(pb, J, &cur.r, &g);
         Eigen::VectorXd diag = A.diagonal().cwiseMax(1e-12);
         bool accepted = false;
         double decrease = 0.0;
@@ -787,8 +848,8 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     fit.distortion = model.distortion();
 
     // Covariance from the Jacobian at the solution, scaled by the residual variance.
-    const Eigen::MatrixXd J = jacobian(pb, p, e, all);
-    const Eigen::MatrixXd A = normalMatrix(J);
+    const Jacobian J = jacobian(pb, p, e, all);
+    const Eigen::MatrixXd A = normalMatrix(pb, J);
     const int dof = std::max(1, pb.rows - pb.n());
     const double s2 = e.cost / dof;
     const Eigen::MatrixXd cov = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n())) * s2;
