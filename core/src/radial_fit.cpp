@@ -176,8 +176,12 @@ using Undistorted = std::vector<std::array<std::vector<Eigen::Vector2d>, 2>>;
 // under a slightly different lens (a finite-difference column, an LM trial step). It converges to
 // the same root to the same tolerance in one or two steps instead of five or more, and keeps the
 // same checks (valid radius, consistency); false where CameraModel::undistort would fail.
+// single_step: one Newton step only, for a finite-difference column, where the lens differs from
+// the start's by the difference step h: the start is within O(h) of the root, one step within
+// O(h^2), far below what the difference quotient resolves.
 bool undistortNear(const CameraModel &model, const Eigen::Vector2d &distorted_px,
-                   const Eigen::Vector2d &start_ideal_px, Eigen::Vector2d &out)
+                   const Eigen::Vector2d &start_ideal_px, Eigen::Vector2d &out,
+                   bool single_step = false)
 {
     constexpr int kNewtonIterations = 60;
     constexpr double kNewtonTolerance = 1e-13;
@@ -216,6 +220,12 @@ bool undistortNear(const CameraModel &model, const Eigen::Vector2d &distorted_px
         q -= step;
         if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || q.norm() > kMaxRadius)
             break;
+        if (single_step) {
+            if (q.norm() > model.validRadius())
+                return false;
+            out = Eigen::Vector2d(in.u0 + in.fx * q.x(), in.v0 + in.fy * q.y());
+            return true;
+        }
         if (step.norm() < kNewtonTolerance * (1.0 + q.norm())) {
             converged = true;
             break;
@@ -231,7 +241,7 @@ bool undistortNear(const CameraModel &model, const Eigen::Vector2d &distorted_px
 
 // With start (the same points undistorted under a nearby lens), Newton starts from there.
 Undistorted undistortArms(const Problem &pb, const CameraModel &model,
-                          const Undistorted *start = nullptr)
+                          const Undistorted *start = nullptr, bool single_step = false)
 {
     const Eigen::Vector2d invalid(std::nan(""), std::nan(""));
     const bool none = model.distortion().model == DistortionModel::None;
@@ -246,7 +256,7 @@ Undistorted undistortArms(const Problem &pb, const CameraModel &model,
                 const Eigen::Vector2d *s0 = start && !none ? &(*start)[v][std::size_t(k)][j] : nullptr;
                 if (s0 && std::isfinite(s0->x()) && std::isfinite(s0->y())) {
                     Eigen::Vector2d x;
-                    if (undistortNear(model, m, *s0, x)) {
+                    if (undistortNear(model, m, *s0, x, single_step)) {
                         out.push_back(x);
                         continue;
                     }
@@ -300,14 +310,17 @@ void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraMode
     for (int k = 0; k < 2; ++k) {
         const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
         const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
+        // The ideal arm line (as footOnLine, once per arm).
+        const Eigen::Vector2d &a = pr.corner;
+        const Eigen::Vector2d d = (pr.arm_point[std::size_t(k)] - a).normalized();
+        const Eigen::Vector2d normal(-d.y(), d.x());
         for (std::size_t j = 0; j < pts.size(); ++j, ++i) {
             const Eigen::Vector2d &x = und[std::size_t(v)][std::size_t(k)][j];
             if (!std::isfinite(x.x())) {
                 out[i] = kInvalidResidual;
                 continue;
             }
-            Eigen::Vector2d foot, normal;
-            footOnLine(x, pr.corner, pr.arm_point[std::size_t(k)], foot, normal);
+            const Eigen::Vector2d foot = a + d * d.dot(x - a);
             out[i] = pb.arm_weight[std::size_t(v)][std::size_t(k)][j] *
                      normal.dot(pts[j] - model.distort(foot)) / sa;
         }
@@ -336,11 +349,12 @@ struct Evaluation {
     double cost = 0.0;
 };
 
-Evaluation evaluate(const Problem &pb, const Eigen::VectorXd &p, const Undistorted *start = nullptr)
+Evaluation evaluate(const Problem &pb, const Eigen::VectorXd &p, const Undistorted *start = nullptr,
+                    bool single_step = false)
 {
     Evaluation e;
     e.model = modelFrom(pb, p);
-    e.und = undistortArms(pb, e.model, start);
+    e.und = undistortArms(pb, e.model, start, single_step);
     e.r = residuals(pb, p, e.model, e.und);
     e.cost = e.r.squaredNorm();
     return e;
@@ -408,7 +422,7 @@ Jacobian jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation 
         Eigen::VectorXd q = p;
         q[j] += h;
         if (j < first_sweep) {
-            const Evaluation e = evaluate(pb, q, &at.und);
+            const Evaluation e = evaluate(pb, q, &at.und, true);
             for (int v = 0; v < views; ++v) {
                 const int row = pb.row_of[std::size_t(v)];
                 Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
