@@ -494,11 +494,13 @@ struct LmResult {
 };
 
 // Levenberg-Marquardt over the free parameters, Marquardt's diagonal scaling.
+// hint: arm points undistorted under a nearby lens, to start Newton from (empty: none); on return
+// the points undistorted at the final p.
 LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::vector<int> &free,
-                            int max_iterations)
+                            int max_iterations, Undistorted *hint = nullptr)
 {
     LmResult res;
-    Evaluation cur = evaluate(pb, p);
+    Evaluation cur = evaluate(pb, p, hint && !hint->empty() ? hint : nullptr);
     double lambda = 1e-3;
     res.stop = "iteration limit";
     for (int it = 0; it < max_iterations; ++it) {
@@ -536,15 +538,17 @@ LmResult levenbergMarquardt(const Problem &pb, Eigen::VectorXd &p, const std::ve
             break;
         }
     }
+    if (hint)
+        *hint = std::move(cur.und);
     return res;
 }
 
 // The linear step of the alternation (eq. 1): with poses and pinhole fixed the distortion terms
 // enter linearly; solved by column-pivoting QR on column-scaled rows.
-void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p)
+void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p, const Undistorted *hint = nullptr)
 {
     const CameraModel model = modelFrom(pb, p);
-    const Undistorted und = undistortArms(pb, model);
+    const Undistorted und = undistortArms(pb, model, hint && !hint->empty() ? hint : nullptr);
     const bool brown = pb.options.model == DistortionModel::Brown;
     const double u0 = p[2], v0 = p[3], fx = p[0], fy = p[1];
     auto powers = [&](const Eigen::Vector2d &ideal) {
@@ -816,13 +820,21 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
             no_k.push_back(j);
 
     // Poses first: the placement's heading error alone can put the corner 50 px off.
-    (void)levenbergMarquardt(pb, p, no_k, 20);
-    double cost = evaluate(pb, p).cost;
+    // Every evaluation starts its undistortion at the previous one's solution (same points, a
+    // nearby lens): the same result to Newton's tolerance in fewer steps.
+    Undistorted hint;
+    auto evaluateHere = [&] {
+        Evaluation ev = evaluate(pb, p, hint.empty() ? nullptr : &hint);
+        hint = ev.und;
+        return ev;
+    };
+    (void)levenbergMarquardt(pb, p, no_k, 20, &hint);
+    double cost = evaluateHere().cost;
     int alternations = 0;
     for (; alternations < options.max_alternations; ++alternations) {
-        solveDistortionLinear(pb, p);
-        (void)levenbergMarquardt(pb, p, no_k, 6);
-        const double next = evaluate(pb, p).cost;
+        solveDistortionLinear(pb, p, &hint);
+        (void)levenbergMarquardt(pb, p, no_k, 6, &hint);
+        const double next = evaluateHere().cost;
         const bool falling = next < cost * (1.0 - 1e-6);
         cost = std::min(cost, next);
         if (!falling) {
@@ -832,13 +844,13 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     }
     // With the lens roughly known, traces that left their line stand out; drop them and let the
     // alternation settle again.
-    const int rejected = rejectArmOutliers(pb, evaluate(pb, p));
+    const int rejected = rejectArmOutliers(pb, evaluateHere());
     if (rejected > 0) {
-        cost = evaluate(pb, p).cost;
+        cost = evaluateHere().cost;
         for (int extra = 0; extra < options.max_alternations; ++extra, ++alternations) {
-            solveDistortionLinear(pb, p);
-            (void)levenbergMarquardt(pb, p, no_k, 6);
-            const double next = evaluate(pb, p).cost;
+            solveDistortionLinear(pb, p, &hint);
+            (void)levenbergMarquardt(pb, p, no_k, 6, &hint);
+            const double next = evaluateHere().cost;
             const bool falling = next < cost * (1.0 - 1e-6);
             cost = std::min(cost, next);
             if (!falling)
@@ -850,8 +862,8 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     fit.alternation_iterations = alternations;
     fit.cost_after_alternation = cost;
 
-    const LmResult lm = levenbergMarquardt(pb, p, all, options.max_lm_iterations);
-    const Evaluation e = evaluate(pb, p);
+    const LmResult lm = levenbergMarquardt(pb, p, all, options.max_lm_iterations, &hint);
+    const Evaluation e = evaluateHere();
     fit.cost_after_lm = e.cost;
     fit.lm_iterations = lm.iterations;
     fit.stop_reason = lm.stop;
@@ -1117,8 +1129,12 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
     // thread count). Folds are by view index, so every fold keeps views across the whole image.
     const int per_model = folds + 1; // the folds, then the full fit
     std::vector<double> held_out(std::size_t(2 * per_model), -1.0);
-    parallelFor(2 * per_model, [&](int task) {
-        const int m = task / per_model, f = task % per_model;
+    // The two full fits (the longest) are handed out first, so that no core is left with one of
+    // them at the end; the slots, and so the results, do not depend on that order.
+    parallelFor(2 * per_model, [&](int order) {
+        const int m = order < 2 ? order : (order - 2) / folds;
+        const int f = order < 2 ? folds : (order - 2) % folds;
+        const int task = m * per_model + f;
         RadialFitOptions o = options;
         o.model = models[std::size_t(m)];
         if (f == folds) {
