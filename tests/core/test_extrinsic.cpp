@@ -341,7 +341,7 @@ TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
 
 // Not part of the suite (a few minutes of rendering): the table of docs/extrinsic.md, "Over
 // random robots". Run with
-//   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic \
+//   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic
 //     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProfileAccuracyOverRandomRobots'
 // HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run.
 TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
