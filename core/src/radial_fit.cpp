@@ -373,6 +373,29 @@ double stepFor(const Problem &pb, int j, double value)
     return (k >= 5 && k <= 7) ? 1e-3 : 1e-7;
 }
 
+// Jacobian of CameraModel::distort at an ideal pixel (px / px).
+Eigen::Matrix2d distortJacobianPx(const CameraModel &model, const Eigen::Vector2d &ideal_px)
+{
+    const Intrinsics &in = model.intrinsics();
+    const Distortion &dd = model.distortion();
+    const double x = (ideal_px.x() - in.u0) / in.fx;
+    const double y = (ideal_px.y() - in.v0) / in.fy;
+    const double r2 = x * x + y * y;
+    const bool brown = dd.model == DistortionModel::Brown;
+    auto derivative = [&](const std::array<double, 3> &k) {
+        if (dd.model == DistortionModel::None)
+            return 0.0;
+        return brown ? k[0] + 2.0 * k[1] * r2 + 3.0 * k[2] * r2 * r2
+                     : k[0] + 2.0 * k[1] * r2 + 4.0 * k[2] * r2 * r2 * r2;
+    };
+    const double fu = dd.factorU(r2), fv = dd.factorV(r2);
+    const double dfu = derivative(dd.k_u), dfv = derivative(brown ? dd.k_u : dd.k_v);
+    Eigen::Matrix2d jac;
+    jac << 1.0 + fu + 2.0 * x * x * dfu, 2.0 * x * y * dfu * in.fx / in.fy,
+        2.0 * x * y * dfv * in.fy / in.fx, 1.0 + fv + 2.0 * y * y * dfv;
+    return jac;
+}
+
 // Forward-difference Jacobian of the free columns, exploiting that sweep and view parameters only
 // move their own views' rows. Stored by view: a view's rows depend only on the pinhole and lens
 // columns, its sweep's columns and its own two corrections, so each view keeps a dense block of
@@ -432,19 +455,99 @@ Jacobian jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation 
             J.prior.col(long(c)) = (e.r.tail(tail) - at.r.tail(tail)) / h;
             continue;
         }
-        for (int v = 0; v < views; ++v) {
-            const int lc = local[std::size_t(v)][c];
-            if (lc < 0)
-                continue;
-            const int row = pb.row_of[std::size_t(v)];
-            const int len = viewRowCount(pb, v);
-            buf.assign(std::size_t(len), 0.0);
-            viewResiduals(pb, q, at.model, at.und, v, buf.data());
-            Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
-            for (int i = 0; i < len; ++i)
-                B(i, lc) = (buf[std::size_t(i)] - at.r[row + i]) / h;
-        }
         J.prior(j - first_sweep, long(c)) = 1.0 / priorSigma(pb, j);
+    }
+    // Sweep and view columns move a view's rows only through its prediction (the ideal corner,
+    // arm probe points and landmarks; the lens and the undistorted arm points stay): per view the
+    // residuals' derivatives with respect to the prediction, once, then per column the difference
+    // quotient of the (cheap) prediction through them. Where a prediction fails or a landmark
+    // leaves the camera, the residuals' own difference quotient as before.
+    for (int v = 0; v < views; ++v) {
+        const std::vector<int> &cols = J.cols[std::size_t(v)];
+        if (std::none_of(cols.begin(), cols.end(), [&](int c) { return free[std::size_t(c)] >= first_sweep; }))
+            continue;
+        const RadialObservation &o = (*pb.views)[std::size_t(v)];
+        const int row = pb.row_of[std::size_t(v)];
+        const int len = viewRowCount(pb, v);
+        const Prediction pr0 = predict(pb, p, v);
+        const std::size_t nl = o.landmarks.size();
+        // Per row: derivative by (corner, probe point of the row's arm) or (landmark), 1x4 / 2x2.
+        Eigen::Matrix2d dcorner = Eigen::Matrix2d::Zero();
+        std::vector<Eigen::Matrix2d> dland(nl, Eigen::Matrix2d::Zero());
+        std::vector<Eigen::Matrix<double, 1, 4>> darm;
+        if (pr0.ok) {
+            dcorner = -distortJacobianPx(at.model, pr0.corner) / pb.corner_sigma[std::size_t(v)];
+            for (std::size_t l = 0; l < nl; ++l)
+                if (std::isfinite(pr0.landmarks[l].x()))
+                    dland[l] = -distortJacobianPx(at.model, pr0.landmarks[l]) /
+                               std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+            for (int k = 0; k < 2; ++k) {
+                const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
+                const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
+                const Eigen::Vector2d &a = pr0.corner;
+                const Eigen::Vector2d ba = pr0.arm_point[std::size_t(k)] - a;
+                const double L = ba.norm();
+                const Eigen::Vector2d d = ba / L;
+                const Eigen::Vector2d n(-d.y(), d.x());
+                const Eigen::Matrix2d P = Eigen::Matrix2d::Identity() - d * d.transpose();
+                for (std::size_t jj = 0; jj < pts.size(); ++jj) {
+                    Eigen::Matrix<double, 1, 4> g4 = Eigen::Matrix<double, 1, 4>::Zero();
+                    const Eigen::Vector2d &x = at.und[std::size_t(v)][std::size_t(k)][jj];
+                    const double w = pb.arm_weight[std::size_t(v)][std::size_t(k)][jj];
+                    if (std::isfinite(x.x()) && w != 0.0) {
+                        // r = w n.(m - D(f)) / sa, f = a + d t, t = d.(x - a), d = (b-a)/|b-a|.
+                        const double t = d.dot(x - a);
+                        const Eigen::Vector2d f = a + d * t;
+                        const Eigen::Vector2d e = pts[jj] - at.model.distort(f);
+                        const Eigen::Vector2d g = distortJacobianPx(at.model, f).transpose() * n;
+                        const Eigen::Vector2d hv =
+                            Eigen::Vector2d(e.y(), -e.x()) - t * g - g.dot(d) * (x - a);
+                        const Eigen::RowVector2d db = hv.transpose() * P / L;
+                        const Eigen::RowVector2d da = -g.transpose() * P - db;
+                        g4 << da, db;
+                        g4 *= w / sa;
+                    }
+                    darm.push_back(g4);
+                }
+            }
+        }
+        Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
+        for (std::size_t lc = 0; lc < cols.size(); ++lc) {
+            const int c = cols[lc];
+            const int j = free[std::size_t(c)];
+            if (j < first_sweep)
+                continue;
+            const double h = stepFor(pb, j, p[j]);
+            Eigen::VectorXd q = p;
+            q[j] += h;
+            const Prediction pr = predict(pb, q, v);
+            bool smooth = pr0.ok && pr.ok;
+            for (std::size_t l = 0; l < nl && smooth; ++l)
+                smooth = std::isfinite(pr.landmarks[l].x()) == std::isfinite(pr0.landmarks[l].x());
+            if (!smooth) {
+                buf.assign(std::size_t(len), 0.0);
+                viewResiduals(pb, q, at.model, at.und, v, buf.data());
+                for (int i = 0; i < len; ++i)
+                    B(i, long(lc)) = (buf[std::size_t(i)] - at.r[row + i]) / h;
+                continue;
+            }
+            const Eigen::Vector2d dc = (pr.corner - pr0.corner) / h;
+            B.block<2, 1>(0, long(lc)) = dcorner * dc;
+            int i = 2;
+            for (std::size_t l = 0; l < nl; ++l, i += 2)
+                B.block<2, 1>(i, long(lc)) =
+                    std::isfinite(pr0.landmarks[l].x())
+                        ? Eigen::Vector2d(dland[l] * ((pr.landmarks[l] - pr0.landmarks[l]) / h))
+                        : Eigen::Vector2d::Zero();
+            std::size_t m = 0;
+            for (int k = 0; k < 2; ++k) {
+                Eigen::Matrix<double, 4, 1> d4;
+                d4 << dc, (pr.arm_point[std::size_t(k)] - pr0.arm_point[std::size_t(k)]) / h;
+                const std::size_t count = pb.arms[std::size_t(v)][std::size_t(k)].size();
+                for (std::size_t jj = 0; jj < count; ++jj, ++i, ++m)
+                    B(i, long(lc)) = (darm[m] * d4).value();
+            }
+        }
     }
     return J;
 }
