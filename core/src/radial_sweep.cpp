@@ -1,5 +1,7 @@
 #include "hm/core/radial_sweep.h"
 
+#include "hm/core/parallel.h"
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -233,17 +235,22 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
                          ": no L corner of the field is in view of the first (centred) frame");
     m.corner = *target;
 
-    std::vector<std::vector<DetectedJunction>> detections;
+    // Frames are loaded and searched on all cores, each into its own slot (the same result
+    // whatever the thread count); problems are then reported in frame order.
+    std::vector<std::vector<DetectedJunction>> detections(frames.size());
+    std::vector<std::string> load_errors(frames.size());
+    parallelFor(int(frames.size()), [&](int i) {
+        auto bgr = set.loadBgr(*frames[std::size_t(i)]);
+        if (!bgr)
+            load_errors[std::size_t(i)] = frames[std::size_t(i)]->file + ": " + bgr.message();
+        else
+            detections[std::size_t(i)] = detectJunctions(*bgr);
+    });
     std::vector<CornerPrediction> predictions;
-    for (const FrameInfo *f : frames) {
-        auto bgr = set.loadBgr(*f);
-        if (!bgr) {
-            m.problems.push_back(f->file + ": " + bgr.message());
-            detections.emplace_back();
-        } else {
-            detections.push_back(detectJunctions(*bgr));
-        }
-        predictions.push_back(predictCorner(viewOf(*f), f->placement->placement, m.corner));
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        if (!load_errors[i].empty())
+            m.problems.push_back(load_errors[i]);
+        predictions.push_back(predictCorner(viewOf(*frames[i]), frames[i]->placement->placement, m.corner));
     }
     const std::vector<int> match = trackCorner(detections, predictions);
     for (std::size_t v = 0; v < frames.size(); ++v) {
