@@ -4,7 +4,6 @@
 #include "hm/core/parallel.h"
 
 #include <Eigen/Dense>
-#include <Eigen/Sparse>
 
 #include <algorithm>
 #include <cmath>
