@@ -12,6 +12,7 @@
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
 #include "hm/core/yuyv.h"
+#include "real_nao_frames.h"
 
 #include <gtest/gtest.h>
 
@@ -678,22 +679,8 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
 
 namespace {
 
-const std::string kRealDir = std::string(HM_TEST_DATA_DIR) + "/nao-v6-uva";
-
-std::optional<HeadAngles> readRealHead(const std::string &csv)
-{
-    std::ifstream in(csv);
-    std::string header, values;
-    if (!std::getline(in, header) || !std::getline(in, values))
-        return std::nullopt;
-    std::vector<std::string> cells;
-    std::stringstream ss(values);
-    for (std::string cell; std::getline(ss, cell, ',');)
-        cells.push_back(cell);
-    if (cells.size() < 5)
-        return std::nullopt;
-    return HeadAngles{std::stod(cells[4]), std::stod(cells[2])}; // headyawsens, headpitchsens
-}
+using hmtest::readRealHead;
+const std::string kRealDir = hmtest::realNaoDir();
 
 } // namespace
 

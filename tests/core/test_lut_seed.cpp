@@ -8,6 +8,7 @@
 #include "hm/core/segmentation.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
+#include "real_nao_frames.h"
 
 #include <gtest/gtest.h>
 
@@ -182,23 +183,8 @@ TEST(LutSeed, SeededTablePlusFiveClicksGetsFieldAndLinePixelsRight)
 
 namespace {
 
-const std::string kRealDir = std::string(HM_TEST_DATA_DIR) + "/nao-v6-uva";
-
-// Head angles (sensor readings) from a point's record.csv.
-std::optional<HeadAngles> readHead(const std::string &csv)
-{
-    std::ifstream in(csv);
-    std::string header, values;
-    if (!std::getline(in, header) || !std::getline(in, values))
-        return std::nullopt;
-    std::vector<std::string> cells;
-    std::stringstream ss(values);
-    for (std::string cell; std::getline(ss, cell, ',');)
-        cells.push_back(cell);
-    if (cells.size() < 5)
-        return std::nullopt;
-    return HeadAngles{std::stod(cells[4]), std::stod(cells[2])}; // headyawsens, headpitchsens
-}
+using hmtest::readRealHead;
+const std::string kRealDir = hmtest::realNaoDir();
 
 struct RealFrame {
     std::string name;
@@ -211,7 +197,7 @@ std::vector<RealFrame> realFrames()
     std::vector<RealFrame> out;
     for (int point = 1; point <= 5; ++point) {
         const std::string dir = kRealDir + "/point" + std::to_string(point);
-        auto head = readHead(dir + "/record.csv");
+        auto head = readRealHead(dir + "/record.csv");
         if (!head)
             continue;
         for (CameraId cam : {CameraId::Top, CameraId::Bottom}) {
