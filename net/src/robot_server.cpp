@@ -22,6 +22,7 @@ struct RobotServer::Stream {
     ImageFormat format = ImageFormat::Yuyv;
     QTimer *timer = nullptr; ///< owned by the socket
     bool waiting = false;    ///< a tick found no frame; the next render is sent
+    std::shared_ptr<const SimFrame> last_sent; ///< never the same render twice while moving
 };
 
 struct RobotServer::Connection {
@@ -172,10 +173,21 @@ void RobotServer::onStreamTick(Connection *c, CameraId camera)
     }
     if (auto frame = m_robot->cachedFrame(camera)) {
         s.waiting = false;
+        s.last_sent = frame;
         send(c, m_robot->makeImage(*frame, s.format, 0));
+        return;
+    }
+    // The head moves (or nothing is rendered yet): keep the renderer busy, and send the newest
+    // render this stream has not sent, as a camera delivers at its rate whatever the head does.
+    m_robot->requestRender(camera);
+    auto latest = m_robot->latestFrame(camera);
+    if (latest && latest != s.last_sent &&
+        (!s.last_sent || latest->capture_s > s.last_sent->capture_s)) {
+        s.waiting = false;
+        s.last_sent = latest;
+        send(c, m_robot->makeImage(*latest, s.format, 0));
     } else {
         s.waiting = true;
-        m_robot->requestRender(camera);
     }
 }
 
@@ -193,6 +205,7 @@ void RobotServer::onFrameRendered(CameraId camera, const std::shared_ptr<const S
         Stream &s = c->streams[i];
         if (s.active && s.waiting) {
             s.waiting = false;
+            s.last_sent = frame;
             send(c, m_robot->makeImage(*frame, s.format, 0));
         }
     }

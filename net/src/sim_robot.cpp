@@ -147,6 +147,11 @@ std::shared_ptr<const SimFrame> SimRobot::cachedFrame(CameraId camera)
     return w.cache[w.next++ % w.cache.size()];
 }
 
+std::shared_ptr<const SimFrame> SimRobot::latestFrame(CameraId camera)
+{
+    return worker(camera).latest;
+}
+
 void SimRobot::requestRender(CameraId camera)
 {
     Worker &w = worker(camera);
@@ -203,6 +208,7 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
 {
     Worker &w = worker(camera);
     w.busy = false;
+    w.latest = frame;
     const bool current = m_settled && frame->servo_reading.yaw_rad == m_servo.yaw_rad &&
                          frame->servo_reading.pitch_rad == m_servo.pitch_rad;
     if (current && m_options.noise_variants > 0) {

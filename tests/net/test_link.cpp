@@ -195,6 +195,40 @@ TEST(Link, StreamDeliversFramesOfTheRequestedCameraUntilStopped)
     EXPECT_LE(top, afterStop + 1); // at most one frame that was already on its way
 }
 
+TEST(Link, StreamWhileTheHeadMovesSendsEachRenderOnceWithItsOwnReadings)
+{
+    SimRobot::Options options;
+    options.max_speed_rad_s = 0.3; // a 0.5 rad move takes well over a second
+    Robot r(4, options);
+    RobotClient client;
+    std::vector<Image> frames;
+    bool settled = false;
+    QObject::connect(&client, &RobotClient::imageReceived, [&](const Image &im) {
+        if (!settled)
+            frames.push_back(im);
+    });
+    QObject::connect(&client, &RobotClient::headSettled, [&](const HeadState &) { settled = true; });
+    client.connectToRobot("127.0.0.1", r.server.serverPort());
+    RobotLink link(client);
+    ASSERT_TRUE(link.waitConnected(60000).ok());
+    client.startStream(hm::CameraId::Top, 30.0);
+    ASSERT_TRUE(waitFor([&] { return !frames.empty(); }));
+    const hm::HeadAngles target{0.0, 0.5};
+    frames.clear();
+    client.commandHead(target);
+    ASSERT_TRUE(waitFor([&] { return settled; }));
+    client.stopStream(hm::CameraId::Top);
+    ASSERT_GE(frames.size(), 3u) << "a stream keeps delivering while the head moves";
+    const double noise = r.robot.truth().encoder_noise_rad;
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+        // Each frame is a render of its own moment: capture times only grow, never repeat.
+        EXPECT_GT(frames[i].timestamp_s, frames[i - 1].timestamp_s) << "frame " << i;
+        EXPECT_LE(frames[i].head.pitch_rad, target.pitch_rad + 6 * noise) << "frame " << i;
+    }
+    // The readings travel with the pictures: they follow the head along its way.
+    EXPECT_GT(frames.back().head.pitch_rad, frames.front().head.pitch_rad + 0.1);
+}
+
 TEST(Link, GarbageFromOneClientClosesOnlyThatConnection)
 {
     Robot r;

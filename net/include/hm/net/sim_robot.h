@@ -51,6 +51,9 @@ struct SimFrame {
 /// still the robot keeps up to `noise_variants` renders (different sensor noise) of the current
 /// position and serves them in turn; each served frame gets fresh reading noise and the time it
 /// was served. Moving the head invalidates them. noise_variants = 0 renders every frame afresh.
+/// While the head moves, a stream is served like a camera delivers: the newest finished render
+/// (at most one render period old, with its own readings and capture time), the next render
+/// already running.
 class SimRobot : public QObject
 {
     Q_OBJECT
@@ -78,6 +81,9 @@ public:
 
     /// A frame of the current head position when one is ready, rotating through the variants.
     std::shared_ptr<const SimFrame> cachedFrame(CameraId camera);
+    /// The newest finished render of the camera, at whatever head position it was taken (its
+    /// readings and capture time travel with it); null before the first.
+    std::shared_ptr<const SimFrame> latestFrame(CameraId camera);
     /// Asks for a fresh frame at the current head position; frameRendered follows.
     void requestRender(CameraId camera);
     /// Turns a frame into the wire message: format conversion, fresh reading noise, timestamp.
@@ -102,6 +108,7 @@ private:
         bool busy = false;                  ///< main thread's view: a job is out
         bool again = false;                 ///< requested while busy
         std::deque<std::shared_ptr<const SimFrame>> cache; ///< variants of the current position
+        std::shared_ptr<const SimFrame> latest;             ///< newest render, any position
         std::size_t next = 0;
         std::uint32_t sequence = 0;
     };
