@@ -131,8 +131,30 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
     const int sweep = countPurpose(sets, Purpose::PitchSweep);
     const int offset = countPurpose(sets, Purpose::Offset);
     const int validation = countPurpose(sets, Purpose::Validation);
+    // The colour table: the batch's (--lut), else the set's own (one *.hmlut in its folder).
+    std::optional<ColourLut> own_lut;
+    std::string lut_error;
+    if (!options.lut) {
+        std::vector<fs::path> tables;
+        std::error_code ec;
+        for (const fs::directory_entry &e : fs::directory_iterator(input.path, ec))
+            if (e.is_regular_file() && e.path().extension() == ".hmlut")
+                tables.push_back(e.path());
+        std::sort(tables.begin(), tables.end());
+        if (tables.size() == 1) {
+            auto t = ColourLut::load(tables.front().string());
+            if (t)
+                own_lut = std::move(*t);
+            else
+                lut_error = t.message();
+        } else if (tables.size() > 1) {
+            out.warnings.push_back(input.path + " holds " + std::to_string(tables.size()) +
+                                   " colour tables (*.hmlut); none is used: name one with --lut");
+        }
+    }
+    const ColourLut *lut = options.lut ? &*options.lut : (own_lut ? &*own_lut : nullptr);
     int colour = 0;
-    if (options.lut) {
+    if (lut) {
         colour = countPurpose(sets, Purpose::Colour);
         if (colour == 0)
             colour = out.frames;
@@ -143,11 +165,15 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
         if (progress)
             progress(set_index, stage, std::min(total, done_before + done), total);
     };
+    if (radial == 0 && sweep == 0 && validation == 0 && colour == 0 && !lut_error.empty()) {
+        out.reason = lut_error;
+        return finish();
+    }
     if (radial == 0 && sweep == 0 && validation == 0 && colour == 0) {
         std::string what = offset > 0 ? "offset frames without a pitch sweep to place them"
                                       : "no pitch-sweep, radial-sweep, validation or colour frames";
-        if (!options.lut && countPurpose(sets, Purpose::Colour) > 0)
-            what += " (colour frames need --lut)";
+        if (!lut && countPurpose(sets, Purpose::Colour) > 0)
+            what += " (colour frames need a colour table: --lut, or one *.hmlut in the set's folder)";
         out.reason = input.path + ": nothing to fit: " + what;
         return finish();
     }
@@ -263,9 +289,11 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
     }
 
     // 4. Colour table statistics.
-    if (options.lut) {
+    if (!lut_error.empty())
+        out.fits.push_back({"colour", false, lut_error, 0.0});
+    if (lut) {
         const auto t0 = std::chrono::steady_clock::now();
-        auto st = colourStatistics(sets, *options.lut, [&](int d, int) { report("colour", d); });
+        auto st = colourStatistics(sets, *lut, [&](int d, int) { report("colour", d); });
         out.fits.push_back({"colour", bool(st), st ? "" : st.message(), secondsSince(t0)});
         if (st)
             out.colour = std::move(*st);

@@ -256,6 +256,32 @@ TEST(RefitSet, ColourStatisticsOnAGivenTable)
         EXPECT_NEAR(s.share, s.name == "field" ? 1.0 : 0.0, 1e-12) << s.name;
 }
 
+TEST(RefitSet, UsesTheColourTableInTheSetsFolderAndNamesACorruptOne)
+{
+    TempDir tmp("own_lut");
+    writeSet(tmp.path() / "colour", hm::Purpose::Colour, 2);
+    auto classes = hm::ColourClasses::standard();
+    ASSERT_TRUE(classes) << classes.message();
+    auto lut = hm::ColourLut::create(*classes);
+    ASSERT_TRUE(lut);
+    const auto field = classes->require("field");
+    ASSERT_TRUE(field);
+    lut->setCell(lut->cellIndex(hm::yuvFromBgr(60, 140, 60)), *field);
+    const fs::path table = tmp.path() / "colour" / "table.hmlut";
+    ASSERT_TRUE(lut->save(table.string()));
+    auto in = hm::resolveRefitInputs({(tmp.path() / "colour").string()});
+    ASSERT_TRUE(in);
+    const hm::SetRefit r = hm::refitSet(in->front(), {});
+    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.colour) << "the set's own table is used without --lut";
+    EXPECT_NEAR(r.colour->unknown_share, 0.0, 1e-12);
+
+    std::ofstream(table, std::ios::binary | std::ios::trunc) << "HMLUT garbage";
+    const hm::SetRefit bad = hm::refitSet(in->front(), {});
+    EXPECT_FALSE(bad.ok);
+    EXPECT_NE(bad.reason.find("table.hmlut"), std::string::npos) << bad.reason;
+}
+
 TEST(Report, ShowsStatusFiguresAndComparison)
 {
     hm::SetRefit r;

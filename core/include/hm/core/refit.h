@@ -31,7 +31,9 @@ Result<std::vector<RefitInput>> resolveRefitInputs(const std::vector<std::string
 
 struct RefitOptions {
     std::optional<RobotConfig> base; ///< the robot's configuration the fits start from and keep
-    std::optional<ColourLut> lut;    ///< for the colour statistics; none = no colour statistics
+    /// For the colour statistics of every set; when absent, a set uses the one *.hmlut file in
+    /// its folder (a corrupt one fails the set), and without either has no colour statistics.
+    std::optional<ColourLut> lut;
     std::string tool_version;
     std::string date_utc;            ///< written into every fit's provenance; empty = now
     ExtrinsicOptions extrinsic;
