@@ -3,6 +3,7 @@
 #include "cli_common.h"
 #include "extrinsic_json.h"
 
+#include "hm/core/atomic_file.h"
 #include "hm/core/config_compare.h"
 #include "hm/core/refit.h"
 #include "hm/core/refit_report.h"
@@ -15,8 +16,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
+#include <utility>
 
 namespace fs = std::filesystem;
 
@@ -52,19 +53,9 @@ SetOutput writeOutputs(const hm::SetRefit &r, const fs::path &out_dir, const hm:
         o.config = cfg.string();
     }
     const fs::path report = dir / "report.html";
-    const fs::path tmp = dir / ".report.html.tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << hm::refitReportHtml(r, ro);
-        f.close();
-        if (!f) {
-            o.write_error = "cannot write " + tmp.string();
-            return o;
-        }
-    }
-    fs::rename(tmp, report, ec);
-    if (ec) {
-        o.write_error = "cannot rename " + tmp.string() + " to " + report.string() + ": " + ec.message();
+    const hm::Status written = hm::writeFileAtomically(report.string(), hm::refitReportHtml(r, ro));
+    if (!written) {
+        o.write_error = written.message();
         return o;
     }
     o.report = report.string();
@@ -342,15 +333,11 @@ int runRefit(const QStringList &args)
     summary["sets"] = sets;
     summary["failed"] = failed;
     summary["ok"] = int(results.size()) - failed;
-    {
-        const QByteArray bytes = QJsonDocument(summary).toJson(QJsonDocument::Indented);
-        std::ofstream f(out_dir / "summary.json", std::ios::binary | std::ios::trunc);
-        f.write(bytes.constData(), bytes.size());
-        std::ofstream t(out_dir / "summary.txt", std::ios::binary | std::ios::trunc);
-        t << table;
-        if (!f || !t)
-            return fail("refit", "cannot write the summary into " + qstr(out_dir.string()));
-    }
+    const QByteArray bytes = QJsonDocument(summary).toJson(QJsonDocument::Indented);
+    for (const auto &[file, text] : {std::pair{out_dir / "summary.json", bytes.toStdString()},
+                                     std::pair{out_dir / "summary.txt", table}})
+        if (const hm::Status st = hm::writeFileAtomically(file.string(), text); !st)
+            return fail("refit", qstr(st.message()));
     if (parser.isSet(jsonOpt)) {
         printJson(summary);
     } else {

@@ -1,5 +1,6 @@
 #include "hm/core/robot_config.h"
 
+#include "hm/core/atomic_file.h"
 #include "hm/core/imageset.h"
 
 #include "xml_util.h"
@@ -844,7 +845,7 @@ Status RobotConfig::write(const std::string &path) const
     if (!valid)
         return makeError(path + ": refusing to write an invalid configuration: " +
                          valid.message());
-    return xml::writeFileAtomically(path, toXml());
+    return writeFileAtomically(path, toXml());
 }
 
 // ---- digests ------------------------------------------------------------------------------------
