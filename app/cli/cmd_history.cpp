@@ -1,13 +1,13 @@
 // hmanager-cli history DIR [--robot ID] [--json] [--plot FILE.png]
 #include "cli_common.h"
 
+#include "hm/core/config_compare.h"
 #include "hm/core/config_history.h"
 
 #include <QJsonArray>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -69,8 +69,10 @@ int runHistory(const QStringList &args)
             bool jumped = false;
             auto it = previous.find(v.name);
             if (it != previous.end()) {
-                const double sigma = std::hypot(v.std, it->second.std);
-                jumped = sigma > 0 && std::abs(v.value - it->second.value) > 3.0 * sigma;
+                const hm::ValueChange change{v.name, v.unit, it->second.value, v.value,
+                                             it->second.std, v.std};
+                const auto z = change.zScore();
+                jumped = z && *z > 3.0;
                 if (jumped)
                     moved.append(qstr(v.name));
             }

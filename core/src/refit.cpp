@@ -1,14 +1,13 @@
 #include "hm/core/refit.h"
 
 #include "hm/core/field_model.h"
+#include "hm/core/parallel.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
 #include <set>
-#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -109,7 +108,7 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
             if (!f.ok && out.reason.empty())
                 out.reason = f.reason;
         out.ok = out.reason.empty();
-        return out;
+        return std::move(out); // called once, on the way out
     };
 
     std::vector<ImageSet> sets;
@@ -322,18 +321,13 @@ std::vector<SetRefit> refitBatch(const std::vector<RefitInput> &inputs, const Re
         std::lock_guard<std::mutex> lock(progress_mutex);
         progress(i, stage, done, total);
     };
-    std::atomic<std::size_t> next{0};
-    auto worker = [&]() {
-        for (std::size_t i = next++; i < inputs.size(); i = next++)
-            results[i] = refitSet(inputs[i], o, serial, i);
-    };
-    const int n = std::max(1, std::min<int>(jobs, int(inputs.size())));
-    std::vector<std::thread> threads;
-    for (int t = 1; t < n; ++t)
-        threads.emplace_back(worker);
-    worker();
-    for (std::thread &t : threads)
-        t.join();
+    parallelFor(
+        int(inputs.size()),
+        [&](int i) {
+            const auto k = std::size_t(i);
+            results[k] = refitSet(inputs[k], o, serial, k);
+        },
+        std::max(1, jobs));
     return results;
 }
 

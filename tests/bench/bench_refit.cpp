@@ -25,14 +25,13 @@ struct Session {
     std::string error;
 };
 
-/// Copies the frames of `from` (those `keep` accepts) into `writer`.
-hm::Status append(hm::ImageSetWriter &writer, const hm::ImageSet &from, std::size_t limit,
-                  bool (*keep)(const hm::FrameInfo &))
+/// Copies the first `limit` frames of `from` into `writer`.
+hm::Status append(hm::ImageSetWriter &writer, const hm::ImageSet &from, std::size_t limit)
 {
     std::size_t n = 0;
     for (const hm::FrameInfo &f : from.frames) {
-        if (n >= limit || !keep(f))
-            continue;
+        if (n >= limit)
+            break;
         auto img = from.loadBgr(f);
         if (!img)
             return img.error();
@@ -87,7 +86,7 @@ const Session &session()
                 if (!lens && parts[k].frames.front().purpose == hm::Purpose::RadialSweep)
                     continue;
                 const std::size_t take = std::min(parts[k].frames.size(), 500 - total);
-                if (const hm::Status st = append(*w, parts[k], take, [](const hm::FrameInfo &) { return true; }); !st) {
+                if (const hm::Status st = append(*w, parts[k], take); !st) {
                     out.error = st.message();
                     return out;
                 }
