@@ -23,6 +23,7 @@ struct RobotServer::Stream {
     QTimer *timer = nullptr; ///< owned by the socket
     bool waiting = false;    ///< a tick found no frame; the next render is sent
     std::shared_ptr<const SimFrame> last_sent; ///< never the same render twice while moving
+    double last_time_s = -1.0; ///< capture times sent only grow: an older render is skipped
 };
 
 struct RobotServer::Connection {
@@ -172,23 +173,30 @@ void RobotServer::onStreamTick(Connection *c, CameraId camera)
         return;
     }
     if (auto frame = m_robot->cachedFrame(camera)) {
-        s.waiting = false;
-        s.last_sent = frame;
-        send(c, m_robot->makeImage(*frame, s.format, 0));
-        return;
+        if (sendStreamed(c, s, frame))
+            return;
     }
     // The head moves (or nothing is rendered yet): keep the renderer busy, and send the newest
     // render this stream has not sent, as a camera delivers at its rate whatever the head does.
     m_robot->requestRender(camera);
     auto latest = m_robot->latestFrame(camera);
-    if (latest && latest != s.last_sent &&
-        (!s.last_sent || latest->capture_s > s.last_sent->capture_s)) {
-        s.waiting = false;
-        s.last_sent = latest;
-        send(c, m_robot->makeImage(*latest, s.format, 0));
-    } else {
-        s.waiting = true;
-    }
+    s.waiting = !(latest && latest != s.last_sent && sendStreamed(c, s, latest));
+}
+
+bool RobotServer::sendStreamed(Connection *c, Stream &s, const std::shared_ptr<const SimFrame> &frame)
+{
+    // A render that started before the last frame sent (a variant of the old position while the
+    // head begins to move, say) would take the stream back in time: wait for a newer one.
+    const double t = m_robot->captureTime(*frame);
+    if (t <= s.last_time_s)
+        return false;
+    Image m = m_robot->makeImage(*frame, s.format, 0);
+    m.timestamp_s = t;
+    s.waiting = false;
+    s.last_sent = frame;
+    s.last_time_s = t;
+    send(c, m);
+    return true;
 }
 
 void RobotServer::onFrameRendered(CameraId camera, const std::shared_ptr<const SimFrame> &frame)
@@ -203,11 +211,8 @@ void RobotServer::onFrameRendered(CameraId camera, const std::shared_ptr<const S
         for (const auto &p : pending)
             send(c, m_robot->makeImage(*frame, p.format, p.request_id));
         Stream &s = c->streams[i];
-        if (s.active && s.waiting) {
-            s.waiting = false;
-            s.last_sent = frame;
-            send(c, m_robot->makeImage(*frame, s.format, 0));
-        }
+        if (s.active && s.waiting)
+            sendStreamed(c, s, frame);
     }
 }
 

@@ -221,6 +221,14 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
     emit frameRendered(camera, frame);
 }
 
+double SimRobot::captureTime(const SimFrame &frame) const
+{
+    const bool still = m_settled && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
+                       frame.servo_reading.pitch_rad == m_servo.pitch_rad;
+    // A picture of the position the head still holds is a picture of now.
+    return still ? monotonicSeconds() : frame.capture_s;
+}
+
 Image SimRobot::makeImage(const SimFrame &frame, ImageFormat format, std::uint32_t request_id)
 {
     Image m;
@@ -230,10 +238,7 @@ Image SimRobot::makeImage(const SimFrame &frame, ImageFormat format, std::uint32
     m.format = format;
     m.width = frame.width;
     m.height = frame.height;
-    const bool still = m_settled && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
-                       frame.servo_reading.pitch_rad == m_servo.pitch_rad;
-    // A picture of the position the head still holds is a picture of now.
-    m.timestamp_s = still ? monotonicSeconds() : frame.capture_s;
+    m.timestamp_s = captureTime(frame);
     m.head = noisy(frame.servo_reading);
     m.camera_height_mm = cameraHeightMm(m_truth.nominal_geometry, frame.camera, m.head);
     if (format == ImageFormat::Jpeg) {

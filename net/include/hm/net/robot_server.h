@@ -57,6 +57,8 @@ private:
     void send(Connection *c, const Message &m);
     void close(Connection *c, const QString &reason);
     void onStreamTick(Connection *c, CameraId camera);
+    /// Sends a streamed frame unless it is not newer than the last one; true when sent.
+    bool sendStreamed(Connection *c, Stream &s, const std::shared_ptr<const SimFrame> &frame);
     void onFrameRendered(CameraId camera, const std::shared_ptr<const SimFrame> &frame);
     void broadcast(const Message &m);
 

@@ -86,6 +86,9 @@ public:
     std::shared_ptr<const SimFrame> latestFrame(CameraId camera);
     /// Asks for a fresh frame at the current head position; frameRendered follows.
     void requestRender(CameraId camera);
+    /// When the frame was taken as the wire reports it: now for a picture of the position the
+    /// head still holds, else the moment its render started.
+    double captureTime(const SimFrame &frame) const;
     /// Turns a frame into the wire message: format conversion, fresh reading noise, timestamp.
     Image makeImage(const SimFrame &frame, ImageFormat format, std::uint32_t request_id);
 
