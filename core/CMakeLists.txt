@@ -7,6 +7,7 @@ find_package(tinyxml2 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(hm_core STATIC
+    src/allocator.cpp
     src/atomic_file.cpp
     src/blobs.cpp
     src/camera_model.cpp

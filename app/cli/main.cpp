@@ -1,5 +1,6 @@
 // hmanager-cli: the headless side of hmanager. Each command lives in its own cmd_*.cpp.
 #include "cli_common.h"
+#include "hm/core/allocator.h"
 
 #include <QCoreApplication>
 
@@ -62,6 +63,7 @@ void printUsage(FILE *out)
 
 int main(int argc, char *argv[])
 {
+    hm::keepFreedMemoryForReuse();
     QCoreApplication app(argc, argv);
     QCoreApplication::setApplicationName("hmanager-cli");
     QCoreApplication::setApplicationVersion(HM_VERSION);

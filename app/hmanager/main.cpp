@@ -1,4 +1,5 @@
 // hmanager: the calibration workbench GUI.
+#include "hm/core/allocator.h"
 #include "hm/widgets/main_window.h"
 
 #include <QApplication>
@@ -10,6 +11,7 @@
 
 int main(int argc, char *argv[])
 {
+    hm::keepFreedMemoryForReuse();
     QApplication app(argc, argv);
     QApplication::setApplicationName("hmanager");
     QApplication::setApplicationVersion(HM_VERSION);

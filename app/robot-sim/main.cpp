@@ -1,6 +1,7 @@
 // hm-robot-sim: the simulated robot. It holds a hidden truth and renders what its cameras see.
 // It serves them over the robot protocol (docs/protocol.md, hm_net's RobotServer) or, with
 // --snapshot, writes one picture of each camera and exits.
+#include "hm/core/allocator.h"
 #include "hm/core/field_model.h"
 #include "hm/core/renderer.h"
 #include "hm/core/sim_truth.h"
@@ -82,6 +83,7 @@ int serve(const ServeOptions &o, const hm::SimTruth &truth, const hm::FieldModel
 
 int main(int argc, char *argv[])
 {
+    hm::keepFreedMemoryForReuse();
     QCoreApplication app(argc, argv);
     QCoreApplication::setApplicationName("hm-robot-sim");
     QCoreApplication::setApplicationVersion(HM_VERSION);

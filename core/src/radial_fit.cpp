@@ -937,7 +937,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
         solveDistortionLinear(pb, p, &hint);
         (void)levenbergMarquardt(pb, p, no_k, 6, &hint);
         const double next = evaluateHere().cost;
-        const bool falling = next < cost * (1.0 - 1e-6);
+        const bool falling = next < cost * (1.0 - options.alternation_tolerance);
         cost = std::min(cost, next);
         if (!falling) {
             ++alternations;
@@ -953,7 +953,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
             solveDistortionLinear(pb, p, &hint);
             (void)levenbergMarquardt(pb, p, no_k, 6, &hint);
             const double next = evaluateHere().cost;
-            const bool falling = next < cost * (1.0 - 1e-6);
+            const bool falling = next < cost * (1.0 - options.alternation_tolerance);
             cost = std::min(cost, next);
             if (!falling)
                 break;

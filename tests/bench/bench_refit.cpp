@@ -6,6 +6,7 @@
 #include "hm/core/parallel.h"
 #include "hm/core/refit.h"
 #include "hm/core/simulation.h"
+#include "hm/core/allocator.h"
 
 #include <benchmark/benchmark.h>
 
@@ -146,6 +147,7 @@ BENCHMARK(BM_RefitSession500WithoutRadialSweep)->Arg(1)->Arg(2)->Iterations(1)->
 
 int main(int argc, char **argv)
 {
+    hm::keepFreedMemoryForReuse(); // as hmanager-cli does
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv))
         return 1;

@@ -72,6 +72,10 @@ struct RadialFitOptions {
     /// swallow its corner, which then says nothing about the lens.
     double view_angle_prior_rad = 0.0026; // 0.15 deg
     int max_alternations = 30;
+    /// The alternation counts as stalled once a round lowers the cost by less than this
+    /// fraction: it converges linearly (each round undoes part of the coupling between lens and
+    /// pinhole it cannot see), so the joint refinement finishes from there in a few steps.
+    double alternation_tolerance = 0.02;
     int max_lm_iterations = 300;
     /// Use the arms' traced centre lines (plumb-line information) besides the corner pixel.
     bool use_arms = true;
