@@ -5,6 +5,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(tinyxml2 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto) # SHA-256 of image sets (hardware-accelerated)
 
 add_library(hm_core STATIC
     src/allocator.cpp
@@ -57,4 +58,4 @@ target_compile_definitions(hm_core PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE
     HM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hm_core
     PUBLIC Eigen3::Eigen opencv_core opencv_imgproc Threads::Threads
-    PRIVATE hm_warnings tinyxml2::tinyxml2 opencv_imgcodecs opencv_calib3d)
+    PRIVATE hm_warnings tinyxml2::tinyxml2 opencv_imgcodecs opencv_calib3d OpenSSL::Crypto)

@@ -164,7 +164,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
     prov.tool_version = options.tool_version;
     prov.date_utc = options.date_utc.empty() ? utcNowIso() : options.date_utc;
     for (const ImageSet &s : sets) {
-        auto digest = imageSetDigest(s.dir);
+        auto digest = options.digests ? options.digests->of(s.dir) : imageSetDigest(s.dir);
         if (!digest)
             return digest.error();
         prov.imageset_digests.push_back(*digest);

@@ -360,7 +360,8 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
 Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> &dirs,
                                                  const std::optional<RobotConfig> &existing,
                                                  const std::function<void(int, int)> &progress,
-                                                 const std::optional<CameraId> &only)
+                                                 const std::optional<CameraId> &only,
+                                                 ImageSetDigests *digests)
 {
     if (dirs.empty())
         return makeError("intrinsic fit: no image set given");
@@ -398,7 +399,7 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
         prov.date_utc = buf;
     }
     for (const std::string &d : dirs) {
-        auto digest = imageSetDigest(d);
+        auto digest = digests ? digests->of(d) : imageSetDigest(d);
         if (digest)
             prov.imageset_digests.push_back(*digest);
     }

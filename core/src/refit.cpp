@@ -182,6 +182,7 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
 
     RobotConfig config = options.base ? *options.base : RobotConfig{};
     std::set<std::string> fitted;
+    ImageSetDigests digests; // the lens and the extrinsic provenance name the same sets
 
     // 1. The lens, from radial sweeps: the other fits turn pixels into angles with it.
     if (radial > 0) {
@@ -190,7 +191,8 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
         for (const ImageSet &s : sets)
             if (hasPurpose(s, Purpose::RadialSweep))
                 dirs.push_back(s.dir);
-        auto cal = calibrateIntrinsics(dirs, config, [&](int d, int) { report("intrinsic", d); });
+        auto cal = calibrateIntrinsics(dirs, config, [&](int d, int) { report("intrinsic", d); },
+                                       std::nullopt, &digests);
         FitRun run{"intrinsic", bool(cal), cal ? "" : cal.message(), secondsSince(t0)};
         if (cal) {
             for (const CameraIntrinsicResult &r : cal->cameras) {
@@ -220,6 +222,7 @@ SetRefit refitSet(const RefitInput &input, const RefitOptions &options,
         eo.fit = options.extrinsic;
         eo.tool_version = options.tool_version;
         eo.date_utc = date;
+        eo.digests = &digests;
         std::map<std::string, int> measured;
         eo.progress = [&](const std::string &stage, int d, int) {
             if (stage.rfind("measuring", 0) != 0)

@@ -5,15 +5,20 @@
 
 #include "xml_util.h"
 
+#include <openssl/evp.h>
 #include <tinyxml2.h>
 
 #include <array>
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <new>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -38,111 +43,56 @@ constexpr const char *kKuStdNames[3] = {"k1u_std", "k2u_std", "k3u_std"};
 constexpr const char *kKvStdNames[3] = {"k1v_std", "k2v_std", "k3v_std"};
 constexpr const char *kIntrinsicsStdNames[4] = {"fx_std_px", "fy_std_px", "u0_std_px", "v0_std_px"};
 
-// ---- SHA-256 (FIPS 180-4) -----------------------------------------------------------------------
+// ---- SHA-256 ------------------------------------------------------------------------------------
 
-// Our own, small: hm_core must not pull in OpenSSL for one digest, and OpenCV has none.
+// OpenSSL's: it uses the CPU's SHA instructions, about seven times our own portable version's
+// speed, and an image set's digest reads every frame (a quarter of a gigabyte for 500 frames).
 class Sha256
 {
 public:
-    void update(const void *data, std::size_t size)
+    // Setting up a context only fails when memory is out, like any allocation here.
+    Sha256() : m_ctx(EVP_MD_CTX_new())
     {
-        const auto *bytes = static_cast<const std::uint8_t *>(data);
-        m_length_bytes += size;
-        while (size > 0) {
-            const std::size_t take = std::min(size, m_buffer.size() - m_buffered);
-            std::memcpy(m_buffer.data() + m_buffered, bytes, take);
-            m_buffered += take;
-            bytes += take;
-            size -= take;
-            if (m_buffered == m_buffer.size()) {
-                compress(m_buffer.data());
-                m_buffered = 0;
-            }
-        }
+        if (!m_ctx || EVP_DigestInit_ex(m_ctx.get(), EVP_sha256(), nullptr) != 1)
+            throw std::bad_alloc();
     }
 
-    /// Pads, finishes and returns the digest as lower-case hex. The object is spent afterwards.
+    // Update and final cannot fail on a set-up SHA-256 context; a failure would be a broken
+    // OpenSSL, and a wrong digest in a provenance is worse than stopping.
+    void update(const void *data, std::size_t size)
+    {
+        if (size > 0 && EVP_DigestUpdate(m_ctx.get(), data, size) != 1)
+            broken("EVP_DigestUpdate");
+    }
+
+    /// Finishes and returns the digest as lower-case hex. The object is spent afterwards.
     std::string hexDigest()
     {
-        const std::uint64_t length_bits = m_length_bytes * 8;
-        const std::uint8_t one = 0x80;
-        update(&one, 1);
-        const std::uint8_t zero = 0;
-        while (m_buffered != 56)
-            update(&zero, 1);
-        std::uint8_t length[8];
-        for (int i = 0; i < 8; ++i)
-            length[i] = static_cast<std::uint8_t>(length_bits >> (56 - 8 * i));
-        update(length, 8);
-
+        unsigned char digest[EVP_MAX_MD_SIZE];
+        unsigned int length = 0;
+        if (EVP_DigestFinal_ex(m_ctx.get(), digest, &length) != 1)
+            broken("EVP_DigestFinal_ex");
         static const char kHex[] = "0123456789abcdef";
         std::string hex;
-        hex.reserve(64);
-        for (std::uint32_t word : m_state)
-            for (int shift = 28; shift >= 0; shift -= 4)
-                hex += kHex[(word >> shift) & 0xf];
+        hex.reserve(2 * length);
+        for (unsigned int i = 0; i < length; ++i) {
+            hex += kHex[digest[i] >> 4];
+            hex += kHex[digest[i] & 0xf];
+        }
         return hex;
     }
 
 private:
-    static std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
-    void compress(const std::uint8_t *block)
+    [[noreturn]] static void broken(const char *call)
     {
-        static constexpr std::uint32_t kK[64] = {
-            0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
-            0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
-            0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
-            0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
-            0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
-            0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
-            0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
-            0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-            0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
-            0xc67178f2,
-        };
-        std::uint32_t w[64];
-        for (int i = 0; i < 16; ++i)
-            w[i] = std::uint32_t(block[4 * i]) << 24 | std::uint32_t(block[4 * i + 1]) << 16 |
-                   std::uint32_t(block[4 * i + 2]) << 8 | std::uint32_t(block[4 * i + 3]);
-        for (int i = 16; i < 64; ++i) {
-            const std::uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
-            const std::uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
-            w[i] = w[i - 16] + s0 + w[i - 7] + s1;
-        }
-        std::uint32_t a = m_state[0], b = m_state[1], c = m_state[2], d = m_state[3];
-        std::uint32_t e = m_state[4], f = m_state[5], g = m_state[6], h = m_state[7];
-        for (int i = 0; i < 64; ++i) {
-            const std::uint32_t s1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
-            const std::uint32_t ch = (e & f) ^ (~e & g);
-            const std::uint32_t t1 = h + s1 + ch + kK[i] + w[i];
-            const std::uint32_t s0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
-            const std::uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
-            const std::uint32_t t2 = s0 + maj;
-            h = g;
-            g = f;
-            f = e;
-            e = d + t1;
-            d = c;
-            c = b;
-            b = a;
-            a = t1 + t2;
-        }
-        m_state[0] += a;
-        m_state[1] += b;
-        m_state[2] += c;
-        m_state[3] += d;
-        m_state[4] += e;
-        m_state[5] += f;
-        m_state[6] += g;
-        m_state[7] += h;
+        std::fprintf(stderr, "hmanager: OpenSSL's %s failed on a SHA-256 digest\n", call);
+        std::abort();
     }
 
-    std::array<std::uint32_t, 8> m_state{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                         0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-    std::array<std::uint8_t, 64> m_buffer{};
-    std::size_t m_buffered = 0;
-    std::uint64_t m_length_bytes = 0;
+    struct Free {
+        void operator()(EVP_MD_CTX *c) const { EVP_MD_CTX_free(c); }
+    };
+    std::unique_ptr<EVP_MD_CTX, Free> m_ctx;
 };
 
 /// Streams a file into the digest, so that a large image set never sits in memory whole.
@@ -881,6 +831,21 @@ Result<std::string> imageSetDigest(const std::string &dir)
         if (std::optional<Error> error = hashFileInto(sha, (fs::path(dir) / frame.file).string()))
             return std::move(*error);
     return sha.hexDigest();
+}
+
+Result<std::string> ImageSetDigests::of(const std::string &dir)
+{
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (auto it = m_digests.find(dir); it != m_digests.end())
+            return it->second;
+    }
+    Result<std::string> digest = imageSetDigest(dir);
+    if (digest) {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_digests.emplace(dir, *digest);
+    }
+    return digest;
 }
 
 } // namespace hm

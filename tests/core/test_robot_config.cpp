@@ -1018,6 +1018,32 @@ TEST_F(RobotConfigFileTest, Sha256ImageSetDigestCoversManifestAndFrames)
     expectErrorContains(none.message(), "no-set");
 }
 
+TEST_F(RobotConfigFileTest, ImageSetDigestsHashEachSetOnceAndKeepNoFailure)
+{
+    const std::string dir = (m_dir / "set").string();
+    hm::ImageSetDigests digests;
+    // Not there yet: the failure is reported and not remembered.
+    ASSERT_FALSE(digests.of(dir));
+    auto writer = hm::ImageSetWriter::create(dir, "spl2012", "nao-5");
+    ASSERT_TRUE(writer) << writer.message();
+    hm::FrameInfo info;
+    info.format = hm::ImageFormat::Yuyv;
+    ASSERT_TRUE(writer->addFrame(info, cv::Mat(4, 8, CV_8UC2, cv::Scalar(16, 128))));
+    const auto set = writer->finish();
+    ASSERT_TRUE(set) << set.message();
+    const hm::Result<std::string> first = digests.of(dir);
+    ASSERT_TRUE(first) << first.message();
+    EXPECT_EQ(*first, *hm::imageSetDigest(dir));
+    // Asked again in the same run, the set is not read again: the frame changed in between
+    // does not show (a run hashes its input once, as it read it).
+    const fs::path frame = fs::path(dir) / set->frames[0].file;
+    std::string bytes = readText(frame);
+    bytes[3] = static_cast<char>(bytes[3] ^ 1);
+    writeText(frame, bytes);
+    EXPECT_EQ(*digests.of(dir), *first);
+    EXPECT_NE(*hm::imageSetDigest(dir), *first);
+}
+
 TEST_F(RobotConfigFileTest, DocumentedExampleIsValid)
 {
     // docs/config.md's example must stay a file that both the reader and the schema accept.

@@ -26,6 +26,8 @@ struct ExtrinsicRunOptions {
     ExtrinsicOptions fit;
     std::string tool_version;
     std::string date_utc; ///< provenance date; empty = now
+    /// Digests already computed in this run (null: hash each set here).
+    ImageSetDigests *digests = nullptr;
     std::function<void(const std::string &stage, int done, int total)> progress;
 };
 

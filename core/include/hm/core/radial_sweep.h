@@ -82,10 +82,11 @@ struct IntrinsicCalibration {
     std::vector<std::string> problems;
 };
 
-/// `only` restricts the fit to one camera (the other camera's lens in `existing` is kept).
+/// `only` restricts the fit to one camera (the other camera's lens in `existing` is kept);
+/// `digests`, when given, supplies digests already computed in this run.
 Result<IntrinsicCalibration> calibrateIntrinsics(
     const std::vector<std::string> &dirs, const std::optional<RobotConfig> &existing,
     const std::function<void(int, int)> &progress = {},
-    const std::optional<CameraId> &only = std::nullopt);
+    const std::optional<CameraId> &only = std::nullopt, ImageSetDigests *digests = nullptr);
 
 } // namespace hm

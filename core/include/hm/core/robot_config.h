@@ -6,6 +6,7 @@
 
 #include <array>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -119,5 +120,18 @@ std::string sha256Hex(const std::string &bytes);
 Result<std::string> sha256File(const std::string &path);
 /// Digest of an image set: sha256 over its manifest and every frame file, in manifest order.
 Result<std::string> imageSetDigest(const std::string &dir);
+
+/// imageSetDigest of each folder, hashed once however many fits of one run ask for it (a refit
+/// writes a set's digest into its lens and its extrinsic provenance; hashing a 500-frame set
+/// reads a quarter of a gigabyte). Failures are not kept. Safe to share between threads.
+class ImageSetDigests
+{
+public:
+    Result<std::string> of(const std::string &dir);
+
+private:
+    std::mutex m_mutex;
+    std::map<std::string, std::string> m_digests;
+};
 
 } // namespace hm
