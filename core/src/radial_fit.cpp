@@ -877,7 +877,13 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
     return rejected;
 }
 
-Result<Solution> solve(const std::vector<RadialObservation> &views, const RadialFitOptions &options)
+Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
+                             const std::vector<int> &all, RadialFit fit, const RadialFitOptions &options);
+
+// start: parameters to begin from, in this problem's layout (a cross-validation fold starts at the
+// full fit's solution: LM alone then reaches the fold's own minimum, without the alternation).
+Result<Solution> solve(const std::vector<RadialObservation> &views, const RadialFitOptions &options,
+                       const Eigen::VectorXd *start = nullptr)
 {
     if (int(views.size()) < options.min_views) {
         // Say also what the few views lack: a set taken only near the centre fails here too.
@@ -930,6 +936,15 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
         hint = ev.und;
         return ev;
     };
+    if (start && start->size() == p.size()) {
+        p = *start;
+        const int rejected = rejectArmOutliers(pb, evaluateHere());
+        if (rejected > 0)
+            fit.warnings.push_back(std::to_string(rejected) +
+                                   " arm points rejected as outliers (traces off their line)");
+        fit.cost_after_alternation = evaluateHere().cost;
+        return finishSolve(pb, p, hint, all, std::move(fit), options);
+    }
     (void)levenbergMarquardt(pb, p, no_k, 20, &hint);
     double cost = evaluateHere().cost;
     int alternations = 0;
@@ -963,7 +978,20 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     }
     fit.alternation_iterations = alternations;
     fit.cost_after_alternation = cost;
+    return finishSolve(pb, p, hint, all, std::move(fit), options);
+}
 
+// The joint refinement from wherever the alternation (or a warm start) left p, and everything
+// the fit reports about itself.
+Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
+                             const std::vector<int> &all, RadialFit fit, const RadialFitOptions &options)
+{
+    const std::vector<RadialObservation> &views = *pb.views;
+    auto evaluateHere = [&] {
+        Evaluation ev = evaluate(pb, p, hint.empty() ? nullptr : &hint);
+        hint = ev.und;
+        return ev;
+    };
     const LmResult lm = levenbergMarquardt(pb, p, all, options.max_lm_iterations, &hint);
     const Evaluation e = evaluateHere();
     fit.cost_after_lm = e.cost;
@@ -1136,6 +1164,47 @@ double heldOutRms(const std::vector<RadialObservation> &train,
     return n > 0 ? std::sqrt(sum / n) : -1.0;
 }
 
+
+// The full fit's parameters laid out for a subset of its views (the subset's problem numbers its
+// sweeps in order of first appearance, as the full one does); empty when they do not line up.
+Eigen::VectorXd restrictSolution(const std::vector<RadialObservation> &all, const Eigen::VectorXd &p_all,
+                                 const std::vector<int> &subset, const RadialFitOptions &options)
+{
+    auto full = makeProblem(all, options);
+    std::vector<RadialObservation> views;
+    for (int i : subset)
+        views.push_back(all[std::size_t(i)]);
+    auto part = makeProblem(views, options);
+    if (!full || !part || p_all.size() != full->n())
+        return {};
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(part->n());
+    p.head(kPinholeParams + part->nk) = p_all.head(kPinholeParams + full->nk);
+    for (std::size_t v = 0; v < subset.size(); ++v) {
+        const int s_part = part->sweep_of[v];
+        const int s_full = full->sweep_of[std::size_t(subset[v])];
+        Eigen::Matrix<double, kSweepParams, 1> sw = p_all.segment<kSweepParams>(full->sweepIndex(s_full));
+        // The servo profile is a quartic in the reading minus the sweep's reference pitch, and
+        // the subset's reference differs: the same curve, re-expanded about the subset's.
+        const double shift = part->sweep_ref_pitch[std::size_t(s_part)] - full->sweep_ref_pitch[std::size_t(s_full)];
+        const std::array<int, 5> term{1, 2, 3, 9, 10}; // coefficients of dp^0 .. dp^4
+        std::array<double, 5> c{}, b{};
+        for (int k = 0; k < 5; ++k)
+            c[std::size_t(k)] = sw[term[std::size_t(k)]];
+        for (int k = 0; k < 5; ++k) {
+            double binom = 1.0, power = 1.0; // C(j, k) and shift^(j - k), j from k up
+            for (int j = k; j < 5; ++j) {
+                b[std::size_t(k)] += binom * power * c[std::size_t(j)];
+                binom = binom * (j + 1) / (j + 1 - k);
+                power *= shift;
+            }
+        }
+        for (int k = 0; k < 5; ++k)
+            sw[term[std::size_t(k)]] = b[std::size_t(k)];
+        p.segment<kSweepParams>(part->sweepIndex(s_part)) = sw;
+        p.segment<kViewParams>(part->viewIndex(int(v))) = p_all.segment<kViewParams>(full->viewIndex(subset[v]));
+    }
+    return p;
+}
 } // namespace
 
 RadialCoverage radialCoverage(const std::vector<Eigen::Vector2d> &pixels, const Intrinsics &in)
@@ -1231,25 +1300,35 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
     // thread count). Folds are by view index, so every fold keeps views across the whole image.
     const int per_model = folds + 1; // the folds, then the full fit
     std::vector<double> held_out(std::size_t(2 * per_model), -1.0);
-    // The two full fits (the longest) are handed out first, so that no core is left with one of
-    // them at the end; the slots, and so the results, do not depend on that order.
-    parallelFor(2 * per_model, [&](int order) {
-        const int m = order < 2 ? order : (order - 2) / folds;
-        const int f = order < 2 ? folds : (order - 2) % folds;
-        const int task = m * per_model + f;
+    parallelFor(2, [&](int m) {
         RadialFitOptions o = options;
         o.model = models[std::size_t(m)];
-        if (f == folds) {
-            full[std::size_t(m)] = solve(views, o);
-            return;
-        }
+        full[std::size_t(m)] = solve(views, o);
+    });
+    // Each fold starts from its model's full solution (the same minimum problem on fewer views:
+    // LM alone gets there). Folds are by view index, so every fold keeps views across the image.
+    parallelFor(2 * folds, [&](int task) {
+        const int m = task / folds;
+        const int f = task % folds;
+        if (!full[std::size_t(m)])
+            return; // the model failed: nothing to cross-validate
+        RadialFitOptions o = options;
+        o.model = models[std::size_t(m)];
         std::vector<RadialObservation> train, test;
-        for (std::size_t i = 0; i < views.size(); ++i)
-            (int(i) % folds == f ? test : train).push_back(views[i]);
+        std::vector<int> train_index;
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            if (int(i) % folds == f) {
+                test.push_back(views[i]);
+            } else {
+                train.push_back(views[i]);
+                train_index.push_back(int(i));
+            }
+        }
         o.min_views = std::min(o.min_views, int(train.size()));
-        auto sol = solve(train, o);
+        const Eigen::VectorXd start = restrictSolution(views, full[std::size_t(m)]->p, train_index, o);
+        auto sol = solve(train, o, start.size() > 0 ? &start : nullptr);
         if (sol)
-            held_out[std::size_t(task)] = heldOutRms(train, test, *sol, o);
+            held_out[std::size_t(m * per_model + f)] = heldOutRms(train, test, *sol, o);
     });
     for (int m = 0; m < 2; ++m) {
         if (!full[std::size_t(m)])

@@ -321,6 +321,35 @@ TEST(RadialFit, DistortionFieldErrorAtHalfPixelNoiseOnRandomRobots)
     EXPECT_LT(std::sqrt(sum_sq / n), 0.3);
 }
 
+TEST(RadialFit, CrossValidationPrefersThePerAxisModelWhenTheAxesDiffer)
+{
+    // A lens whose v axis bends 40 % more than its u axis: one Brown polynomial for both axes
+    // cannot follow it, and the held-out views say so.
+    const FieldModel field = spl2012();
+    Sweep s = radialSweep(3, field, CameraId::Bottom);
+    Distortion &d = s.truth.bottom.distortion;
+    d = Distortion::perAxis(d.k_u, {1.4 * d.k_u[0], d.k_u[1], d.k_u[2]});
+    ASSERT_TRUE(s.truth.bottom.model().monotonicOverImage());
+    const auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                s.commands, 0.5, 3);
+    RadialFitOptions o;
+    o.camera = CameraId::Bottom;
+    o.initial = naoV6NominalIntrinsics();
+    auto choice = fitRadialChoosingModel(obs, o, 3);
+    ASSERT_TRUE(choice.ok()) << choice.message();
+    // Both are reported, each with its held-out residual.
+    EXPECT_EQ(choice->per_axis.model, DistortionModel::PerAxisRadial);
+    EXPECT_EQ(choice->brown.model, DistortionModel::Brown);
+    ASSERT_GT(choice->per_axis.cv_rms_px, 0.0);
+    ASSERT_GT(choice->brown.cv_rms_px, 0.0);
+    EXPECT_LT(choice->per_axis.cv_rms_px, choice->brown.cv_rms_px) << choice->per_axis.cv_rms_px << " " << choice->brown.cv_rms_px;
+    EXPECT_EQ(choice->chosen.model, DistortionModel::PerAxisRadial);
+    // Held out, the views cannot fit better than the noise allows: never far below the
+    // in-sample arm residual (each held-out view only gets its own head corrections).
+    EXPECT_GT(choice->per_axis.cv_rms_px, 0.8 * choice->per_axis.arm_rms_px);
+    EXPECT_LT(distortionFieldError(choice->chosen.cameraModel(), s.truth.bottom.model()).rms_px, 0.5);
+}
+
 TEST(RadialFit, RefusesTooFewViews)
 {
     const FieldModel field = spl2012();

@@ -139,7 +139,9 @@ Result<RadialFit> fitRadialDistortion(const std::vector<RadialObservation> &view
                                       const RadialFitOptions &options);
 
 /// Both models, each cross-validated on held-out views (folds by view); the one with the lower
-/// held-out residual is chosen.
+/// held-out residual is chosen. Each fold's fit starts at its model's full solution and is
+/// refined by the joint LM alone (the same cost on fewer views: it reaches the fold's own
+/// minimum without repeating the alternation).
 struct RadialModelChoice {
     RadialFit chosen;
     RadialFit per_axis;
