@@ -84,8 +84,12 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
 {
     const hm::ExtrinsicFit &f = cal.fit;
     const hm::Placement &pl = f.placements.front();
-    std::printf("pitch profile: %s, degree %d (cross-validated), correction %.3f deg at mid-range\n",
-                hm::toString(f.form).c_str(), f.degree, hm::radToDeg(cal.pitch_bias_rad));
+    std::string degrees;
+    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top})
+        if (const auto &p = cam == hm::CameraId::Top ? f.top : f.bottom)
+            degrees += ", " + hm::toString(cam) + " degree " + std::to_string(p->degree);
+    std::printf("pitch profile: %s%s (cross-validated), correction %.3f deg at mid-range\n",
+                hm::toString(f.form).c_str(), degrees.c_str(), hm::radToDeg(cal.pitch_bias_rad));
     std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
                 pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
     if (cal.config.offset)
@@ -136,6 +140,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
         co["degree"] = c.degree;
         co["cv_mean_pct"] = c.cv_mean_pct;
         co["cv_max_pct"] = c.cv_max_pct;
+        if (c.cv_rms_deg[0] >= 0.0)
+            co["cv_rms_deg_bottom"] = c.cv_rms_deg[0];
+        if (c.cv_rms_deg[1] >= 0.0)
+            co["cv_rms_deg_top"] = c.cv_rms_deg[1];
         cands.append(co);
     }
     o["cross_validation"] = cands;

@@ -196,8 +196,14 @@ void fillCrossings(const Problem &pb, const std::vector<Placement> &placements,
 // ---------------------------------------------------------------------------------------------
 // The profile model: per camera a polynomial p_c(t), t = (q - centre_c) / scale_c.
 
+/// Polynomial degree per camera (bottom, top): the two cameras' profiles are independent given
+/// the placement and the height, and cross-validation picks each camera's own.
+using Degrees = std::array<int, 2>;
+
+Degrees both(int degree) { return {degree, degree}; }
+
 struct Profile {
-    int degree = 0;
+    Degrees degree{0, 0};
     std::array<Vec, 2> coef; ///< per camera
     bool valid = false;
 };
@@ -215,14 +221,15 @@ double evalProfile(const Problem &pb, const Profile &p, int cam, double q)
 }
 
 // The same profile at another degree: higher terms start at zero, or are dropped.
-Profile withDegree(const Problem &pb, Profile p, int degree)
+Profile withDegree(const Problem &pb, Profile p, const Degrees &degree)
 {
     for (int c = 0; c < 2; ++c) {
         if (!pb.present[std::size_t(c)])
             continue;
+        const int d = degree[std::size_t(c)];
         Vec &v = p.coef[std::size_t(c)];
-        Vec n = Vec::Zero(degree + 1);
-        const Eigen::Index keep = std::min<Eigen::Index>(v.size(), degree + 1);
+        Vec n = Vec::Zero(d + 1);
+        const Eigen::Index keep = std::min<Eigen::Index>(v.size(), d + 1);
         n.head(keep) = v.head(keep);
         v = n;
     }
@@ -276,6 +283,17 @@ Assoc associate(const CrossingCache &cache, const Obs &o, double dh, double pred
     return best;
 }
 
+// True depression of crossing k of the observation's frame when the profile predicts `predicted`
+// (the same geometry as associate, for one given crossing).
+double depressionOf(const CrossingCache &cache, const Obs &o, double dh, double predicted, int k)
+{
+    const Crossing &cr = cache.per_frame[std::size_t(o.gf)][std::size_t(k)];
+    const double corr = predicted - o.a0;
+    const double h = o.h + dh + o.dh_dpitch * corr;
+    const double g = cr.distance_mm - o.dfoot_dpitch * corr;
+    return 0.5 * (std::atan2(h, g - cr.half_along_mm) + std::atan2(h, g + cr.half_along_mm));
+}
+
 double robustSigma(std::vector<double> r)
 {
     if (r.empty())
@@ -314,16 +332,16 @@ double cauchy(double r, double scale = kCostScaleRad)
 // Linear least squares for the per-camera polynomials given the associations (QR on a design
 // matrix with column scaling; the caller's mask selects observations).
 bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std::vector<char> &use,
-                  int degree, const std::vector<char> *holdout, Profile &out, Mat *cov,
+                  const Degrees &degree, const std::vector<char> *holdout, Profile &out, Mat *cov,
                   double *sigma, double *condition)
 {
-    const int per = degree + 1;
+    const Degrees per{degree[0] + 1, degree[1] + 1};
     std::array<int, 2> offset{-1, -1};
     int cols = 0;
     for (int c = 0; c < 2; ++c)
         if (pb.present[std::size_t(c)]) {
             offset[std::size_t(c)] = cols;
-            cols += per;
+            cols += per[std::size_t(c)];
         }
     std::vector<int> rows;
     std::array<int, 2> count{0, 0};
@@ -334,7 +352,7 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
         count[std::size_t(camIndex(pb.obs[i].camera))]++;
     }
     for (int c = 0; c < 2; ++c)
-        if (pb.present[std::size_t(c)] && count[std::size_t(c)] < per + 1)
+        if (pb.present[std::size_t(c)] && count[std::size_t(c)] < per[std::size_t(c)] + 1)
             return false;
     if (cols == 0 || int(rows.size()) <= cols)
         return false;
@@ -345,7 +363,7 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
         const int c = camIndex(o.camera);
         const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
         double tp = 1.0;
-        for (int j = 0; j < per; ++j) {
+        for (int j = 0; j < per[std::size_t(c)]; ++j) {
             A(Eigen::Index(r), offset[std::size_t(c)] + j) = tp;
             tp *= t;
         }
@@ -365,7 +383,7 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
     out.degree = degree;
     for (int c = 0; c < 2; ++c) {
         if (offset[std::size_t(c)] >= 0)
-            out.coef[std::size_t(c)] = x.segment(offset[std::size_t(c)], per);
+            out.coef[std::size_t(c)] = x.segment(offset[std::size_t(c)], per[std::size_t(c)]);
         else
             out.coef[std::size_t(c)] = Vec();
     }
@@ -397,14 +415,14 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
 
 // Weighted least squares for the per-camera polynomials (weights from the robust loss).
 bool solveWeighted(const Problem &pb, const std::vector<Assoc> &assoc,
-                   const std::vector<double> &weight, int degree, Profile &out)
+                   const std::vector<double> &weight, const Degrees &degree, Profile &out)
 {
-    const int per = degree + 1;
     out = Profile{};
     out.degree = degree;
     for (int c = 0; c < 2; ++c) {
         if (!pb.present[std::size_t(c)])
             continue;
+        const int per = degree[std::size_t(c)] + 1;
         std::vector<std::size_t> rows;
         for (std::size_t i = 0; i < pb.obs.size(); ++i)
             if (camIndex(pb.obs[i].camera) == c && weight[i] > 1e-6)
@@ -475,7 +493,7 @@ Profile biasScan(const Problem &pb, const CrossingCache &cache, const std::vecto
         }
     }
     Profile p;
-    p.degree = 0;
+    p.degree = both(0);
     if (cost)
         *cost = 0.0;
     for (int c = 0; c < 2; ++c) {
@@ -498,7 +516,7 @@ Profile biasScan(const Problem &pb, const CrossingCache &cache, const std::vecto
 // iteratively reweighted least squares with Cauchy weights whose scale shrinks from a degree (a
 // 5-degree nonlinear servo error is not captured by the starting constant bias) to the final
 // scale. Smooth weights keep the cost continuous for the placement search around it.
-InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh, int degree,
+InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh, const Degrees &degree,
                        Profile start, const std::vector<char> *holdout = nullptr,
                        bool want_stats = false)
 {
@@ -525,7 +543,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
                 weight[i] = 1.0 / (1.0 + z * z);
             }
         }
-        const int d = std::min(degree, it == 0 ? 1 : degree);
+        const Degrees d = it == 0 ? Degrees{std::min(degree[0], 1), std::min(degree[1], 1)} : degree;
         Profile next;
         if (!solveWeighted(pb, assoc, weight, d, next))
             break;
@@ -620,7 +638,7 @@ double robustCost(const Problem &pb, const CrossingCache &cache, const std::vect
 // and the degree grows from 1, as a continuation that keeps the association in its basin. The
 // Jacobian is analytic in the height offset and the profile and by central differences of the
 // ray-line distances in the placement.
-Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, int degree)
+Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, const Degrees &degree)
 {
     const std::size_t S = pb.sweeps->size();
     const double scales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4), degToRad(0.2),
@@ -633,14 +651,15 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, in
     for (std::size_t si = 0; si < std::size(scales); ++si) {
         const double tau = scales[si];
         const bool last = si + 1 == std::size(scales);
-        est.profile = withDegree(pb, est.profile, si == 0 ? std::min(1, degree) : degree);
-        const int per = est.profile.degree + 1;
+        est.profile = withDegree(pb, est.profile,
+                                 si == 0 ? Degrees{std::min(1, degree[0]), std::min(1, degree[1])} : degree);
+        const Degrees per{est.profile.degree[0] + 1, est.profile.degree[1] + 1};
         std::array<int, 2> coef_col{-1, -1};
         int cols = int(3 * S) + 1;
         for (int c = 0; c < 2; ++c)
             if (pb.present[std::size_t(c)]) {
                 coef_col[std::size_t(c)] = cols;
-                cols += per;
+                cols += per[std::size_t(c)];
             }
         Mat A(Eigen::Index(rows.size()) + cols, cols);
         Vec b(A.rows());
@@ -695,7 +714,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, in
                 A(row, Eigen::Index(3 * S)) = sw * dep.d_h;
                 const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
                 double tp = 1.0;
-                for (int j = 0; j < per; ++j) {
+                for (int j = 0; j < per[std::size_t(c)]; ++j) {
                     A(row, coef_col[std::size_t(c)] + j) = sw * dcorr * tp;
                     tp *= t;
                 }
@@ -722,7 +741,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, in
                 trial.dh += step(Eigen::Index(3 * S));
                 for (int c = 0; c < 2; ++c)
                     if (coef_col[std::size_t(c)] >= 0)
-                        trial.profile.coef[std::size_t(c)] += step.segment(coef_col[std::size_t(c)], per);
+                        trial.profile.coef[std::size_t(c)] += step.segment(coef_col[std::size_t(c)], per[std::size_t(c)]);
                 double trial_cost = std::numeric_limits<double>::infinity();
                 if (std::abs(trial.dh) <= 60.0) {
                     fillCrossings(pb, trial.placements, frames, trial_cache);
@@ -766,7 +785,7 @@ PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const
 {
     PitchProfile out;
     out.form = PitchProfile::Form::AngleCorrection;
-    out.degree = p.degree;
+    out.degree = p.degree[std::size_t(cam)];
     out.centre_rad = pb.centre[std::size_t(cam)];
     out.scale_rad = pb.scale[std::size_t(cam)];
     const Vec &c = p.coef[std::size_t(cam)];
@@ -1125,7 +1144,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         e.placements[0] = start;
         fillCrossings(pb, e.placements, framesOf(pb, coarse_rows), cache);
         e.profile = biasScan(pb, cache, coarse_rows, 0.0, degToRad(1.5));
-        coarse.push_back(refine(pb, coarse_rows, e, search_degree));
+        coarse.push_back(refine(pb, coarse_rows, e, both(search_degree)));
     }
     std::vector<std::size_t> order(coarse.size());
     std::iota(order.begin(), order.end(), 0);
@@ -1151,7 +1170,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         if (same)
             continue;
         refined_from.push_back(c.est);
-        Refined r = subsampled ? refine(pb, all_rows, c.est, search_degree) : c;
+        Refined r = subsampled ? refine(pb, all_rows, c.est, both(search_degree)) : c;
         if (subsampled)
             iterations += r.iterations;
         if (r.cost < best_fit.cost)
@@ -1173,7 +1192,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 
     // 3. Cross-validation of degree and form on held-out frames, placement fixed.
     const Profile start = biasScan(pb, cache, all_rows, dh, degToRad(1.5));
-    const InnerResult base = solveInner(pb, cache, dh, search_degree, start);
+    const InnerResult base = solveInner(pb, cache, dh, both(search_degree), start);
     const int folds = std::max(2, options.folds);
     std::vector<int> fold_of(pb.obs.size());
     {
@@ -1196,19 +1215,40 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     const int hi_deg = options.degree ? *options.degree : options.max_degree;
     const bool try_angle = !options.form || *options.form == PitchProfile::Form::AngleCorrection;
     const bool try_poly = !options.form || *options.form == PitchProfile::Form::Polynomial;
+    // Held-out errors of one candidate, per camera: percent of distance (comparable between the
+    // forms) and, for the angle form, the angle residual, summed per frame (a frame's lines share
+    // its encoder error, so frames, not lines, are the independent samples).
+    struct HeldOut {
+        std::array<std::vector<double>, 2> pct;
+        std::array<std::map<int, std::pair<double, int>>, 2> sq_by_frame; // frame -> (sum r^2, n)
+    };
+    // Mean squared held-out angle residual of a camera.
+    auto angleMse = [](const std::map<int, std::pair<double, int>> &by_frame) {
+        double sum = 0.0;
+        int n = 0;
+        for (const auto &[f, v] : by_frame) {
+            sum += v.first;
+            n += v.second;
+        }
+        return n > 0 ? sum / n : std::numeric_limits<double>::infinity();
+    };
+    std::map<int, HeldOut> angle_held; // by degree
+    std::map<int, HeldOut> poly_held;
     for (int form = 0; form < 2; ++form) {
         if ((form == 0 && !try_angle) || (form == 1 && !try_poly))
             continue;
         for (int d = lo_deg; d <= hi_deg; ++d) {
-            std::vector<double> errs;
+            HeldOut h;
             bool feasible = true;
             for (int k = 0; k < folds && feasible; ++k) {
                 std::vector<char> hold(pb.obs.size());
                 for (std::size_t i = 0; i < pb.obs.size(); ++i)
                     hold[i] = fold_of[i] == k;
                 if (form == 0) {
-                    const InnerResult r = solveInner(pb, cache, dh, d, base.profile, &hold);
-                    if (!r.profile.valid || r.profile.degree != d) {
+                    // The cameras' profiles are independent here (placement and height fixed):
+                    // one solve at degree d serves both cameras' candidates.
+                    const InnerResult r = solveInner(pb, cache, dh, both(d), base.profile, &hold);
+                    if (!r.profile.valid || r.profile.degree != both(d)) {
                         feasible = false;
                         break;
                     }
@@ -1216,10 +1256,15 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         if (!hold[i] || !base.inlier[i])
                             continue;
                         const Obs &o = pb.obs[i];
-                        const double dep = o.a0 + evalProfile(pb, r.profile, camIndex(o.camera), o.q);
-                        if (dep <= 0.0)
+                        const int c = camIndex(o.camera);
+                        const double pred = o.a0 + evalProfile(pb, r.profile, c, o.q);
+                        if (pred <= 0.0)
                             continue;
-                        errs.push_back(relErr((o.h + dh) / std::tan(dep), trueDist(i, base.assoc[i])));
+                        h.pct[std::size_t(c)].push_back(relErr((o.h + dh) / std::tan(pred), trueDist(i, base.assoc[i])));
+                        const double res = depressionOf(cache, o, dh, pred, base.assoc[i].k) - pred;
+                        auto &slot = h.sq_by_frame[std::size_t(c)][o.gf];
+                        slot.first += res * res;
+                        slot.second += 1;
                     }
                 } else {
                     for (int c = 0; c < 2 && feasible; ++c) {
@@ -1242,50 +1287,91 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         }
                         for (std::size_t i = 0; i < alpha.size(); ++i)
                             if (test[i])
-                                errs.push_back(relErr(evaluateProfilePolynomial(pf.profile, alpha[i]), dist[i]));
+                                h.pct[std::size_t(c)].push_back(relErr(evaluateProfilePolynomial(pf.profile, alpha[i]), dist[i]));
                     }
                 }
             }
-            if (!feasible || errs.empty())
+            if (!feasible || (h.pct[0].empty() && h.pct[1].empty()))
                 continue;
             ProfileCandidate cand;
             cand.form = form == 0 ? PitchProfile::Form::AngleCorrection : PitchProfile::Form::Polynomial;
             cand.degree = d;
+            std::vector<double> errs = h.pct[0];
+            errs.insert(errs.end(), h.pct[1].begin(), h.pct[1].end());
             cand.cv_mean_pct = std::accumulate(errs.begin(), errs.end(), 0.0) / double(errs.size());
             cand.cv_max_pct = *std::max_element(errs.begin(), errs.end());
+            if (form == 0)
+                for (int c = 0; c < 2; ++c) {
+                    const double mse = angleMse(h.sq_by_frame[std::size_t(c)]);
+                    if (std::isfinite(mse))
+                        cand.cv_rms_deg[std::size_t(c)] = radToDeg(std::sqrt(mse));
+                }
             fit.candidates.push_back(cand);
+            (form == 0 ? angle_held : poly_held)[d] = std::move(h);
         }
     }
     if (fit.candidates.empty())
         return makeError("extrinsic fit: no profile degree could be fitted; too few associated line "
                          "points (" + std::to_string(base.inliers) + ")");
-    // Per form, the lowest degree whose held-out error is within 10 % of the form's best: higher
-    // degrees that win by less mostly fit the noise and swing at the ends of the swept range.
-    std::map<int, ProfileCandidate> best_of_form;
-    for (int f = 0; f < 2; ++f) {
+    // The angle form, per camera: the degree with the lowest held-out mean squared angle
+    // residual. (A "lowest degree within one standard error of the best" rule, tried on eight
+    // random robots, picked degree 1-2 everywhere and missed the servo's wave at the ends of the
+    // swept range by up to 0.24 degrees: the bias sits where few lines are, the noise everywhere.)
+    Degrees angle_degrees = both(search_degree);
+    bool have_angle = !angle_held.empty();
+    if (have_angle) {
+        for (int c = 0; c < 2; ++c) {
+            if (!pb.present[std::size_t(c)])
+                continue;
+            int best_d = -1;
+            double best_mse = std::numeric_limits<double>::infinity();
+            for (const auto &[d, h] : angle_held) { // increasing degree: a tie keeps the lower
+                const double mse = angleMse(h.sq_by_frame[std::size_t(c)]);
+                if (mse < best_mse) {
+                    best_mse = mse;
+                    best_d = d;
+                }
+            }
+            if (best_d < 0) {
+                have_angle = false;
+                break;
+            }
+            angle_degrees[std::size_t(c)] = best_d;
+        }
+    }
+    // The polynomial form: the lowest degree whose held-out percent error is within 10 % of the
+    // form's best.
+    int poly_degree = -1;
+    double poly_pct = std::numeric_limits<double>::infinity();
+    {
         double best = std::numeric_limits<double>::infinity();
         for (const ProfileCandidate &c : fit.candidates)
-            if (int(c.form) == f)
+            if (c.form == PitchProfile::Form::Polynomial)
                 best = std::min(best, c.cv_mean_pct);
         for (const ProfileCandidate &c : fit.candidates)
-            if (int(c.form) == f && c.cv_mean_pct <= 1.10 * best) {
-                best_of_form[f] = c;
+            if (c.form == PitchProfile::Form::Polynomial && c.cv_mean_pct <= 1.10 * best) {
+                poly_degree = c.degree;
+                poly_pct = c.cv_mean_pct;
                 break; // candidates are in increasing degree
             }
     }
-    ProfileCandidate chosen = best_of_form.begin()->second;
-    for (const auto &[f, c] : best_of_form)
-        if (c.cv_mean_pct < chosen.cv_mean_pct)
-            chosen = c;
-    fit.form = chosen.form;
-    fit.degree = chosen.degree;
+    // The forms compete on percent of distance, the angle form at its per-camera degrees.
+    double angle_pct = std::numeric_limits<double>::infinity();
+    if (have_angle) {
+        std::vector<double> errs;
+        for (int c = 0; c < 2; ++c) {
+            const auto &v = angle_held[angle_degrees[std::size_t(c)]].pct[std::size_t(c)];
+            errs.insert(errs.end(), v.begin(), v.end());
+        }
+        if (!errs.empty())
+            angle_pct = std::accumulate(errs.begin(), errs.end(), 0.0) / double(errs.size());
+    }
+    fit.form = angle_pct <= poly_pct || poly_degree < 0 ? PitchProfile::Form::AngleCorrection
+                                                        : PitchProfile::Form::Polynomial;
 
-    // 4. Final fits of both forms at their best degrees.
-    const int angle_degree = best_of_form.count(int(PitchProfile::Form::AngleCorrection))
-                                 ? best_of_form[int(PitchProfile::Form::AngleCorrection)].degree
-                                 : search_degree;
-    const InnerResult fin = solveInner(pb, cache, dh, angle_degree, base.profile, nullptr, true);
-    if (!fin.profile.valid || fin.profile.degree != angle_degree)
+    // 4. Final fits of both forms at their chosen degrees.
+    const InnerResult fin = solveInner(pb, cache, dh, angle_degrees, base.profile, nullptr, true);
+    if (!fin.profile.valid || fin.profile.degree != angle_degrees)
         return makeError("extrinsic fit: the final profile fit failed (too few inliers: " +
                          std::to_string(fin.inliers) + ")");
     fit.condition_number = fin.condition;
@@ -1372,12 +1458,9 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                                std::sqrt(ss / std::max(1, pts[std::size_t(c)])),
                                                pts[std::size_t(c)], outl[std::size_t(c)]);
         (c == 1 ? fit.top_angle : fit.bottom_angle) = p;
-        col += fin.profile.degree + 1;
+        col += fin.profile.degree[std::size_t(c)] + 1;
     }
     // Polynomial (paper) profiles per camera.
-    const int poly_degree = best_of_form.count(int(PitchProfile::Form::Polynomial))
-                                ? best_of_form[int(PitchProfile::Form::Polynomial)].degree
-                                : -1;
     if (poly_degree >= 0) {
         for (int c = 0; c < 2; ++c) {
             if (!pb.present[std::size_t(c)])
@@ -1413,6 +1496,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         fit.top = fit.top_angle;
         fit.bottom = fit.bottom_angle;
     }
+    fit.degree = fit.bottom ? fit.bottom->degree : fit.top ? fit.top->degree : 0;
 
     // Top/bottom offset from the sweep: where both cameras' readings overlap, the difference of
     // their corrections is the deviation from the nominal offset.

@@ -181,6 +181,35 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_FALSE(fit.candidates.empty());
 }
 
+TEST(ExtrinsicFit, EachCameraGetsTheDegreeItsHeldOutFramesPredictBest)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const ExtrinsicFit &fit = s.calibration->fit;
+    for (int c = 0; c < 2; ++c) {
+        const auto &prof = c == 1 ? fit.top_angle : fit.bottom_angle;
+        ASSERT_TRUE(prof.has_value());
+        int best = -1;
+        double best_rms = 1e9;
+        for (const ProfileCandidate &cand : fit.candidates) {
+            if (cand.form != PitchProfile::Form::AngleCorrection) {
+                EXPECT_LT(cand.cv_rms_deg[std::size_t(c)], 0.0) << "the polynomial form has no angle residual";
+                continue;
+            }
+            // Held-out residuals cannot beat the 0.1-degree encoder noise of their own frames.
+            EXPECT_GT(cand.cv_rms_deg[std::size_t(c)], 0.05);
+            if (cand.cv_rms_deg[std::size_t(c)] < best_rms) {
+                best_rms = cand.cv_rms_deg[std::size_t(c)];
+                best = cand.degree;
+            }
+        }
+        EXPECT_EQ(prof->degree, best) << (c == 1 ? "top" : "bottom");
+    }
+    // The headline degree is the bottom camera's.
+    ASSERT_TRUE(fit.bottom.has_value());
+    EXPECT_EQ(fit.degree, fit.bottom->degree);
+}
+
 TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
 {
     Scenario &s = scenario();
@@ -358,7 +387,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                                : fs::temp_directory_path() /
                                      ("hm_study_extrinsic_" + std::to_string(::getpid()));
     const FieldModel field = spl2012();
-    std::printf("| seed | degree | bottom profile max err deg (at reading deg) | top | height offset err mm | "
+    std::printf("| seed | degree bottom / top | bottom profile max err deg (at reading deg) | top | height offset err mm | "
                 "placement err mm | offset err deg | adjusted mean / max %% |\n");
     for (std::uint64_t seed : seeds) {
         const SimTruth t = SimTruth::random(seed, field);
@@ -408,14 +437,18 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
         auto ev = evaluateDistances(*set, field, cal->config);
         ASSERT_TRUE(ev.ok()) << ev.message();
         const Placement &p = fit.placements.front();
-        std::printf("| %llu | %d | %.3f (%.0f) | %.3f (%.0f) | %.1f | %.1f | %.3f | %.2f / %.2f |\n",
-                    static_cast<unsigned long long>(seed), fit.bottom_angle->degree,
+        std::printf("| %llu | %d / %d | %.3f (%.0f) | %.3f (%.0f) | %.1f | %.1f | %.3f | %.2f / %.2f |\n",
+                    static_cast<unsigned long long>(seed), fit.bottom_angle->degree, fit.top_angle->degree,
                     radToDeg(worst[0]), radToDeg(at[0]),
                     radToDeg(worst[1]), radToDeg(at[1]),
                     fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
                     std::hypot(p.x_mm - t.placement.x_mm, p.y_mm - t.placement.y_mm),
                     cal->offset ? radToDeg(cal->offset->pitch_rad - t.offsetPitchRad()) : 0.0,
                     ev->adjusted_mean_pct, ev->adjusted_max_pct);
+        if (std::getenv("HM_STUDY_CANDIDATES"))
+            for (const ProfileCandidate &c : fit.candidates)
+                std::printf("    %s %d: %.3f %% / bottom %.4f top %.4f deg\n", toString(c.form).c_str(), c.degree,
+                            c.cv_mean_pct, c.cv_rms_deg[0], c.cv_rms_deg[1]);
         std::fflush(stdout);
     }
     if (!keep)

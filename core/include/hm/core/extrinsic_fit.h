@@ -7,6 +7,7 @@
 #include "hm/core/result.h"
 #include "hm/core/robot_config.h"
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -64,6 +65,9 @@ struct ProfileCandidate {
     int degree = 0;
     double cv_mean_pct = 0.0; ///< held-out mean |distance error| in percent
     double cv_max_pct = 0.0;
+    /// Angle form: held-out RMS angle residual per camera (bottom, top), degrees; -1 where the
+    /// camera was not swept or for the polynomial form. Each camera's degree is chosen on it.
+    std::array<double, 2> cv_rms_deg{-1.0, -1.0};
 };
 
 /// One observation after the fit.
@@ -84,6 +88,8 @@ struct ExtrinsicFit {
     std::vector<Placement> placements; ///< refined, one per sweep (heading includes the yaw error)
     double height_offset_mm = 0.0;
     PitchProfile::Form form = PitchProfile::Form::AngleCorrection; ///< chosen by cross-validation
+    /// Degree of the chosen bottom profile (else the top's); each camera's own degree is in its
+    /// profile: the angle form picks it per camera, the polynomial form one for both.
     int degree = 0;
     /// The chosen profile per camera (present for each camera the sweeps saw).
     std::optional<PitchProfile> top, bottom;
