@@ -400,8 +400,26 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
             Mat Rinv = R.triangularView<Eigen::Upper>().solve(Mat::Identity(cols, cols));
             Mat covs = qr.colsPermutation() * (Rinv * Rinv.transpose()) *
                        qr.colsPermutation().transpose();
-            *cov = s2 * (norms.cwiseInverse().asDiagonal() * covs *
-                         norms.cwiseInverse().asDiagonal());
+            const Mat bread = norms.cwiseInverse().asDiagonal() * covs * norms.cwiseInverse().asDiagonal();
+            // The lines of one frame share that frame's encoder reading error, so their residuals
+            // are not independent: s2 (A^T A)^-1 would treat five lines of a frame as five
+            // readings and be several times optimistic. Clustered by frame (sandwich estimator):
+            // (A^T A)^-1 (sum_f g_f g_f^T) (A^T A)^-1, g_f = A_f^T r_f, with the small-sample
+            // factor F / (F - 1) for F frames; the plain estimate where too few frames.
+            std::map<int, Vec> score; // per frame g_f
+            for (std::size_t r = 0; r < rows.size(); ++r) {
+                Vec &g = score.try_emplace(pb.obs[std::size_t(rows[r])].gf, Vec::Zero(cols)).first->second;
+                g += A.row(Eigen::Index(r)).transpose() * res(Eigen::Index(r));
+            }
+            const double frames = double(score.size());
+            if (frames > 2.0 * cols) {
+                Mat meat = Mat::Zero(cols, cols);
+                for (const auto &[f, g] : score)
+                    meat += g * g.transpose();
+                *cov = frames / (frames - 1.0) * (bread * meat * bread);
+            } else {
+                *cov = s2 * bread;
+            }
         }
         if (condition) {
             Eigen::JacobiSVD<Mat> svd(As);

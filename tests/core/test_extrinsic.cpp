@@ -232,6 +232,51 @@ TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
     EXPECT_EQ(a.outliers, b.outliers);
 }
 
+TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
+{
+    // The same robot swept twice (another draw of encoder and pixel noise, same placement): the
+    // two fits may differ only by what their standard errors allow. The lines of one frame share
+    // its encoder error, which errors that treat every line as independent hide.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const fs::path dir = s.dir.string() + "_redraw";
+    fs::remove_all(dir);
+    SimulateOptions o;
+    o.seed = 105;
+    for (Plan p : {Plan::PitchSweep, Plan::Offset}) {
+        auto r = simulateImageSet(s.truth, p, (dir / toString(p)).string(), o);
+        ASSERT_TRUE(r.ok()) << r.message();
+    }
+    RobotConfig lens;
+    lens.robot_id = s.truth.robot_id;
+    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+        LensCalibration l;
+        l.intrinsics = s.truth.camera(c).intrinsics;
+        l.distortion = s.truth.camera(c).distortion;
+        lens.camera(c).lens = l;
+    }
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    auto again = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()},
+                                            &lens, ro);
+    fs::remove_all(dir);
+    ASSERT_TRUE(again.ok()) << again.message();
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const auto &a = cam == CameraId::Top ? s.calibration->fit.top_angle : s.calibration->fit.bottom_angle;
+        const auto &b = cam == CameraId::Top ? again->fit.top_angle : again->fit.bottom_angle;
+        ASSERT_TRUE(a && b);
+        // The correction at the middle of the swept range (the constant term when both fits
+        // have the same centre) and its standard error.
+        const double q = 0.5 * (a->min_alpha_rad + a->max_alpha_rad);
+        const double diff = evaluateProfilePolynomial(*a, q) - evaluateProfilePolynomial(*b, q);
+        const double se = std::hypot(profileStdErrorAt(*a, q), profileStdErrorAt(*b, q));
+        std::printf("%s: correction moved %.4f deg, combined standard error %.4f deg (z %.2f)\n",
+                    toString(cam).c_str(), radToDeg(diff), radToDeg(se), diff / se);
+        EXPECT_LT(std::abs(diff), 4.0 * se) << toString(cam);
+        EXPECT_LT(radToDeg(se), 0.1) << toString(cam) << ": honest, not uselessly wide";
+    }
+}
+
 TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
 {
     Scenario &s = scenario();
