@@ -3,6 +3,7 @@
 #include "hm/core/parallel.h"
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -260,9 +261,22 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
             continue;
         }
         if (match[v] < 0) {
-            m.problems.push_back(f.file + ": lost the L corner (no L junction near " +
-                                 std::to_string(int(predictions[v].pixel.x())) + ", " +
-                                 std::to_string(int(predictions[v].pixel.y())) + ")");
+            // Say whether nothing was there or an L whose arms run elsewhere (another junction
+            // of the field, or the swept corner hidden and a neighbour seen).
+            const DetectedJunction *near = nullptr;
+            for (const DetectedJunction &d : detections[v])
+                if (d.arms.size() == 2 && (d.pixel - predictions[v].pixel).norm() < 160.0 &&
+                    (!near || (d.pixel - predictions[v].pixel).norm() < (near->pixel - predictions[v].pixel).norm()))
+                    near = &d;
+            const std::string at = std::to_string(int(predictions[v].pixel.x())) + ", " +
+                                   std::to_string(int(predictions[v].pixel.y()));
+            m.problems.push_back(
+                f.file + ": lost the L corner " +
+                (near ? "(an L junction at " + std::to_string(int(near->pixel.x())) + ", " +
+                            std::to_string(int(near->pixel.y())) + " near the predicted " + at +
+                            ", but its arms do not run along the corner's lines: another junction, "
+                            "or the corner hidden)"
+                      : "(no L junction near " + at + ")"));
             continue;
         }
         const DetectedJunction &d = detections[v][std::size_t(match[v])];
@@ -357,6 +371,39 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
     return out;
 }
 
+namespace {
+
+// Why frames gave no view, for a fit that failed for want of views: each kind of problem with
+// its count and first frame ("lost the L corner (no L junction ...)" and the like).
+std::string summariseFrameProblems(const std::vector<std::string> &problems, int frames)
+{
+    if (problems.empty())
+        return "";
+    std::map<std::string, std::pair<int, std::string>> kinds; // kind -> (count, first example)
+    std::vector<std::string> order;
+    for (const std::string &p : problems) {
+        // "DIR/frames/0007.png: lost the L corner (an L junction at ...": the kind is the text
+        // after the frame up to the first digit or parenthesis.
+        const std::size_t colon = p.find(": ");
+        std::string kind = colon == std::string::npos ? p : p.substr(colon + 2);
+        const std::size_t cut = kind.find_first_of("(0123456789");
+        if (cut != std::string::npos)
+            kind = kind.substr(0, cut);
+        while (!kind.empty() && kind.back() == ' ')
+            kind.pop_back();
+        auto [it, fresh] = kinds.try_emplace(kind, 0, p);
+        if (fresh)
+            order.push_back(kind);
+        ++it->second.first;
+    }
+    std::string out = "; of " + std::to_string(frames) + " frames";
+    for (const std::string &k : order)
+        out += ", " + std::to_string(kinds[k].first) + " " + k + " (first: " + kinds[k].second + ")";
+    return out;
+}
+
+} // namespace
+
 Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> &dirs,
                                                  const std::optional<RobotConfig> &existing,
                                                  const std::function<void(int, int)> &progress,
@@ -447,7 +494,8 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
         options.initial = *start;
         auto choice = fitRadialChoosingModel(views, options, 3);
         if (!choice) {
-            cal.problems.push_back(toString(cam) + " camera: " + choice.message());
+            cal.problems.push_back(toString(cam) + " camera: " + choice.message() +
+                                   summariseFrameProblems(res.problems, res.frames));
             continue;
         }
         res.choice = std::move(*choice);

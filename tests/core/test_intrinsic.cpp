@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 
 namespace hm {
 namespace {
@@ -362,6 +363,31 @@ TEST(RadialFit, RefusesTooFewViews)
     auto fit = fitRadialDistortion(obs, o);
     ASSERT_FALSE(fit.ok());
     EXPECT_NE(fit.message().find("5 views"), std::string::npos) << fit.message();
+}
+
+TEST(RadialSweep, AFailedFitSaysWhyTheFramesGaveNoViews)
+{
+    // A sweep whose frames show bare carpet (the corner never in sight): the error names the
+    // camera, the missing views and what happened in the frames, with the first one.
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("hm_test_lost_corner_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    SimulateOptions o;
+    o.seed = 4;
+    auto set = simulateImageSet(SimTruth::random(4, spl2012()), Plan::RadialSweep, dir.string(), o);
+    ASSERT_TRUE(set.ok()) << set.message();
+    const cv::Mat carpet(480, 640, CV_8UC3, cv::Scalar(40, 140, 50));
+    for (const FrameInfo &f : set->frames)
+        ASSERT_TRUE(cv::imwrite((dir / f.file).string(), carpet));
+    auto cal = calibrateIntrinsics({dir.string()}, std::nullopt, {}, CameraId::Bottom);
+    fs::remove_all(dir);
+    ASSERT_FALSE(cal.ok());
+    const std::string &why = cal.message();
+    EXPECT_NE(why.find("bottom camera"), std::string::npos) << why;
+    EXPECT_NE(why.find("0 views"), std::string::npos) << why;
+    EXPECT_NE(why.find("lost the L corner"), std::string::npos) << why;
+    EXPECT_NE(why.find("(no L junction near"), std::string::npos) << why;
+    EXPECT_NE(why.find("frames/0000.png"), std::string::npos) << why;
 }
 
 // --- the peer and the exports ------------------------------------------------------------------
