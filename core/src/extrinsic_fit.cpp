@@ -648,6 +648,73 @@ double robustCost(const Problem &pb, const CrossingCache &cache, const std::vect
     return cost;
 }
 
+// The linearised system at est, one row per observation of `rows` (in order; zero for those not
+// associated): derivatives of the angle residual by each sweep's (x, y, heading), the height
+// offset and the observation's camera's profile coefficients (at coef_col, per[c] of them), and
+// the residual in b. Rows are weighted by the Cauchy weight of scale tau, or by `weight` (per
+// observation) when given. A has at least rows.size() rows and the columns of the estimate; rows
+// beyond are left zero. Analytic in the height offset and the profile, central differences of
+// the ray-line distances in the placement.
+void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
+               const std::array<int, 2> &coef_col, const Degrees &per, const CrossingCache &cache,
+               const std::vector<Assoc> &assoc, double tau, const std::vector<double> *weight,
+               Mat &A, Vec &b)
+{
+    const std::size_t S = pb.sweeps->size();
+    A.setZero();
+    b.setZero();
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const std::size_t i = std::size_t(rows[r]);
+        const Obs &o = pb.obs[i];
+        const Assoc &a = assoc[i];
+        if (a.k < 0)
+            continue;
+        const int c = camIndex(o.camera);
+        const Crossing &cr = cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)];
+        const Element &el = pb.elements[std::size_t(cr.element)];
+        const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
+        const double corr = evalProfile(pb, est.profile, c, o.q);
+        const double h = o.h + est.dh + o.dh_dpitch * corr;
+        const double g = cr.distance_mm - o.dfoot_dpitch * corr;
+        const Depression dep = depression(h, g, cr.half_along_mm);
+        const double z = a.r / tau;
+        const double sw = weight ? (*weight)[i] : 1.0 / std::sqrt(1.0 + z * z);
+        const Eigen::Index row = Eigen::Index(r);
+        // Placement: how the line's distance and apparent width along the ray move.
+        const Placement &pl = est.placements[std::size_t(o.sweep)];
+        for (int j = 0; j < 3; ++j) {
+            const double step = j == 2 ? 1e-5 : 0.05;
+            double val[2][2] = {{0, 0}, {0, 0}};
+            bool ok = true;
+            for (int side = 0; side < 2 && ok; ++side) {
+                Placement p = pl;
+                double *x = j == 0 ? &p.x_mm : j == 1 ? &p.y_mm : &p.heading_rad;
+                *x += side == 0 ? step : -step;
+                Eigen::Vector2d ro, rd;
+                frameRay(pb, p, std::size_t(o.gf), ro, rd);
+                double dist = 0.0, inc = 0.0;
+                ok = crossElement(el, cr.root, ro, rd, false, dist, inc) &&
+                     std::sin(inc) > 1e-3;
+                val[side][0] = dist;
+                val[side][1] = 0.5 * pb.line_width_mm / std::sin(inc);
+            }
+            if (!ok)
+                continue;
+            const double dg = (val[0][0] - val[1][0]) / (2 * step);
+            const double dhalf = (val[0][1] - val[1][1]) / (2 * step);
+            A(row, Eigen::Index(3 * std::size_t(o.sweep)) + j) = sw * (dep.d_g * dg + dep.d_half * dhalf);
+        }
+        A(row, Eigen::Index(3 * S)) = sw * dep.d_h;
+        const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
+        double tp = 1.0;
+        for (int j = 0; j < per[std::size_t(c)]; ++j) {
+            A(row, coef_col[std::size_t(c)] + j) = sw * dcorr * tp;
+            tp *= t;
+        }
+        b(row) = -sw * a.r;
+    }
+}
+
 // Robust Levenberg-Marquardt over all unknowns at once: per sweep (x, y, heading), the height
 // offset and the per-camera profile coefficients. Each iteration associates every point with the
 // nearest predicted line and solves the Cauchy-weighted linearised system (IRLS) by QR; a step is
@@ -686,58 +753,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
         bool done = false;
         for (int it = 0; it < (last ? 40 : 12) && !done; ++it) {
             ++out.iterations;
-            A.setZero();
-            b.setZero();
-            for (std::size_t r = 0; r < rows.size(); ++r) {
-                const std::size_t i = std::size_t(rows[r]);
-                const Obs &o = pb.obs[i];
-                const Assoc &a = assoc[i];
-                if (a.k < 0)
-                    continue;
-                const int c = camIndex(o.camera);
-                const Crossing &cr = cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)];
-                const Element &el = pb.elements[std::size_t(cr.element)];
-                const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
-                const double corr = evalProfile(pb, est.profile, c, o.q);
-                const double h = o.h + est.dh + o.dh_dpitch * corr;
-                const double g = cr.distance_mm - o.dfoot_dpitch * corr;
-                const Depression dep = depression(h, g, cr.half_along_mm);
-                const double z = a.r / tau;
-                const double sw = 1.0 / std::sqrt(1.0 + z * z);
-                const Eigen::Index row = Eigen::Index(r);
-                // Placement: how the line's distance and apparent width along the ray move.
-                const Placement &pl = est.placements[std::size_t(o.sweep)];
-                for (int j = 0; j < 3; ++j) {
-                    const double step = j == 2 ? 1e-5 : 0.05;
-                    double val[2][2] = {{0, 0}, {0, 0}};
-                    bool ok = true;
-                    for (int side = 0; side < 2 && ok; ++side) {
-                        Placement p = pl;
-                        double *x = j == 0 ? &p.x_mm : j == 1 ? &p.y_mm : &p.heading_rad;
-                        *x += side == 0 ? step : -step;
-                        Eigen::Vector2d ro, rd;
-                        frameRay(pb, p, std::size_t(o.gf), ro, rd);
-                        double dist = 0.0, inc = 0.0;
-                        ok = crossElement(el, cr.root, ro, rd, false, dist, inc) &&
-                             std::sin(inc) > 1e-3;
-                        val[side][0] = dist;
-                        val[side][1] = 0.5 * pb.line_width_mm / std::sin(inc);
-                    }
-                    if (!ok)
-                        continue;
-                    const double dg = (val[0][0] - val[1][0]) / (2 * step);
-                    const double dhalf = (val[0][1] - val[1][1]) / (2 * step);
-                    A(row, Eigen::Index(3 * std::size_t(o.sweep)) + j) = sw * (dep.d_g * dg + dep.d_half * dhalf);
-                }
-                A(row, Eigen::Index(3 * S)) = sw * dep.d_h;
-                const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
-                double tp = 1.0;
-                for (int j = 0; j < per[std::size_t(c)]; ++j) {
-                    A(row, coef_col[std::size_t(c)] + j) = sw * dcorr * tp;
-                    tp *= t;
-                }
-                b(row) = -sw * a.r;
-            }
+            linearise(pb, rows, est, coef_col, per, cache, assoc, tau, nullptr, A, b);
             const Eigen::Index m = Eigen::Index(rows.size());
             Vec norms(cols);
             for (Eigen::Index j = 0; j < cols; ++j)
