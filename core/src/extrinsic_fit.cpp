@@ -814,6 +814,71 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
     return out;
 }
 
+// Covariance of the profile coefficients (stacked as solveProfile stacks them) with the placement
+// and the height offset estimated alongside them, from the final inliers: the joint least-squares
+// problem linearised at the solution, clustered by frame like solveProfile's (a frame's lines
+// share its encoder error), and the profile block of its inverse kept. Profile and placement
+// trade off (a few millimetres of placement are tenths of a degree at the steep end of a sweep),
+// which the profile's own covariance, placement held fixed, leaves out. Empty when the joint
+// system is singular or has too few frames.
+Mat jointProfileCovariance(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
+                           const CrossingCache &cache, const std::vector<Assoc> &assoc,
+                           const std::vector<char> &inlier)
+{
+    const std::size_t S = pb.sweeps->size();
+    const Degrees per{est.profile.degree[0] + 1, est.profile.degree[1] + 1};
+    std::array<int, 2> coef_col{-1, -1};
+    int cols = int(3 * S) + 1;
+    for (int c = 0; c < 2; ++c)
+        if (pb.present[std::size_t(c)]) {
+            coef_col[std::size_t(c)] = cols;
+            cols += per[std::size_t(c)];
+        }
+    std::vector<double> weight(pb.obs.size(), 0.0);
+    for (int i : rows)
+        weight[std::size_t(i)] = inlier[std::size_t(i)] && assoc[std::size_t(i)].k >= 0 ? 1.0 : 0.0;
+    Mat A(Eigen::Index(rows.size()), cols);
+    Vec b(A.rows());
+    linearise(pb, rows, est, coef_col, per, cache, assoc, kCostScaleRad, &weight, A, b);
+    Vec norms = A.colwise().norm().transpose();
+    for (Eigen::Index j = 0; j < cols; ++j)
+        if (!(norms(j) > 1e-12))
+            return {};
+    const Mat As = A * norms.cwiseInverse().asDiagonal();
+    Eigen::ColPivHouseholderQR<Mat> qr(As);
+    if (qr.rank() < cols)
+        return {};
+    const Mat R = qr.matrixR().topLeftCorner(cols, cols).triangularView<Eigen::Upper>();
+    const Mat Rinv = R.triangularView<Eigen::Upper>().solve(Mat::Identity(cols, cols));
+    const Mat bread = norms.cwiseInverse().asDiagonal() * (qr.colsPermutation() * (Rinv * Rinv.transpose()) *
+                                                          qr.colsPermutation().transpose()) *
+                      norms.cwiseInverse().asDiagonal();
+    std::map<int, Vec> score;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        if (weight[std::size_t(rows[r])] == 0.0)
+            continue;
+        Vec &g = score.try_emplace(pb.obs[std::size_t(rows[r])].gf, Vec::Zero(cols)).first->second;
+        g += A.row(Eigen::Index(r)).transpose() * b(Eigen::Index(r));
+    }
+    const double frames = double(score.size());
+    if (frames <= 2.0 * cols)
+        return {};
+    Mat meat = Mat::Zero(cols, cols);
+    for (const auto &[f, g] : score)
+        meat += g * g.transpose();
+    const Mat cov = frames / (frames - 1.0) * (bread * meat * bread);
+    std::vector<Eigen::Index> idx;
+    for (int c = 0; c < 2; ++c)
+        if (coef_col[std::size_t(c)] >= 0)
+            for (int j = 0; j < per[std::size_t(c)]; ++j)
+                idx.push_back(coef_col[std::size_t(c)] + j);
+    Mat out(Eigen::Index(idx.size()), Eigen::Index(idx.size()));
+    for (std::size_t a = 0; a < idx.size(); ++a)
+        for (std::size_t c = 0; c < idx.size(); ++c)
+            out(Eigen::Index(a), Eigen::Index(c)) = cov(idx[a], idx[c]);
+    return out;
+}
+
 PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const Mat &cov,
                              int col_offset, double dh, double rms_mm, int points, int outliers)
 {
@@ -1479,7 +1544,14 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                        std::to_string(found[name]));
     }
 
-    // Angle-correction profiles per camera.
+    // Angle-correction profiles per camera, their errors with the placement's uncertainty.
+    Mat profile_cov = jointProfileCovariance(pb, all_rows, Estimate{placements, dh, fin.profile},
+                                             cache, fin.assoc, fin.inlier);
+    if (profile_cov.rows() != fin.covariance.rows()) {
+        profile_cov = fin.covariance;
+        fit.warnings.push_back("the profile's standard errors hold the placement fixed (the joint "
+                               "system of placement, height and profile is singular)");
+    }
     int col = 0;
     for (int c = 0; c < 2; ++c) {
         if (!pb.present[std::size_t(c)])
@@ -1488,7 +1560,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         for (const SweepResidual &r : fit.residuals)
             if (!r.outlier && camIndex(r.camera) == c)
                 ss += (r.fitted_distance_mm - r.true_distance_mm) * (r.fitted_distance_mm - r.true_distance_mm);
-        const PitchProfile p = toConfigProfile(pb, fin.profile, c, fin.covariance, col, dh,
+        const PitchProfile p = toConfigProfile(pb, fin.profile, c, profile_cov, col, dh,
                                                std::sqrt(ss / std::max(1, pts[std::size_t(c)])),
                                                pts[std::size_t(c)], outl[std::size_t(c)]);
         (c == 1 ? fit.top_angle : fit.bottom_angle) = p;
