@@ -648,6 +648,27 @@ double robustCost(const Problem &pb, const CrossingCache &cache, const std::vect
     return cost;
 }
 
+// Columns of the joint system: per sweep (x, y, heading), the height offset, then each swept
+// camera's profile coefficients.
+struct JointLayout {
+    Degrees per{0, 0};                  ///< coefficients per camera
+    std::array<int, 2> coef_col{-1, -1}; ///< first coefficient column per camera, -1 absent
+    int cols = 0;
+};
+
+JointLayout jointLayout(const Problem &pb, const Profile &profile)
+{
+    JointLayout l;
+    l.per = {profile.degree[0] + 1, profile.degree[1] + 1};
+    l.cols = int(3 * pb.sweeps->size()) + 1;
+    for (int c = 0; c < 2; ++c)
+        if (pb.present[std::size_t(c)]) {
+            l.coef_col[std::size_t(c)] = l.cols;
+            l.cols += l.per[std::size_t(c)];
+        }
+    return l;
+}
+
 // The linearised system at est, one row per observation of `rows` (in order; zero for those not
 // associated): derivatives of the angle residual by each sweep's (x, y, heading), the height
 // offset and the observation's camera's profile coefficients (at coef_col, per[c] of them), and
@@ -738,14 +759,10 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
         const bool last = si + 1 == std::size(scales);
         est.profile = withDegree(pb, est.profile,
                                  si == 0 ? Degrees{std::min(1, degree[0]), std::min(1, degree[1])} : degree);
-        const Degrees per{est.profile.degree[0] + 1, est.profile.degree[1] + 1};
-        std::array<int, 2> coef_col{-1, -1};
-        int cols = int(3 * S) + 1;
-        for (int c = 0; c < 2; ++c)
-            if (pb.present[std::size_t(c)]) {
-                coef_col[std::size_t(c)] = cols;
-                cols += per[std::size_t(c)];
-            }
+        const JointLayout layout = jointLayout(pb, est.profile);
+        const Degrees &per = layout.per;
+        const std::array<int, 2> &coef_col = layout.coef_col;
+        const int cols = layout.cols;
         Mat A(Eigen::Index(rows.size()) + cols, cols);
         Vec b(A.rows());
         double cost = robustCost(pb, cache, rows, est, tau, assoc);
@@ -825,15 +842,10 @@ Mat jointProfileCovariance(const Problem &pb, const std::vector<int> &rows, cons
                            const CrossingCache &cache, const std::vector<Assoc> &assoc,
                            const std::vector<char> &inlier)
 {
-    const std::size_t S = pb.sweeps->size();
-    const Degrees per{est.profile.degree[0] + 1, est.profile.degree[1] + 1};
-    std::array<int, 2> coef_col{-1, -1};
-    int cols = int(3 * S) + 1;
-    for (int c = 0; c < 2; ++c)
-        if (pb.present[std::size_t(c)]) {
-            coef_col[std::size_t(c)] = cols;
-            cols += per[std::size_t(c)];
-        }
+    const JointLayout layout = jointLayout(pb, est.profile);
+    const Degrees &per = layout.per;
+    const std::array<int, 2> &coef_col = layout.coef_col;
+    const int cols = layout.cols;
     std::vector<double> weight(pb.obs.size(), 0.0);
     for (int i : rows)
         weight[std::size_t(i)] = inlier[std::size_t(i)] && assoc[std::size_t(i)].k >= 0 ? 1.0 : 0.0;

@@ -36,6 +36,20 @@ FieldModel spl2012()
     return *f;
 }
 
+// A configuration holding the truth's lenses: the extrinsic fit after a perfect intrinsic one.
+RobotConfig trueLenses(const SimTruth &truth)
+{
+    RobotConfig lens;
+    lens.robot_id = truth.robot_id;
+    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+        LensCalibration l;
+        l.intrinsics = truth.camera(c).intrinsics;
+        l.distortion = truth.camera(c).distortion;
+        lens.camera(c).lens = l;
+    }
+    return lens;
+}
+
 // One simulated robot, rendered once for the whole suite (rendering dominates the run time).
 struct Scenario {
     SimTruth truth;
@@ -73,14 +87,7 @@ Scenario &scenario(std::uint64_t seed = 5)
         ExtrinsicRunOptions ro;
         ro.tool_version = "test";
         ro.date_utc = "2026-01-01T00:00:00Z";
-        RobotConfig lens;
-        lens.robot_id = sc.truth.robot_id;
-        for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-            LensCalibration l;
-            l.intrinsics = sc.truth.camera(c).intrinsics;
-            l.distortion = sc.truth.camera(c).distortion;
-            lens.camera(c).lens = l;
-        }
+        const RobotConfig lens = trueLenses(sc.truth);
         const std::vector<std::string> sets = {(sc.dir / "pitch-sweep").string(),
                                                (sc.dir / "offset").string()};
         auto cal = calibrateExtrinsicFromSets(sets, &lens, ro);
@@ -247,14 +254,7 @@ TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
         auto r = simulateImageSet(s.truth, p, (dir / toString(p)).string(), o);
         ASSERT_TRUE(r.ok()) << r.message();
     }
-    RobotConfig lens;
-    lens.robot_id = s.truth.robot_id;
-    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-        LensCalibration l;
-        l.intrinsics = s.truth.camera(c).intrinsics;
-        l.distortion = s.truth.camera(c).distortion;
-        lens.camera(c).lens = l;
-    }
+    const RobotConfig lens = trueLenses(s.truth);
     ExtrinsicRunOptions ro;
     ro.date_utc = "2026-01-01T00:00:00Z";
     auto again = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()},
@@ -445,14 +445,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                 auto r = simulateImageSet(t, p, (dir / toString(p)).string(), o);
                 ASSERT_TRUE(r.ok()) << r.message();
             }
-        RobotConfig lens;
-        lens.robot_id = t.robot_id;
-        for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-            LensCalibration l;
-            l.intrinsics = t.camera(c).intrinsics;
-            l.distortion = t.camera(c).distortion;
-            lens.camera(c).lens = l;
-        }
+        const RobotConfig lens = trueLenses(t);
         ExtrinsicRunOptions ro;
         ro.tool_version = "study";
         if (const char *d = std::getenv("HM_STUDY_DEGREE"))
