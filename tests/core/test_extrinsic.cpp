@@ -1,6 +1,7 @@
 // Extrinsic adjust against synthetic ground truth: render a random robot's pitch sweep, offset
 // frames and a validation set, fit, and compare with the hidden truth. Tolerances follow from the
 // noise: encoder 0.1 deg per reading, pixel noise of the renderer, and the spec of the issue.
+#include "truth_lenses.h"
 #include "hm/core/camera_offset.h"
 #include "hm/core/distance_eval.h"
 #include "hm/core/extrinsic_calibration.h"
@@ -36,19 +37,7 @@ FieldModel spl2012()
     return *f;
 }
 
-// A configuration holding the truth's lenses: the extrinsic fit after a perfect intrinsic one.
-RobotConfig trueLenses(const SimTruth &truth)
-{
-    RobotConfig lens;
-    lens.robot_id = truth.robot_id;
-    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-        LensCalibration l;
-        l.intrinsics = truth.camera(c).intrinsics;
-        l.distortion = truth.camera(c).distortion;
-        lens.camera(c).lens = l;
-    }
-    return lens;
-}
+using hmtest::trueLenses;
 
 // One simulated robot, rendered once for the whole suite (rendering dominates the run time).
 struct Scenario {

@@ -13,6 +13,7 @@
 // error (up to 0.8°) and a 0.15° bound would not hold.
 #include "net_test_util.h"
 
+#include "../core/truth_lenses.h"
 #include "hm/core/robot_config.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
@@ -126,14 +127,7 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     const SimTruth &t = *truth;
 
     // The lens a team's earlier intrinsic calibration provides (see the tolerances above).
-    RobotConfig lens;
-    lens.robot_id = t.robot_id;
-    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-        LensCalibration l;
-        l.intrinsics = t.camera(c).intrinsics;
-        l.distortion = t.camera(c).distortion;
-        lens.camera(c).lens = l;
-    }
+    const RobotConfig lens = hmtest::trueLenses(t);
     const QString lens_file = work.filePath("lens.xml");
     ASSERT_TRUE(lens.write(lens_file.toStdString()).ok());
 
