@@ -1164,7 +1164,6 @@ double heldOutRms(const std::vector<RadialObservation> &train,
     return n > 0 ? std::sqrt(sum / n) : -1.0;
 }
 
-
 // The full fit's parameters laid out for a subset of its views (the subset's problem numbers its
 // sweeps in order of first appearance, as the full one does); empty when they do not line up.
 Eigen::VectorXd restrictSolution(const std::vector<RadialObservation> &all, const Eigen::VectorXd &p_all,
@@ -1205,6 +1204,7 @@ Eigen::VectorXd restrictSolution(const std::vector<RadialObservation> &all, cons
     }
     return p;
 }
+
 } // namespace
 
 RadialCoverage radialCoverage(const std::vector<Eigen::Vector2d> &pixels, const Intrinsics &in)
@@ -1305,8 +1305,8 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
         o.model = models[std::size_t(m)];
         full[std::size_t(m)] = solve(views, o);
     });
-    // Each fold starts from its model's full solution (the same minimum problem on fewer views:
-    // LM alone gets there). Folds are by view index, so every fold keeps views across the image.
+    // Each fold starts from its model's full solution (the same cost on fewer views: LM alone
+    // reaches the fold's own minimum from there). Folds are by view index, so every fold keeps views across the image.
     parallelFor(2 * folds, [&](int task) {
         const int m = task / folds;
         const int f = task % folds;
