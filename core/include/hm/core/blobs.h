@@ -67,15 +67,25 @@ public:
 
 private:
     std::int32_t root(std::int32_t i);
+    /// Unites the sets of two internal runs; 1 if they were two sets, 0 if one already.
+    int join(std::int32_t above, std::int32_t below);
 
-    std::vector<Run> m_runs; ///< one slot per pixel (plus one), kept between frames
+    std::vector<Run> m_runs; ///< kept between frames, like every buffer below
     std::size_t m_run_count = 0;
-    std::vector<std::int32_t> m_row_start; ///< first run of each row, plus one past the end
-    // Union-find links in their own flat array (union-find touches nothing else); statistics
-    // go straight into the Blob records, which are compacted in place when some are too small.
-    std::vector<std::int32_t> m_parent; ///< union-find link; a root points to itself
-    std::vector<std::int32_t> m_label;  ///< blob of a root run; later old -> kept blob index
     std::vector<Blob> m_blobs;
+    // Internally a row is cut into runs at every class change, unknown runs included: the runs
+    // of a row tile it, so a run starts where the one before it ends.
+    std::vector<std::int32_t> m_end;       ///< end column of each internal run
+    std::vector<std::int32_t> m_parent;    ///< union-find link (a root is its own), then the blob
+    std::vector<std::int32_t> m_row_start; ///< first internal run of each row, and the end
+    /// 32 columns of a row: the columns where a run starts, those whose pixel has the known
+    /// class of the pixel above, and the run of the first column before the starts.
+    struct Chunk {
+        std::uint32_t starts, same;
+        std::int32_t run;
+    };
+    std::vector<Chunk> m_chunks;                ///< of the last two rows
+    std::vector<std::int32_t> m_multi_run_sets; ///< sets of more than one run
 };
 
 } // namespace hm
