@@ -581,7 +581,11 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
     ASSERT_TRUE(classes.ok());
     auto profiles = LandmarkProfiles::standard();
     ASSERT_TRUE(profiles.ok()) << profiles.message();
-    const std::vector<TruthFrame> frames = renderLandmarkSet(*field, 501, 5, 9);
+    // HM_LANDMARK_SEED renders another set (robots SEED..SEED+4) to check the numbers elsewhere;
+    // the test pins robots 501-505.
+    const char *seed_env = std::getenv("HM_LANDMARK_SEED");
+    const std::uint64_t first_seed = seed_env ? std::strtoull(seed_env, nullptr, 10) : 501;
+    const std::vector<TruthFrame> frames = renderLandmarkSet(*field, first_seed, 5, 9);
 
     // Seed from the set's frames (what `lut seed` does with a session's image set), then at most
     // five clicks on the goal colour, which seeding leaves to the user.
