@@ -662,6 +662,7 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
             std::string file = f.name;
             std::replace(file.begin(), file.end(), ' ', '-');
             cv::imwrite(std::string(overlay_dir) + "/" + file + ".png", overlay);
+            cv::imwrite(std::string(overlay_dir) + "/" + file + "-frame.png", f.bgr); // to rerun a detector on
         }
     }
     std::printf("%zu frames, %zu clicks: goal posts %d/%d found (recall %.3f), %d/%d accepted true "
