@@ -202,6 +202,9 @@ using Degrees = std::array<int, 2>;
 
 Degrees both(int degree) { return {degree, degree}; }
 
+/// Each camera's degree, at most `cap`: the start of a continuation that grows the degree.
+Degrees capped(const Degrees &degree, int cap) { return {std::min(degree[0], cap), std::min(degree[1], cap)}; }
+
 struct Profile {
     Degrees degree{0, 0};
     std::array<Vec, 2> coef; ///< per camera
@@ -246,12 +249,17 @@ struct Depression {
     double d_half; ///< d beta / d half_along
 };
 
+double midpointDepression(double h, double g, double half)
+{
+    return 0.5 * (std::atan2(h, g - half) + std::atan2(h, g + half));
+}
+
 Depression depression(double h, double g, double half)
 {
     const double g1 = g - half, g2 = g + half;
     const double n1 = g1 * g1 + h * h, n2 = g2 * g2 + h * h;
-    return {0.5 * (std::atan2(h, g1) + std::atan2(h, g2)), 0.5 * (g1 / n1 + g2 / n2),
-            -0.5 * (h / n1 + h / n2), 0.5 * (h / n1 - h / n2)};
+    return {midpointDepression(h, g, half), 0.5 * (g1 / n1 + g2 / n2), -0.5 * (h / n1 + h / n2),
+            0.5 * (h / n1 - h / n2)};
 }
 
 struct Assoc {
@@ -260,20 +268,26 @@ struct Assoc {
     double beta = 0.0;  ///< true depression of the associated crossing
 };
 
+// True depression of a crossing of the observation's frame when the profile predicts
+// `predicted`: the camera moves with the pitch correction, which shifts its height and its foot.
+// The detector reports the midpoint of the paint's two edges in the image; perspective puts that
+// slightly nearer than the image of the centre line (0.03 degrees at 0.6 m), so predict the same
+// midpoint.
+double crossingDepression(const Obs &o, const Crossing &cr, double dh, double predicted)
+{
+    const double corr = predicted - o.a0; // the profile's pitch correction at this frame
+    const double h = o.h + dh + o.dh_dpitch * corr;
+    const double g = cr.distance_mm - o.dfoot_dpitch * corr;
+    return midpointDepression(h, g, cr.half_along_mm);
+}
+
 Assoc associate(const CrossingCache &cache, const Obs &o, double dh, double predicted)
 {
     Assoc best;
     double best_abs = std::numeric_limits<double>::infinity();
     const auto &cr = cache.per_frame[std::size_t(o.gf)];
-    // The detector reports the midpoint of the paint's two edges in the image; perspective puts
-    // that slightly nearer than the image of the centre line (0.03 degrees at 0.6 m), so predict
-    // the same midpoint.
-    const double corr = predicted - o.a0; // the profile's pitch correction at this frame
-    const double h = o.h + dh + o.dh_dpitch * corr;
     for (std::size_t k = 0; k < cr.size(); ++k) {
-        const double g = cr[k].distance_mm - o.dfoot_dpitch * corr;
-        const double g1 = g - cr[k].half_along_mm, g2 = g + cr[k].half_along_mm;
-        const double beta = 0.5 * (std::atan2(h, g1) + std::atan2(h, g2));
+        const double beta = crossingDepression(o, cr[k], dh, predicted);
         const double r = beta - predicted;
         if (std::abs(r) < best_abs) {
             best_abs = std::abs(r);
@@ -281,17 +295,6 @@ Assoc associate(const CrossingCache &cache, const Obs &o, double dh, double pred
         }
     }
     return best;
-}
-
-// True depression of crossing k of the observation's frame when the profile predicts `predicted`
-// (the same geometry as associate, for one given crossing).
-double depressionOf(const CrossingCache &cache, const Obs &o, double dh, double predicted, int k)
-{
-    const Crossing &cr = cache.per_frame[std::size_t(o.gf)][std::size_t(k)];
-    const double corr = predicted - o.a0;
-    const double h = o.h + dh + o.dh_dpitch * corr;
-    const double g = cr.distance_mm - o.dfoot_dpitch * corr;
-    return 0.5 * (std::atan2(h, g - cr.half_along_mm) + std::atan2(h, g + cr.half_along_mm));
 }
 
 double robustSigma(std::vector<double> r)
@@ -327,6 +330,40 @@ double cauchy(double r, double scale = kCostScaleRad)
 {
     const double z = r / scale;
     return std::log1p(z * z);
+}
+
+// (A^T A)^-1 from the column-pivoting QR of A with its columns divided by `norms`.
+Mat inverseNormal(const Eigen::ColPivHouseholderQR<Mat> &qr, const Vec &norms)
+{
+    const Eigen::Index cols = norms.size();
+    const Mat R = qr.matrixR().topLeftCorner(cols, cols).triangularView<Eigen::Upper>();
+    const Mat Rinv = R.triangularView<Eigen::Upper>().solve(Mat::Identity(cols, cols));
+    const Mat covs = qr.colsPermutation() * (Rinv * Rinv.transpose()) * qr.colsPermutation().transpose();
+    return norms.cwiseInverse().asDiagonal() * covs * norms.cwiseInverse().asDiagonal();
+}
+
+// Covariance of a least-squares solution whose rows come in clusters sharing an error (the lines
+// of one frame share its encoder reading, so they are not independent): the sandwich
+// bread (sum_c g_c g_c^T) bread, g_c = A_c^T r_c, with the small-sample factor C / (C - 1) for C
+// clusters; bread = (A^T A)^-1. Rows of A that are all zero carry no data and belong to no
+// cluster. Empty with no more than two clusters per column.
+Mat clusteredCovariance(const Mat &A, const Vec &r, const std::vector<int> &cluster_of_row, const Mat &bread)
+{
+    const Eigen::Index cols = A.cols();
+    std::map<int, Vec> score;
+    for (Eigen::Index i = 0; i < A.rows(); ++i) {
+        if (A.row(i).isZero(0.0))
+            continue;
+        Vec &g = score.try_emplace(cluster_of_row[std::size_t(i)], Vec::Zero(cols)).first->second;
+        g += A.row(i).transpose() * r(i);
+    }
+    const double clusters = double(score.size());
+    if (clusters <= 2.0 * double(cols))
+        return {};
+    Mat meat = Mat::Zero(cols, cols);
+    for (const auto &[c, g] : score)
+        meat += g * g.transpose();
+    return clusters / (clusters - 1.0) * (bread * meat * bread);
 }
 
 // Linear least squares for the per-camera polynomials given the associations (QR on a design
@@ -395,31 +432,15 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
         if (sigma)
             *sigma = std::sqrt(s2);
         if (cov) {
-            // (As^T As)^-1 via the QR's R: cov_s = P R^-1 R^-T P^T.
-            Mat R = qr.matrixR().topLeftCorner(cols, cols).triangularView<Eigen::Upper>();
-            Mat Rinv = R.triangularView<Eigen::Upper>().solve(Mat::Identity(cols, cols));
-            Mat covs = qr.colsPermutation() * (Rinv * Rinv.transpose()) *
-                       qr.colsPermutation().transpose();
-            const Mat bread = norms.cwiseInverse().asDiagonal() * covs * norms.cwiseInverse().asDiagonal();
-            // The lines of one frame share that frame's encoder reading error, so their residuals
-            // are not independent: s2 (A^T A)^-1 would treat five lines of a frame as five
-            // readings and be several times optimistic. Clustered by frame (sandwich estimator):
-            // (A^T A)^-1 (sum_f g_f g_f^T) (A^T A)^-1, g_f = A_f^T r_f, with the small-sample
-            // factor F / (F - 1) for F frames; the plain estimate where too few frames.
-            std::map<int, Vec> score; // per frame g_f
-            for (std::size_t r = 0; r < rows.size(); ++r) {
-                Vec &g = score.try_emplace(pb.obs[std::size_t(rows[r])].gf, Vec::Zero(cols)).first->second;
-                g += A.row(Eigen::Index(r)).transpose() * res(Eigen::Index(r));
-            }
-            const double frames = double(score.size());
-            if (frames > 2.0 * cols) {
-                Mat meat = Mat::Zero(cols, cols);
-                for (const auto &[f, g] : score)
-                    meat += g * g.transpose();
-                *cov = frames / (frames - 1.0) * (bread * meat * bread);
-            } else {
+            // Clustered by frame: s2 (A^T A)^-1 would treat five lines of a frame as five
+            // readings and be several times optimistic; the plain estimate where too few frames.
+            const Mat bread = inverseNormal(qr, norms);
+            std::vector<int> frame_of_row;
+            for (int i : rows)
+                frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
+            *cov = clusteredCovariance(A, res, frame_of_row, bread);
+            if (cov->size() == 0)
                 *cov = s2 * bread;
-            }
         }
         if (condition) {
             Eigen::JacobiSVD<Mat> svd(As);
@@ -561,7 +582,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
                 weight[i] = 1.0 / (1.0 + z * z);
             }
         }
-        const Degrees d = it == 0 ? Degrees{std::min(degree[0], 1), std::min(degree[1], 1)} : degree;
+        const Degrees d = it == 0 ? capped(degree, 1) : degree;
         Profile next;
         if (!solveWeighted(pb, assoc, weight, d, next))
             break;
@@ -757,8 +778,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
     for (std::size_t si = 0; si < std::size(scales); ++si) {
         const double tau = scales[si];
         const bool last = si + 1 == std::size(scales);
-        est.profile = withDegree(pb, est.profile,
-                                 si == 0 ? Degrees{std::min(1, degree[0]), std::min(1, degree[1])} : degree);
+        est.profile = withDegree(pb, est.profile, si == 0 ? capped(degree, 1) : degree);
         const JointLayout layout = jointLayout(pb, est.profile);
         const Degrees &per = layout.per;
         const std::array<int, 2> &coef_col = layout.coef_col;
@@ -860,25 +880,12 @@ Mat jointProfileCovariance(const Problem &pb, const std::vector<int> &rows, cons
     Eigen::ColPivHouseholderQR<Mat> qr(As);
     if (qr.rank() < cols)
         return {};
-    const Mat R = qr.matrixR().topLeftCorner(cols, cols).triangularView<Eigen::Upper>();
-    const Mat Rinv = R.triangularView<Eigen::Upper>().solve(Mat::Identity(cols, cols));
-    const Mat bread = norms.cwiseInverse().asDiagonal() * (qr.colsPermutation() * (Rinv * Rinv.transpose()) *
-                                                          qr.colsPermutation().transpose()) *
-                      norms.cwiseInverse().asDiagonal();
-    std::map<int, Vec> score;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-        if (weight[std::size_t(rows[r])] == 0.0)
-            continue;
-        Vec &g = score.try_emplace(pb.obs[std::size_t(rows[r])].gf, Vec::Zero(cols)).first->second;
-        g += A.row(Eigen::Index(r)).transpose() * b(Eigen::Index(r));
-    }
-    const double frames = double(score.size());
-    if (frames <= 2.0 * cols)
+    std::vector<int> frame_of_row;
+    for (int i : rows)
+        frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
+    const Mat cov = clusteredCovariance(A, b, frame_of_row, inverseNormal(qr, norms));
+    if (cov.size() == 0)
         return {};
-    Mat meat = Mat::Zero(cols, cols);
-    for (const auto &[f, g] : score)
-        meat += g * g.transpose();
-    const Mat cov = frames / (frames - 1.0) * (bread * meat * bread);
     std::vector<Eigen::Index> idx;
     for (int c = 0; c < 2; ++c)
         if (coef_col[std::size_t(c)] >= 0)
@@ -1372,7 +1379,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         if (pred <= 0.0)
                             continue;
                         h.pct[std::size_t(c)].push_back(relErr((o.h + dh) / std::tan(pred), trueDist(i, base.assoc[i])));
-                        const double res = depressionOf(cache, o, dh, pred, base.assoc[i].k) - pred;
+                        const double res = crossingDepression(o, cache.per_frame[std::size_t(o.gf)][std::size_t(base.assoc[i].k)], dh, pred) - pred;
                         auto &slot = h.sq_by_frame[std::size_t(c)][o.gf];
                         slot.first += res * res;
                         slot.second += 1;
