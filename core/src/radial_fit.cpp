@@ -877,6 +877,15 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
     return rejected;
 }
 
+// Evaluates p with the undistortion started at `hint` (the previous evaluation's points, a
+// nearby lens), and leaves this evaluation's points there for the next.
+Evaluation evaluateFromHint(const Problem &pb, const Eigen::VectorXd &p, Undistorted &hint)
+{
+    Evaluation ev = evaluate(pb, p, hint.empty() ? nullptr : &hint);
+    hint = ev.und;
+    return ev;
+}
+
 Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
                              const std::vector<int> &all, RadialFit fit, const RadialFitOptions &options);
 
@@ -931,11 +940,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     // Every evaluation starts its undistortion at the previous one's solution (same points, a
     // nearby lens): the same result to Newton's tolerance in fewer steps.
     Undistorted hint;
-    auto evaluateHere = [&] {
-        Evaluation ev = evaluate(pb, p, hint.empty() ? nullptr : &hint);
-        hint = ev.und;
-        return ev;
-    };
+    auto evaluateHere = [&] { return evaluateFromHint(pb, p, hint); };
     if (start && start->size() == p.size()) {
         p = *start;
         const int rejected = rejectArmOutliers(pb, evaluateHere());
@@ -987,11 +992,7 @@ Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
                              const std::vector<int> &all, RadialFit fit, const RadialFitOptions &options)
 {
     const std::vector<RadialObservation> &views = *pb.views;
-    auto evaluateHere = [&] {
-        Evaluation ev = evaluate(pb, p, hint.empty() ? nullptr : &hint);
-        hint = ev.und;
-        return ev;
-    };
+    auto evaluateHere = [&] { return evaluateFromHint(pb, p, hint); };
     const LmResult lm = levenbergMarquardt(pb, p, all, options.max_lm_iterations, &hint);
     const Evaluation e = evaluateHere();
     fit.cost_after_lm = e.cost;
@@ -1295,18 +1296,17 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
     std::array<DistortionModel, 2> models{DistortionModel::PerAxisRadial, DistortionModel::Brown};
     std::array<Result<Solution>, 2> full{Result<Solution>(makeError("")),
                                         Result<Solution>(makeError(""))};
-    // Both models' full fits and every fold's fit are independent: they run on all cores, each
-    // into its own slot, and are combined in a fixed order (the choice does not depend on the
-    // thread count). Folds are by view index, so every fold keeps views across the whole image.
-    const int per_model = folds + 1; // the folds, then the full fit
-    std::vector<double> held_out(std::size_t(2 * per_model), -1.0);
+    // The two full fits, then every fold's: each batch on all cores, each fit into its own slot,
+    // combined in a fixed order (the choice does not depend on the thread count). Folds are by
+    // view index, so every fold keeps views across the whole image.
+    std::vector<double> held_out(std::size_t(2 * folds), -1.0); // per model, per fold
     parallelFor(2, [&](int m) {
         RadialFitOptions o = options;
         o.model = models[std::size_t(m)];
         full[std::size_t(m)] = solve(views, o);
     });
     // Each fold starts from its model's full solution (the same cost on fewer views: LM alone
-    // reaches the fold's own minimum from there). Folds are by view index, so every fold keeps views across the image.
+    // reaches the fold's own minimum from there).
     parallelFor(2 * folds, [&](int task) {
         const int m = task / folds;
         const int f = task % folds;
@@ -1328,7 +1328,7 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
         const Eigen::VectorXd start = restrictSolution(views, full[std::size_t(m)]->p, train_index, o);
         auto sol = solve(train, o, start.size() > 0 ? &start : nullptr);
         if (sol)
-            held_out[std::size_t(m * per_model + f)] = heldOutRms(train, test, *sol, o);
+            held_out[std::size_t(task)] = heldOutRms(train, test, *sol, o);
     });
     for (int m = 0; m < 2; ++m) {
         if (!full[std::size_t(m)])
@@ -1336,7 +1336,7 @@ Result<RadialModelChoice> fitRadialChoosingModel(const std::vector<RadialObserva
         double sum = 0.0;
         int counted = 0;
         for (int f = 0; f < folds; ++f) {
-            const double r = held_out[std::size_t(m * per_model + f)];
+            const double r = held_out[std::size_t(m * folds + f)];
             if (r >= 0.0) {
                 sum += r * r;
                 ++counted;
