@@ -3,10 +3,10 @@
 #include "hm/core/parallel.h"
 
 #include <algorithm>
-#include <map>
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <map>
 #include <random>
 
 namespace hm {
@@ -264,10 +264,14 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
             // Say whether nothing was there or an L whose arms run elsewhere (another junction
             // of the field, or the swept corner hidden and a neighbour seen).
             const DetectedJunction *near = nullptr;
-            for (const DetectedJunction &d : detections[v])
-                if (d.arms.size() == 2 && (d.pixel - predictions[v].pixel).norm() < 160.0 &&
-                    (!near || (d.pixel - predictions[v].pixel).norm() < (near->pixel - predictions[v].pixel).norm()))
+            double near_px = 160.0; // twice the tracker's gate
+            for (const DetectedJunction &d : detections[v]) {
+                const double dist = (d.pixel - predictions[v].pixel).norm();
+                if (d.arms.size() == 2 && dist < near_px) {
                     near = &d;
+                    near_px = dist;
+                }
+            }
             const std::string at = std::to_string(int(predictions[v].pixel.x())) + ", " +
                                    std::to_string(int(predictions[v].pixel.y()));
             m.problems.push_back(

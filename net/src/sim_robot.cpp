@@ -209,8 +209,7 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
     Worker &w = worker(camera);
     w.busy = false;
     w.latest = frame;
-    const bool current = m_settled && frame->servo_reading.yaw_rad == m_servo.yaw_rad &&
-                         frame->servo_reading.pitch_rad == m_servo.pitch_rad;
+    const bool current = showsCurrentPosition(*frame);
     if (current && m_options.noise_variants > 0) {
         w.cache.push_back(frame);
         while (int(w.cache.size()) > m_options.noise_variants)
@@ -221,12 +220,16 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
     emit frameRendered(camera, frame);
 }
 
+bool SimRobot::showsCurrentPosition(const SimFrame &frame) const
+{
+    return m_settled && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
+           frame.servo_reading.pitch_rad == m_servo.pitch_rad;
+}
+
 double SimRobot::captureTime(const SimFrame &frame) const
 {
-    const bool still = m_settled && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
-                       frame.servo_reading.pitch_rad == m_servo.pitch_rad;
     // A picture of the position the head still holds is a picture of now.
-    return still ? monotonicSeconds() : frame.capture_s;
+    return showsCurrentPosition(frame) ? monotonicSeconds() : frame.capture_s;
 }
 
 Image SimRobot::makeImage(const SimFrame &frame, ImageFormat format, std::uint32_t request_id)

@@ -86,6 +86,8 @@ public:
     std::shared_ptr<const SimFrame> latestFrame(CameraId camera);
     /// Asks for a fresh frame at the current head position; frameRendered follows.
     void requestRender(CameraId camera);
+    /// Whether the frame is of the position the head holds, settled.
+    bool showsCurrentPosition(const SimFrame &frame) const;
     /// When the frame was taken as the wire reports it: now for a picture of the position the
     /// head still holds, else the moment its render started.
     double captureTime(const SimFrame &frame) const;
