@@ -84,12 +84,9 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
 {
     const hm::ExtrinsicFit &f = cal.fit;
     const hm::Placement &pl = f.placements.front();
-    std::string degrees;
-    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top})
-        if (const auto &p = cam == hm::CameraId::Top ? f.top : f.bottom)
-            degrees += ", " + hm::toString(cam) + " degree " + std::to_string(p->degree);
     std::printf("pitch profile: %s%s (cross-validated), correction %.3f deg at mid-range\n",
-                hm::toString(f.form).c_str(), degrees.c_str(), hm::radToDeg(cal.pitch_bias_rad));
+                hm::toString(f.form).c_str(), hm::profileDegrees(f).c_str(),
+                hm::radToDeg(cal.pitch_bias_rad));
     std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
                 pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
     if (cal.config.offset)

@@ -1087,6 +1087,15 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
     return m;
 }
 
+std::string profileDegrees(const ExtrinsicFit &fit)
+{
+    std::string out;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+        if (const auto &p = cam == CameraId::Top ? fit.top : fit.bottom)
+            out += ", " + toString(cam) + " degree " + std::to_string(p->degree);
+    return out;
+}
+
 Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                   const FieldModel &field, const HeadGeometry &nominal,
                                   const ExtrinsicOptions &options)

@@ -95,11 +95,8 @@ void extrinsicSection(std::ostringstream &h, const ExtrinsicCalibration &cal)
 {
     const ExtrinsicFit &f = cal.fit;
     h << "<h2>Extrinsic adjust: pitch profile, placement, top/bottom offset</h2>\n<table>\n";
-    h << "<tr><td>chosen form</td><td>" << htmlEscape(toString(f.form));
-    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
-        if (const auto &p = cam == CameraId::Top ? f.top : f.bottom)
-            h << ", " << toString(cam) << " degree " << p->degree;
-    h << " (cross-validated)</td></tr>\n";
+    h << "<tr><td>chosen form</td><td>" << htmlEscape(toString(f.form) + profileDegrees(f))
+      << " (cross-validated)</td></tr>\n";
     h << "<tr><td>correction at mid-range</td><td>" << fmt("%.3f", radToDeg(cal.pitch_bias_rad))
       << "&deg;</td></tr>\n";
     for (std::size_t k = 0; k < f.placements.size(); ++k) {
@@ -122,8 +119,8 @@ void extrinsicSection(std::ostringstream &h, const ExtrinsicCalibration &cal)
     h << "<tr><td>condition number</td><td>" << fmt("%.3g", f.condition_number) << "</td></tr>\n";
     h << "<tr><td>stopped because</td><td>" << htmlEscape(f.stop_reason) << "</td></tr>\n</table>\n";
     if (!f.candidates.empty()) {
-        // The angle form's degree is chosen per camera on the held-out angle residual (one
-        // standard error rule); the forms compete on the percent error.
+        // The angle form's degree is chosen per camera, the lowest held-out angle residual; the
+        // forms compete on the percent error.
         h << "<h3>Cross-validation (held-out frames)</h3>\n<table><tr><th>form</th><th>degree</th>"
              "<th>mean error %</th><th>max error %</th><th>bottom RMS &deg;</th><th>top RMS &deg;</th></tr>\n";
         auto chosenFor = [&](const ProfileCandidate &c, CameraId cam) {

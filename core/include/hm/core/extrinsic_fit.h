@@ -110,6 +110,10 @@ struct ExtrinsicFit {
     std::vector<std::string> warnings;
 };
 
+/// Each swept camera's degree of the chosen profile, for a summary line:
+/// ", bottom degree 3, top degree 2".
+std::string profileDegrees(const ExtrinsicFit &fit);
+
 /// Fits the pitch profile jointly with each sweep's placement (DESIGN §4.2–4.3): a coarse grid
 /// over placements around the nominal one, each scored by the best constant pitch bias, then a
 /// simplex refinement of placement and camera height with the profile solved by QR inside; line
