@@ -1,10 +1,12 @@
 // hmanager-cli calibrate --robot HOST[:PORT] --placement NAME|X,Y,HEADING --out CONFIG.xml
 // [--json] [--save-set DIR] [--field PRESET] [--config EXISTING.xml] [--pitch-step DEG]
+// [--radial-placement NAME|X,Y,HEADING]
 //
 // The extrinsic adjust against a live robot, headless: the pitch sweep with the head driven over
 // the robot protocol, the top/bottom offset by closed-loop centring of a field mark (core's
 // centreAndMeasureOffset through LinkCameraHead), the radial sweep of an L corner when one is in
-// reach; every frame is saved with the robot's readings into one image set, which is then fitted
+// reach (or from --radial-placement, where the robot is put down for it: a simulator over the
+// link, a real robot by hand while calibrate waits at the terminal); every frame is saved with the robot's readings into one image set, which is then fitted
 // exactly as `fit intrinsic` and `fit extrinsic` would fit it.
 #include "cli_common.h"
 #include "extrinsic_json.h"
@@ -20,8 +22,11 @@
 #include <QJsonArray>
 #include <QTemporaryDir>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <iostream>
 #include <optional>
 
 namespace hmcli {
@@ -81,6 +86,14 @@ std::optional<hm::Placement> parsePlacement(const QString &text, const hm::Field
     return std::nullopt;
 }
 
+// X,Y,HEADING as --placement takes it (mm, mm, degrees).
+std::string placementText(const hm::Placement &p)
+{
+    char text[96];
+    std::snprintf(text, sizeof text, "%.0f,%.0f,%.0f", p.x_mm, p.y_mm, hm::radToDeg(p.heading_rad));
+    return text;
+}
+
 // Saves every frame it is shown into the image set, as the purpose currently being captured.
 class SetRecorder
 {
@@ -90,6 +103,7 @@ public:
     {
     }
     void setPurpose(hm::Purpose purpose) { m_purpose = purpose; }
+    void setPlacement(const hm::Placement &nominal) { m_nominal = nominal; }
     void record(const hm::net::Image &image)
     {
         if (!m_status)
@@ -188,10 +202,15 @@ int runCalibrate(const QStringList &args)
     const QCommandLineOption stepOpt("pitch-step", "Pitch step of the sweep in degrees (0.25..5). "
                                                    "Coarser is faster, with fewer profile points.",
                                      "DEG", "1");
+    const QCommandLineOption radialOpt(
+        "radial-placement", "Where to put the robot down for the radial sweep (as --placement) when "
+                            "--placement has no L corner in reach: a simulator is moved over the "
+                            "link; for a real robot calibrate waits at the terminal until it stands "
+                            "there.", "NAME|X,Y,HEADING");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
     parser.addOptions({robotOpt, placementOpt, outOpt, saveOpt, overwriteOpt, fieldOpt, configOpt,
-                       stepOpt, jsonOpt, quietOpt});
+                       stepOpt, radialOpt, jsonOpt, quietOpt});
     int exit = kOk;
     if (!parseCommand(parser, args, kCmd,
                       "Calibrate a live robot: pitch sweep, top/bottom offset by closed-loop "
@@ -216,6 +235,15 @@ int runCalibrate(const QStringList &args)
     const auto nominal = parsePlacement(parser.value(placementOpt), *field, error);
     if (!nominal)
         return usage(kCmd, error);
+    std::optional<hm::Placement> radial_nominal = nominal;
+    if (parser.isSet(radialOpt)) {
+        radial_nominal = parsePlacement(parser.value(radialOpt), *field, error);
+        if (!radial_nominal)
+            return usage(kCmd, "--radial-placement: " + error);
+    }
+    const bool move_for_radial = radial_nominal->x_mm != nominal->x_mm ||
+                                 radial_nominal->y_mm != nominal->y_mm ||
+                                 radial_nominal->heading_rad != nominal->heading_rad;
     std::optional<hm::RobotConfig> existing;
     if (parser.isSet(configOpt)) {
         auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
@@ -267,10 +295,22 @@ int runCalibrate(const QStringList &args)
                                  plan_options);
     if (!sweep)
         return fail(kCmd, qstr(sweep.message()));
-    auto radial = hm::planCapture(hm::Plan::RadialSweep, *field, *nominal, geometry, size[0], size[1]);
-    if (!radial)
+    auto radial = hm::planCapture(hm::Plan::RadialSweep, *field, *radial_nominal, geometry, size[0], size[1]);
+    if (!radial && move_for_radial)
+        return fail(kCmd, "--radial-placement " + parser.value(radialOpt) + ": " + qstr(radial.message()));
+    if (!radial) {
+        std::string hint;
+        if (auto spot = hm::suggestRadialPlacement(*field, *nominal, geometry, size[0], size[1]))
+            hint = "; for a lens calibration give --radial-placement " + placementText(*spot);
         warnings.push_back(radial.message() + ": radial sweep skipped, the lens of --config (else "
-                                              "the nominal Nao V6 lens) is used");
+                                              "the nominal Nao V6 lens) is used" + hint);
+    }
+    const bool can_place = (hello->capabilities & hm::net::CapPlace) != 0;
+    if (radial && move_for_radial && !can_place && !isatty(fileno(stdin)))
+        return fail(kCmd, QStringLiteral("--radial-placement: robot %1 has to be moved by hand "
+                                         "between the sweeps, and calibrate has no terminal to wait "
+                                         "at; run it at a terminal")
+                              .arg(hello->robot_id));
 
     auto writer = hm::ImageSetWriter::create(str(set_dir), str(parser.value(fieldOpt)), robot_id,
                                              parser.isSet(overwriteOpt));
@@ -321,7 +361,25 @@ int runCalibrate(const QStringList &args)
         }
     }
 
-    // 3. Radial sweep of an L corner, for the intrinsic fit.
+    // 3. Radial sweep of an L corner, for the intrinsic fit; the robot is put down for it first
+    //    when it has to stand elsewhere.
+    if (radial && move_for_radial) {
+        const std::string where = placementText(*radial_nominal);
+        if (can_place) {
+            note(QStringLiteral("putting the robot down at %1 for the radial sweep").arg(qstr(where)));
+            const hm::Status placed = link.placeRobot(*radial_nominal, kConnectTimeoutMs);
+            if (!placed)
+                return fail(kCmd, "radial sweep: " + qstr(placed.message()));
+        } else {
+            std::fprintf(stderr, "calibrate: put the robot down at %s (field frame), then press Enter ",
+                         where.c_str());
+            std::fflush(stderr);
+            std::string line;
+            if (!std::getline(std::cin, line))
+                return fail(kCmd, "radial sweep: no answer on the terminal; the robot was not moved");
+        }
+        recorder.setPlacement(*radial_nominal);
+    }
     if (radial) {
         recorder.setPurpose(hm::Purpose::RadialSweep);
         st = captureShots(head, *radial, recorder, "calibrate: radial sweep", quiet);
@@ -384,6 +442,13 @@ int runCalibrate(const QStringList &args)
         o["frames"] = frames;
         o["pitch_step_deg"] = step_deg;
         o["intrinsic"] = intrinsic;
+        if (radial) {
+            QJsonObject rp;
+            rp["x_mm"] = radial_nominal->x_mm;
+            rp["y_mm"] = radial_nominal->y_mm;
+            rp["heading_deg"] = hm::radToDeg(radial_nominal->heading_rad);
+            o["radial_placement"] = rp;
+        }
         if (live_offset) {
             // The loop's own estimate, with the nominal placement and no profile (the written
             // offset is re-measured from the same views with the fitted ones).

@@ -180,4 +180,50 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
     return makeError("unknown plan");
 }
 
+std::optional<Placement> suggestRadialPlacement(const FieldModel &field, const Placement &near,
+                                                const HeadGeometry &geometry,
+                                                const Intrinsics &top_size,
+                                                const Intrinsics &bottom_size)
+{
+    constexpr double kMarginMm = 300.0;
+    constexpr double kMinArmAngle = degToRad(25.0);
+    const double half_x = 0.5 * field.lengthMm() - kMarginMm;
+    const double half_y = 0.5 * field.widthMm() - kMarginMm;
+    const Eigen::Vector2d from(near.x_mm, near.y_mm);
+    std::optional<Placement> best;
+    double best_cost = 1e18;
+    for (const Junction &j : field.junctions()) {
+        if (j.type != JunctionType::L || j.arms.size() != 2)
+            continue;
+        for (int k = 0; k < 72; ++k) {
+            const double heading = degToRad(5.0 * k);
+            const Eigen::Vector2d view(std::cos(heading), std::sin(heading));
+            bool clear = true;
+            for (const Eigen::Vector2d &arm : j.arms)
+                clear = clear && std::acos(std::min(1.0, std::abs(view.dot(arm)))) >= kMinArmAngle;
+            if (!clear)
+                continue;
+            for (double d : {1200.0, 1500.0, 1800.0}) {
+                const Eigen::Vector2d spot = j.position - d * view;
+                if (std::abs(spot.x()) > half_x || std::abs(spot.y()) > half_y)
+                    continue;
+                const double turn = std::abs(std::remainder(heading - near.heading_rad, 2.0 * kPi));
+                const double cost = (spot - from).norm() + 500.0 * turn; // 500 mm per radian
+                if (cost >= best_cost)
+                    continue;
+                const Placement p{spot.x(), spot.y(), heading};
+                auto plan = planCapture(Plan::RadialSweep, field, p, geometry, top_size, bottom_size);
+                if (!plan)
+                    continue;
+                const auto target = targetJunction(field, p, JunctionType::L);
+                if (!target || (target->position - j.position).norm() > 1.0)
+                    continue; // the plan would sweep another corner
+                best_cost = cost;
+                best = p;
+            }
+        }
+    }
+    return best;
+}
+
 } // namespace hm

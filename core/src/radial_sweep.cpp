@@ -187,25 +187,39 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
     return match;
 }
 
-std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
-                                    const Placement &placement)
+namespace {
+
+struct CentredJunction {
+    Junction junction;
+    double distance_px = 0.0; ///< of its nominal prediction from the image centre
+};
+
+// The L junction whose nominal prediction lies nearest the image centre of this view.
+std::optional<CentredJunction> centredL(const FieldModel &field, const CameraView &view,
+                                        const Placement &placement)
 {
-    std::optional<Junction> best;
-    double best_d = 1e18;
-    const Intrinsics &in = first_view.model().intrinsics();
+    std::optional<CentredJunction> best;
+    const Intrinsics &in = view.model().intrinsics();
     for (const Junction &j : field.junctions()) {
         if (j.type != JunctionType::L)
             continue;
-        const CornerPrediction p = predictCorner(first_view, placement, j);
+        const CornerPrediction p = predictCorner(view, placement, j);
         if (!p.visible)
             continue;
         const double d = (p.pixel - Eigen::Vector2d(in.u0, in.v0)).norm();
-        if (d < best_d) {
-            best_d = d;
-            best = j;
-        }
+        if (!best || d < best->distance_px)
+            best = CentredJunction{j, d};
     }
     return best;
+}
+
+} // namespace
+
+std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
+                                    const Placement &placement)
+{
+    auto c = centredL(field, first_view, placement);
+    return c ? std::optional<Junction>(c->junction) : std::nullopt;
 }
 
 Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
@@ -229,12 +243,18 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
         if (!f->placement)
             return makeError(set.dir + "/" + f->file +
                              ": a radial-sweep frame must record the robot's placement");
-    const FrameInfo &first = *frames.front();
-    auto target = sweepTarget(field, viewOf(first), first.placement->placement);
+    // The swept corner is the one a view centres, whichever frame that is: a capture tool may
+    // take the shots in any order (by head travel, say).
+    std::optional<CentredJunction> target;
+    for (const FrameInfo *f : frames) {
+        auto c = centredL(field, viewOf(*f), f->placement->placement);
+        if (c && (!target || c->distance_px < target->distance_px))
+            target = c;
+    }
     if (!target)
-        return makeError(set.dir + "/" + first.file +
-                         ": no L corner of the field is in view of the first (centred) frame");
-    m.corner = *target;
+        return makeError(set.dir + ": no L corner of the field is in view of any " +
+                         toString(camera) + " radial-sweep frame");
+    m.corner = target->junction;
 
     // Frames are loaded and searched on all cores, each into its own slot (the same result
     // whatever the thread count); problems are then reported in frame order.

@@ -810,6 +810,17 @@ double PitchErrorProfile::errorRad(double reading_rad) const
     return poly + sine;
 }
 
+SimTruth SimTruth::putDownAt(const Placement &nominal) const
+{
+    const Eigen::Isometry2d error = nominal_placement.fieldFromRobot().inverse() * placement.fieldFromRobot();
+    const Eigen::Isometry2d moved = nominal.fieldFromRobot() * error;
+    SimTruth t = *this;
+    t.nominal_placement = nominal;
+    t.placement = {moved.translation().x(), moved.translation().y(),
+                   std::atan2(moved.linear()(1, 0), moved.linear()(0, 0))};
+    return t;
+}
+
 SimTruth SimTruth::nominal(const FieldModel &field)
 {
     SimTruth t;

@@ -69,17 +69,11 @@ Result<SimTruth> truthForPlan(Plan plan, const SimTruth &truth)
     }
     if (!best)
         return makeError("radial-sweep: no L corner 0.8-3.5 m from the nominal placement");
-    // Keep the put-down error: true = nominal * error, in the robot's own frame.
-    const Eigen::Isometry2d error =
-        truth.nominal_placement.fieldFromRobot().inverse() * truth.placement.fieldFromRobot();
-    SimTruth t = truth;
+    // The same put-down error, facing the corner.
+    Placement facing = truth.nominal_placement;
     const Eigen::Vector2d to = best->position - spot;
-    t.nominal_placement.heading_rad = std::atan2(to.y(), to.x());
-    const Eigen::Isometry2d moved = t.nominal_placement.fieldFromRobot() * error;
-    t.placement.x_mm = moved.translation().x();
-    t.placement.y_mm = moved.translation().y();
-    t.placement.heading_rad = std::atan2(moved.linear()(1, 0), moved.linear()(0, 0));
-    return t;
+    facing.heading_rad = std::atan2(to.y(), to.x());
+    return truth.putDownAt(facing);
 }
 
 SimTruth stationTruth(const SimTruth &truth, int station)
@@ -87,21 +81,16 @@ SimTruth stationTruth(const SimTruth &truth, int station)
     if (station == 0)
         return truth;
     auto field = FieldModel::preset(truth.field_preset);
-    const Eigen::Isometry2d error =
-        truth.nominal_placement.fieldFromRobot().inverse() * truth.placement.fieldFromRobot();
-    SimTruth t = truth;
+    Placement spot_nominal = truth.nominal_placement;
     for (double step : {-1000.0, 1000.0}) {
         const Eigen::Vector2d spot = truth.nominal_placement.toField({step, 0.0});
         if (field && !field->onCarpet(spot))
             continue;
-        t.nominal_placement.x_mm = spot.x();
-        t.nominal_placement.y_mm = spot.y();
+        spot_nominal.x_mm = spot.x();
+        spot_nominal.y_mm = spot.y();
         break;
     }
-    const Eigen::Isometry2d moved = t.nominal_placement.fieldFromRobot() * error;
-    t.placement = {moved.translation().x(), moved.translation().y(),
-                   std::atan2(moved.linear()(1, 0), moved.linear()(0, 0))};
-    return t;
+    return truth.putDownAt(spot_nominal);
 }
 
 Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)

@@ -257,6 +257,13 @@ void encode(Writer &w, const ErrorMessage &m)
     w.u32(m.request_id);
     w.text(m.message, kMaxTextBytes);
 }
+void encode(Writer &w, const PlaceRobot &m)
+{
+    w.u32(m.request_id);
+    w.f64(m.x_mm);
+    w.f64(m.y_mm);
+    w.f64(m.heading_rad);
+}
 
 Result<Message> done(Reader &r, Message m)
 {
@@ -344,7 +351,7 @@ MessageType typeOf(const Message &message)
         MessageType::Hello,      MessageType::ImageRequest,     MessageType::StreamStart,
         MessageType::StreamStop, MessageType::Image,            MessageType::HeadCommand,
         MessageType::HeadStateRequest, MessageType::HeadState,  MessageType::ConfigStatusRequest,
-        MessageType::ConfigStatus, MessageType::Error};
+        MessageType::ConfigStatus, MessageType::Error, MessageType::PlaceRobot};
     static_assert(std::size(kTypes) == std::variant_size_v<Message>);
     return kTypes[message.index()];
 }
@@ -363,6 +370,7 @@ QString toString(MessageType type)
     case MessageType::ConfigStatusRequest: return QStringLiteral("config-status-request");
     case MessageType::ConfigStatus: return QStringLiteral("config-status");
     case MessageType::Error: return QStringLiteral("error");
+    case MessageType::PlaceRobot: return QStringLiteral("place-robot");
     }
     return QStringLiteral("type %1").arg(int(type));
 }
@@ -442,6 +450,19 @@ Result<Message> decodeMessage(const Frame &frame)
         m.code = r.u16("code");
         m.request_id = r.u32("request_id");
         m.message = r.text("message", kMaxTextBytes);
+        return done(r, m);
+    }
+    case MessageType::PlaceRobot: {
+        PlaceRobot m;
+        m.request_id = r.u32("request_id");
+        m.x_mm = r.f64("x_mm");
+        m.y_mm = r.f64("y_mm");
+        m.heading_rad = r.f64("heading_rad");
+        if (r.ok() && !(std::abs(m.x_mm) <= kMaxPlaceMm && std::abs(m.y_mm) <= kMaxPlaceMm))
+            r.fail("position " + std::to_string(m.x_mm) + ", " + std::to_string(m.y_mm) +
+                   " mm lies beyond " + std::to_string(int(kMaxPlaceMm)) + " mm");
+        if (r.ok() && !(std::abs(m.heading_rad) <= 8.0))
+            r.fail("heading_rad " + std::to_string(m.heading_rad) + " outside ±8 rad");
         return done(r, m);
     }
     }

@@ -70,6 +70,7 @@ void RobotClient::disconnectFromRobot()
     }
     m_pendingImages.clear();
     m_pendingHead.reset();
+    m_pendingPlace.reset();
     m_streams = {};
     setState(State::Disconnected);
 }
@@ -173,10 +174,17 @@ void RobotClient::handle(const Message &m)
     } else if (auto *status = std::get_if<ConfigStatus>(&m)) {
         m_configStatus = *status;
         emit configStatusReceived(*status);
+    } else if (auto *placed = std::get_if<PlaceRobot>(&m)) {
+        if (!m_pendingPlace || placed->request_id != m_pendingPlace->request_id)
+            return; // an answer of an earlier connection, already answered
+        m_pendingPlace.reset();
+        emit robotPlaced(*placed);
     } else if (auto *error = std::get_if<ErrorMessage>(&m)) {
         m_pendingImages.erase(error->request_id);
         if (m_pendingHead && error->request_id == m_pendingHead->command_id)
             m_pendingHead.reset();
+        if (m_pendingPlace && error->request_id == m_pendingPlace->request_id)
+            m_pendingPlace.reset();
         emit robotError(*error);
     } else {
         onLost(QStringLiteral("protocol error: unexpected %1 from the robot").arg(toString(typeOf(m))));
@@ -194,10 +202,20 @@ void RobotClient::replay()
     for (const auto &s : m_streams)
         if (s)
             send(*s);
+    if (m_pendingPlace)
+        send(*m_pendingPlace);
     if (m_pendingHead)
         send(*m_pendingHead);
     for (const auto &[id, req] : m_pendingImages)
         send(req);
+}
+
+std::uint32_t RobotClient::placeRobot(const Placement &nominal)
+{
+    PlaceRobot p{nextId(), nominal.x_mm, nominal.y_mm, nominal.heading_rad};
+    m_pendingPlace = p;
+    send(p);
+    return p.request_id;
 }
 
 std::uint32_t RobotClient::requestImage(CameraId camera, ImageFormat format)
@@ -355,6 +373,24 @@ Result<HeadState> RobotLink::readHeadState(int timeout_ms)
     if (!got)
         return makeError("no head state within " + std::to_string(timeout_ms) + " ms");
     return *got;
+}
+
+Status RobotLink::placeRobot(const Placement &nominal, int timeout_ms)
+{
+    if (!(m_client.hello().capabilities & CapPlace))
+        return makeError("robot " + where(m_client).toStdString() +
+                         " cannot be put down over the link (no place capability: a real robot is "
+                         "moved by hand)");
+    const std::uint32_t id = m_client.placeRobot(nominal);
+    auto [got, error] = awaitReply<PlaceRobot>(
+        m_client, &RobotClient::robotPlaced, [id](const PlaceRobot &p) { return p.request_id == id; },
+        id, timeout_ms);
+    if (got)
+        return {};
+    if (!error.empty())
+        return makeError("the robot refused to be placed: " + error);
+    return makeError("the robot did not report its new placement within " +
+                     std::to_string(timeout_ms) + " ms");
 }
 
 Result<ConfigStatus> RobotLink::readConfigStatus(int timeout_ms)

@@ -151,6 +151,9 @@ void RobotServer::handle(Connection *c, const Message &m)
             send(c, *error);
     } else if (std::holds_alternative<HeadStateRequest>(m)) {
         send(c, m_robot->headState());
+    } else if (auto *place = std::get_if<PlaceRobot>(&m)) {
+        m_robot->place({place->x_mm, place->y_mm, place->heading_rad});
+        send(c, *place); // the robot stands there now
     } else if (std::holds_alternative<ConfigStatusRequest>(m)) {
         if (m_config)
             send(c, m_config->status());

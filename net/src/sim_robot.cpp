@@ -26,7 +26,7 @@ double monotonicSeconds()
 }
 
 SimRobot::SimRobot(SimTruth truth, FieldModel field, Options options, QObject *parent)
-    : QObject(parent), m_truth(std::move(truth)), m_field(std::move(field)), m_options(options),
+    : QObject(parent), m_truth(std::make_shared<const SimTruth>(std::move(truth))), m_field(std::move(field)), m_options(options),
       m_servo(options.initial_head), m_target(options.initial_head), m_rng(options.seed),
       m_renderSeed(options.seed * 1000003u)
 {
@@ -55,11 +55,23 @@ SimRobot::~SimRobot()
 Hello SimRobot::hello() const
 {
     Hello h;
-    h.robot_id = QString::fromStdString(m_truth.robot_id);
-    h.capabilities = CapImages | CapStream | CapHead | CapConfigStatus | CapJpeg;
+    h.robot_id = QString::fromStdString(m_truth->robot_id);
+    h.capabilities = CapImages | CapStream | CapHead | CapConfigStatus | CapJpeg | CapPlace;
     for (CameraId c : {CameraId::Top, CameraId::Bottom})
-        h.cameras.push_back({c, m_truth.camera(c).intrinsics.width, m_truth.camera(c).intrinsics.height});
+        h.cameras.push_back({c, m_truth->camera(c).intrinsics.width, m_truth->camera(c).intrinsics.height});
     return h;
+}
+
+void SimRobot::place(const Placement &nominal)
+{
+    m_truth = std::make_shared<const SimTruth>(m_truth->putDownAt(nominal));
+    ++m_scene;
+    for (auto &w : m_workers) {
+        w->cache.clear();
+        w->latest.reset();
+        if (w->busy)
+            w->again = true; // the render in flight shows the old spot: render again after it
+    }
 }
 
 std::optional<ErrorMessage> SimRobot::commandHead(const HeadCommand &command)
@@ -120,9 +132,9 @@ void SimRobot::step()
 
 HeadAngles SimRobot::noisy(const HeadAngles &reading)
 {
-    if (m_truth.encoder_noise_rad <= 0.0)
+    if (m_truth->encoder_noise_rad <= 0.0)
         return reading;
-    std::normal_distribution<double> n(0.0, m_truth.encoder_noise_rad);
+    std::normal_distribution<double> n(0.0, m_truth->encoder_noise_rad);
     return {reading.yaw_rad + n(m_rng), reading.pitch_rad + n(m_rng)};
 }
 
@@ -169,7 +181,7 @@ void SimRobot::startJob(CameraId camera)
     w.again = false;
     {
         std::lock_guard<std::mutex> lock(w.mutex);
-        w.job = Job{m_servo, ++m_renderSeed, monotonicSeconds()};
+        w.job = Job{m_servo, ++m_renderSeed, monotonicSeconds(), m_truth, m_scene};
     }
     w.wake.notify_one();
 }
@@ -188,11 +200,12 @@ void SimRobot::workerLoop(CameraId camera)
             job = *w.job;
             w.job.reset();
         }
-        RenderedFrame r = renderer.render(m_truth, camera, job.reading, job.seed);
+        RenderedFrame r = renderer.render(*job.truth, camera, job.reading, job.seed);
         auto frame = std::make_shared<SimFrame>();
         frame->camera = camera;
         frame->servo_reading = job.reading;
         frame->capture_s = job.capture_s;
+        frame->scene = job.scene;
         frame->width = r.yuyv.cols;
         frame->height = r.yuyv.rows;
         const cv::Mat yuyv = r.yuyv.isContinuous() ? r.yuyv : r.yuyv.clone();
@@ -208,6 +221,11 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
 {
     Worker &w = worker(camera);
     w.busy = false;
+    if (frame->scene != m_scene) { // rendered before the robot was put down elsewhere
+        if (w.again)
+            startJob(camera);
+        return;
+    }
     w.latest = frame;
     const bool current = showsCurrentPosition(*frame);
     if (current && m_options.noise_variants > 0) {
@@ -222,7 +240,7 @@ void SimRobot::onRendered(CameraId camera, std::shared_ptr<const SimFrame> frame
 
 bool SimRobot::showsCurrentPosition(const SimFrame &frame) const
 {
-    return m_settled && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
+    return m_settled && frame.scene == m_scene && frame.servo_reading.yaw_rad == m_servo.yaw_rad &&
            frame.servo_reading.pitch_rad == m_servo.pitch_rad;
 }
 
@@ -243,7 +261,7 @@ Image SimRobot::makeImage(const SimFrame &frame, ImageFormat format, std::uint32
     m.height = frame.height;
     m.timestamp_s = captureTime(frame);
     m.head = noisy(frame.servo_reading);
-    m.camera_height_mm = cameraHeightMm(m_truth.nominal_geometry, frame.camera, m.head);
+    m.camera_height_mm = cameraHeightMm(m_truth->nominal_geometry, frame.camera, m.head);
     if (format == ImageFormat::Jpeg) {
         if (frame.jpeg.isEmpty()) {
             std::vector<uchar> buf;

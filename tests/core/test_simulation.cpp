@@ -1,3 +1,4 @@
+#include "hm/core/capture_plan.h"
 #include "hm/core/field_model.h"
 #include "hm/core/imageset.h"
 #include "hm/core/simulation.h"
@@ -115,6 +116,38 @@ TEST(Simulation, RadialSweepTurnsTheRobotToAnLCornerKeepingItsPutDownError)
         centred = centred || (px && (*px - Eigen::Vector2d(319.5, 239.5)).norm() < 1e-3);
     }
     EXPECT_TRUE(centred);
+}
+
+TEST(Simulation, SuggestedRadialPlacementFacesAnLCornerInReachOnBothFields)
+{
+    for (const char *name : {"spl2012", "spl2020"}) {
+        auto field = FieldModel::preset(name);
+        ASSERT_TRUE(field.ok());
+        const SimTruth robot = SimTruth::nominal(*field); // on the own penalty mark
+        const Intrinsics size = naoV6NominalIntrinsics();
+        auto spot = suggestRadialPlacement(*field, robot.nominal_placement, robot.nominal_geometry,
+                                           size, size);
+        ASSERT_TRUE(spot.has_value()) << name;
+        EXPECT_LE(std::abs(spot->x_mm), 0.5 * field->lengthMm() - 300.0 + 1e-9) << name;
+        EXPECT_LE(std::abs(spot->y_mm), 0.5 * field->widthMm() - 300.0 + 1e-9) << name;
+        // An L corner straight ahead at 1.2-1.8 m, its arms both well off the line of sight.
+        bool faced = false;
+        for (const Junction &j : field->junctions()) {
+            const Eigen::Vector2d r = spot->toRobot(j.position);
+            if (j.type != JunctionType::L || std::abs(r.y()) > 1e-6 || r.x() < 1199.0 || r.x() > 1801.0)
+                continue;
+            const Eigen::Vector2d view(std::cos(spot->heading_rad), std::sin(spot->heading_rad));
+            bool clear = true;
+            for (const Eigen::Vector2d &arm : j.arms)
+                clear = clear && std::abs(view.dot(arm)) <= std::cos(degToRad(25.0)) + 1e-9;
+            faced = faced || clear;
+        }
+        EXPECT_TRUE(faced) << name << ": " << spot->x_mm << ", " << spot->y_mm;
+        // The sweep can be planned from there, and the suggestion is near the penalty mark.
+        EXPECT_TRUE(planCapture(Plan::RadialSweep, *field, *spot, robot.nominal_geometry, size, size).ok());
+        EXPECT_LT(std::hypot(spot->x_mm - robot.nominal_placement.x_mm,
+                             spot->y_mm - robot.nominal_placement.y_mm), 2000.0) << name;
+    }
 }
 
 TEST(Simulation, RefusesToOverwriteAnExistingSet)

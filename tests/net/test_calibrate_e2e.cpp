@@ -3,17 +3,25 @@
 // result over SSH; the simulator reloads it (its status digest is the pushed file's sha256); the
 // fitted values match the hidden truth.
 //
-// Tolerances and why: the robot stands on its own penalty mark, where no L corner is in reach, so
-// calibrate skips the radial sweep (it says so) and the lens comes from --config, here the true
-// lens, as a team's earlier intrinsic calibration would provide it. With the lens known the core
-// tests reach 1-9 mm placement and 0.05-0.08° offset (docs/extrinsic.md) from a 1° sweep; this test
-// sweeps at 2° (half the frames, to stay within its time budget) and takes real protocol frames
-// with the simulator's encoder noise, so it allows placement 40 mm, offset pitch 0.15°, heading 1°
-// and camera height offset 10 mm. With the nominal lens the offset absorbs the principal point
-// error (up to 0.8°) and a 0.15° bound would not hold.
+// The robot stands on its own penalty mark for the pitch sweep and the offset, where no L corner is
+// in reach; for the radial sweep calibrate puts it down (over the link, the simulator has the
+// place capability) 1.5 m in front of the own goal area's left corner, facing it. That is the
+// spot calibrate itself suggests for the other corner; the left one is taken because this truth's
+// distractor robot stands in front of the right one. Nothing of the truth reaches calibrate: the
+// lens is fitted from the live radial sweep, then the extrinsic fit uses it.
+//
+// Tolerances and why: lens fits from rendered sweeps reach 0.04-0.3 px distortion-field RMS
+// (docs/intrinsic.md; the target is 0.3 px), the test allows 0.3 px. The pinhole came out
+// 0.3-2.8 px off the truth here (fy the worst: the sweep's vertical extent trades it against the
+// servo's pitch error), so the test allows 1 % on fx, fy and 3 px on u0, v0. With the lens
+// known the core tests reach 1-9 mm placement and 0.05-0.08° offset (docs/extrinsic.md) from a 1°
+// sweep; this test sweeps at 2° (half the frames, to stay within its time budget) and takes real
+// protocol frames with the simulator's encoder noise, so it allows placement 40 mm, offset pitch
+// 0.15°, heading 1° and camera height offset 10 mm. With the nominal lens the offset absorbs the
+// principal point error (up to 0.8°) and a 0.15° bound would not hold.
 #include "net_test_util.h"
 
-#include "../core/truth_lenses.h"
+#include "hm/core/radial_fit.h"
 #include "hm/core/robot_config.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
@@ -126,19 +134,14 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     ASSERT_TRUE(truth.ok()) << truth.message();
     const SimTruth &t = *truth;
 
-    // The lens a team's earlier intrinsic calibration provides (see the tolerances above).
-    const RobotConfig lens = hmtest::trueLenses(t);
-    const QString lens_file = work.filePath("lens.xml");
-    ASSERT_TRUE(lens.write(lens_file.toStdString()).ok());
-
     // 1. calibrate over the robot protocol.
     const QString config_file = work.filePath("config.xml");
     const QString set_dir = work.filePath("set");
     const CliRun cal = runCli({"calibrate", "--robot", QStringLiteral("127.0.0.1:%1").arg(sim.port),
-                            "--placement", "own-penalty-mark", "--out", config_file, "--config",
-                            lens_file, "--save-set", set_dir, "--pitch-step", "2", "--json",
-                            "--quiet"},
-                           240000);
+                            "--placement", "own-penalty-mark", "--radial-placement=-1340,40,135",
+                            "--out", config_file, "--save-set", set_dir, "--pitch-step", "2",
+                            "--json", "--quiet"},
+                           360000);
     ASSERT_EQ(cal.exit_code, 0) << cal.err.toStdString() << cal.out.toStdString();
     const QJsonObject r = QJsonDocument::fromJson(cal.out).object();
     ASSERT_FALSE(r.isEmpty()) << cal.out.toStdString();
@@ -147,14 +150,31 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     const QJsonObject frames = r["frames"].toObject();
     EXPECT_GT(frames["pitch_sweep"].toInt(), 40);
     EXPECT_GE(frames["offset"].toInt(), 16); // 8 settled readings per camera at least
-    EXPECT_EQ(frames["radial_sweep"].toInt(), 0);
-    EXPECT_EQ(r["intrinsic"].toObject()["status"].toString(), "skipped");
+    EXPECT_GT(frames["radial_sweep"].toInt(), 60);
+    EXPECT_EQ(r["intrinsic"].toObject()["status"].toString(), "fitted") << cal.out.toStdString();
+    EXPECT_EQ(r["radial_placement"].toObject()["heading_deg"].toDouble(), 135.0);
     EXPECT_TRUE(r.contains("closed_loop")) << "the closed loop did not centre the mark";
 
     // 2. The fitted values against the hidden truth.
     auto fitted = RobotConfig::read(config_file.toStdString());
     ASSERT_TRUE(fitted.ok()) << fitted.message();
     ASSERT_TRUE(fitted->offset.has_value());
+    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+        const auto &lens = fitted->camera(c).lens;
+        ASSERT_TRUE(lens.has_value()) << toString(c) << " camera: no lens in the config";
+        const FieldError e = distortionFieldError(CameraModel(lens->intrinsics, lens->distortion),
+                                                  t.camera(c).model());
+        EXPECT_LT(e.rms_px, 0.3) << toString(c) << " camera distortion field, max " << e.max_px;
+        const Intrinsics &in = lens->intrinsics, &tr = t.camera(c).intrinsics;
+        EXPECT_LT(std::abs(in.fx - tr.fx), 0.01 * tr.fx) << toString(c);
+        EXPECT_LT(std::abs(in.fy - tr.fy), 0.01 * tr.fy) << toString(c);
+        EXPECT_LT(std::abs(in.u0 - tr.u0), 3.0) << toString(c);
+        EXPECT_LT(std::abs(in.v0 - tr.v0), 3.0) << toString(c);
+        std::printf("[ measured ] %s lens: distortion field %.3f px RMS, fx %+.2f fy %+.2f u0 %+.2f "
+                    "v0 %+.2f px off the truth\n",
+                    toString(c).c_str(), e.rms_px, in.fx - tr.fx, in.fy - tr.fy, in.u0 - tr.u0,
+                    in.v0 - tr.v0);
+    }
     const double offset_err_deg = radToDeg(fitted->offset->pitch_rad - t.offsetPitchRad());
     EXPECT_LT(std::abs(offset_err_deg), 0.15) << "offset pitch " << radToDeg(fitted->offset->pitch_rad)
                                               << " deg, truth " << radToDeg(t.offsetPitchRad());

@@ -4,6 +4,7 @@
 
 #include "hm/core/field_model.h"
 #include "hm/core/head_aiming.h"
+#include "hm/core/renderer.h"
 #include "hm/core/robot_config.h"
 #include "hm/core/units.h"
 #include "hm/net/config_watcher.h"
@@ -20,6 +21,7 @@
 #include <QTemporaryDir>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -99,6 +101,44 @@ TEST(Link, ClientGetsHelloAndImagesOfBothCamerasWithTheirMetadata)
     ASSERT_TRUE(jpeg.ok()) << jpeg.message();
     EXPECT_EQ(jpeg->format, ImageFormat::Jpeg);
     EXPECT_TRUE(imageToBgr(*jpeg).ok());
+}
+
+TEST(Link, PlacingTheSimulatedRobotKeepsItsPutDownErrorAndServesOnlyTheNewSpot)
+{
+    Robot r;
+    RobotClient client;
+    client.connectToRobot("127.0.0.1", r.server.serverPort());
+    RobotLink link(client);
+    auto hello = link.waitConnected(60000);
+    ASSERT_TRUE(hello.ok()) << hello.message();
+    EXPECT_TRUE(hello->capabilities & CapPlace);
+    const hm::SimTruth before = r.robot.truth();
+    auto old_frame = link.captureImage(hm::CameraId::Top, ImageFormat::Yuyv, 60000);
+    ASSERT_TRUE(old_frame.ok()) << old_frame.message();
+
+    const hm::Placement spot{-1340.0, 40.0, hm::degToRad(135.0)};
+    ASSERT_TRUE(link.placeRobot(spot, 10000).ok());
+    const hm::SimTruth &after = r.robot.truth();
+    EXPECT_DOUBLE_EQ(after.nominal_placement.x_mm, spot.x_mm);
+    EXPECT_DOUBLE_EQ(after.nominal_placement.heading_rad, spot.heading_rad);
+    // The put-down error, in the robot's own frame, is the one it had.
+    const auto err = [](const hm::SimTruth &t) {
+        return t.nominal_placement.fieldFromRobot().inverse() * t.placement.fieldFromRobot();
+    };
+    EXPECT_LT((err(after).translation() - err(before).translation()).norm(), 1e-6);
+    EXPECT_NEAR(std::atan2(err(after).linear()(1, 0), err(after).linear()(0, 0)),
+                std::atan2(err(before).linear()(1, 0), err(before).linear()(0, 0)), 1e-9);
+    // The next picture shows the new spot (the old one's renders are never served again).
+    auto new_frame = link.captureImage(hm::CameraId::Top, ImageFormat::Yuyv, 60000);
+    ASSERT_TRUE(new_frame.ok()) << new_frame.message();
+    EXPECT_GT(new_frame->timestamp_s, old_frame->timestamp_s);
+    EXPECT_NE(new_frame->data, old_frame->data);
+    const hm::Renderer renderer(field());
+    const hm::RenderedFrame expected = renderer.render(after, hm::CameraId::Top, r.robot.servoReading(), 1);
+    const cv::Mat yuyv(new_frame->height, new_frame->width, CV_8UC2, new_frame->data.data());
+    cv::Mat diff;
+    cv::absdiff(yuyv, expected.yuyv, diff);
+    EXPECT_LT(cv::mean(diff)[0], 6.0) << "the served frame is not a render of the new spot";
 }
 
 TEST(Link, HeadMovesLikeAServoAndReportsSettledReadings)

@@ -43,7 +43,8 @@ std::vector<Message> allMessages()
             HeadState{3, true, {0.49, 0.21}, {0.5, 0.2}, 99.0},
             ConfigStatusRequest{},
             ConfigStatus{true, QString(64, QLatin1Char('a')), QStringLiteral("nao-21"), 4, QStringLiteral("x.xml:3: bad")},
-            ErrorMessage{ErrorMessage::OutOfRange, 3, QStringLiteral("pitch out of range")}};
+            ErrorMessage{ErrorMessage::OutOfRange, 3, QStringLiteral("pitch out of range")},
+            PlaceRobot{12, -1340.0, 40.0, 2.356}};
 }
 
 Message roundTrip(const Message &m)
@@ -211,6 +212,12 @@ TEST(Protocol, InvalidFieldValuesAreRefusedWithTheFieldNamed)
     EXPECT_FALSE(decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, 1000.0})).ok());
     EXPECT_FALSE(decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, 0.0})).ok());
     EXPECT_FALSE(decodeMessage(Frame{999, {}}).ok());
+
+    r = decodeMessage(encodeMessage(PlaceRobot{1, 1e9, 0.0, 0.0}));
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.message().find("place-robot"), std::string::npos) << r.message();
+    EXPECT_FALSE(decodeMessage(encodeMessage(PlaceRobot{1, 0.0, 0.0, 100.0})).ok());
+    EXPECT_FALSE(decodeMessage(encodeMessage(PlaceRobot{1, 0.0, std::numeric_limits<double>::infinity(), 0.0})).ok());
 }
 
 TEST(Protocol, OverlongStringsAreCutAtACharacterBoundaryAndStillDecode)

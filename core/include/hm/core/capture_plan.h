@@ -7,6 +7,7 @@
 #include "hm/core/simulation.h"
 #include "hm/core/units.h"
 
+#include <optional>
 #include <vector>
 
 namespace hm {
@@ -28,6 +29,16 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
                                              const Placement &nominal, const HeadGeometry &geometry,
                                              const Intrinsics &top_size, const Intrinsics &bottom_size,
                                              const CapturePlanOptions &options = {});
+
+/// Where to put the robot down for a radial sweep when the placement it stands at has no L
+/// corner in reach: the spot nearest `near` (position first, then heading) that stands 1.2-1.8 m
+/// in front of an L corner and faces it, on the field inside its lines (300 mm margin), looking
+/// at least 25 degrees off both of the corner's arms (so both show as lines), and from which the
+/// radial-sweep plan succeeds. nullopt when the field has no such spot.
+std::optional<Placement> suggestRadialPlacement(const FieldModel &field, const Placement &near,
+                                                const HeadGeometry &geometry,
+                                                const Intrinsics &top_size,
+                                                const Intrinsics &bottom_size);
 
 /// One pitch sweep per camera (bottom first) at a fixed head yaw: every pitch from the lower head
 /// limit + `pitch_offset_rad` in steps of `step_rad` whose image centre meets the ground 0.3-5 m

@@ -59,8 +59,9 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
                                                           const std::vector<HeadAngles> &commands,
                                                           double sigma_px, std::uint64_t seed);
 
-/// The L corner a radial sweep from this placement aims at: the L junction whose nominal
-/// prediction lies nearest the image centre of the first (centred) view.
+/// The L junction whose nominal prediction lies nearest the image centre of this view (a radial
+/// sweep's centred view shows the corner it sweeps). measureRadialSweep takes the nearest over all
+/// of a camera's views, so the centred view may come anywhere in the set.
 std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
                                     const Placement &placement);
 

@@ -85,6 +85,9 @@ struct SimTruth {
     CameraView trueView(CameraId camera, const HeadAngles &reading) const;
     /// Top/bottom offset that the closed-loop centring would measure: bottom tilt - top tilt.
     double offsetPitchRad() const;
+    /// The same robot put down at another nominal placement: the put-down error (nominal to
+    /// true, in the robot's own frame) comes along, as it would with the same person placing it.
+    SimTruth putDownAt(const Placement &nominal) const;
 };
 
 Result<SimTruth> readTruth(const std::string &path);

@@ -27,6 +27,7 @@ enum class MessageType : std::uint16_t {
     ConfigStatusRequest = 9,
     ConfigStatus = 10,
     Error = 11,
+    PlaceRobot = 12,
 };
 
 enum class ImageFormat : std::uint8_t { Yuyv = 1, Jpeg = 2 };
@@ -48,6 +49,7 @@ enum Capability : std::uint32_t {
     CapHead = 1u << 2,
     CapConfigStatus = 1u << 3,
     CapJpeg = 1u << 4,
+    CapPlace = 1u << 5, ///< PlaceRobot: the robot can be put down elsewhere (a simulator)
 };
 
 struct CameraInfo {
@@ -138,9 +140,22 @@ struct ErrorMessage {
     QString message;
 };
 
+/// Client -> server: put the robot down at a placement where it believes it stands (nominal,
+/// field frame). Only a robot with CapPlace does it: a simulator keeps its hidden put-down error
+/// relative to the new spot, as a person putting a robot down would make one. Server -> client:
+/// the same message with the same request_id once the robot stands there (an ErrorMessage with
+/// that id when it cannot).
+struct PlaceRobot {
+    std::uint32_t request_id = 0;
+    double x_mm = 0.0;
+    double y_mm = 0.0;
+    double heading_rad = 0.0;
+};
+constexpr double kMaxPlaceMm = 20000.0; ///< |x|, |y| of a PlaceRobot (a field with its border)
+
 using Message = std::variant<Hello, ImageRequest, StreamStart, StreamStop, Image, HeadCommand,
                              HeadStateRequest, HeadState, ConfigStatusRequest, ConfigStatus,
-                             ErrorMessage>;
+                             ErrorMessage, PlaceRobot>;
 
 MessageType typeOf(const Message &message);
 QString toString(MessageType type);

@@ -68,6 +68,9 @@ public:
     std::uint32_t commandHead(const HeadAngles &target, double max_speed_rad_s = 0.0);
     void requestHeadState();
     void requestConfigStatus();
+    /// Puts the robot down at a nominal placement (robots with CapPlace: a simulator);
+    /// robotPlaced() with this id follows. Kept, and sent again after a reconnection, until answered.
+    std::uint32_t placeRobot(const Placement &nominal);
 
 signals:
     void stateChanged(hm::net::RobotClient::State state);
@@ -78,6 +81,7 @@ signals:
     void headStateReceived(const hm::net::HeadState &state);
     void headSettled(const hm::net::HeadState &state);
     void configStatusReceived(const hm::net::ConfigStatus &status);
+    void robotPlaced(const hm::net::PlaceRobot &placed);
     /// The robot refused a request (the connection stays up).
     void robotError(const hm::net::ErrorMessage &error);
 
@@ -109,6 +113,7 @@ private:
     std::optional<ConfigStatus> m_configStatus;
     std::map<std::uint32_t, ImageRequest> m_pendingImages;
     std::optional<HeadCommand> m_pendingHead;
+    std::optional<PlaceRobot> m_pendingPlace;
     std::array<std::optional<StreamStart>, 2> m_streams;
 };
 
@@ -126,6 +131,9 @@ public:
     Result<HeadState> moveHead(const HeadAngles &target, int timeout_ms, double max_speed_rad_s = 0.0);
     Result<HeadState> readHeadState(int timeout_ms);
     Result<ConfigStatus> readConfigStatus(int timeout_ms);
+    /// Puts the robot down at a nominal placement and waits until it stands there; fails at once
+    /// for a robot without CapPlace (a real robot is put down by a person).
+    Status placeRobot(const Placement &nominal, int timeout_ms);
     /// Waits until a ConfigStatus satisfying `accept` arrives (e.g. a new digest after a push).
     Result<ConfigStatus> waitForConfig(const std::function<bool(const ConfigStatus &)> &accept,
                                        int timeout_ms);

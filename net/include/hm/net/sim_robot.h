@@ -31,6 +31,7 @@ struct SimFrame {
     CameraId camera = CameraId::Top;
     HeadAngles servo_reading;  ///< noiseless sensor reading the picture was rendered at
     double capture_s = 0.0;    ///< monotonicSeconds() when the head was sampled
+    std::uint32_t scene = 0;   ///< the robot's placement generation it shows (SimRobot::place)
     int width = 0;
     int height = 0;
     QByteArray yuyv;
@@ -70,8 +71,13 @@ public:
     SimRobot(SimTruth truth, FieldModel field, Options options, QObject *parent = nullptr);
     ~SimRobot() override;
 
-    const SimTruth &truth() const { return m_truth; }
+    const SimTruth &truth() const { return *m_truth; }
     Hello hello() const;
+
+    /// Puts the robot down where it is told it stands (a nominal placement): the truth's
+    /// put-down error, nominal to true in the robot's own frame, comes along, as it would with a
+    /// person placing it. Renders of the old spot in flight are dropped, never served.
+    void place(const Placement &nominal);
 
     /// Starts moving; refuses targets outside HeadLimits (OutOfRange) with a reason.
     std::optional<ErrorMessage> commandHead(const HeadCommand &command);
@@ -103,6 +109,8 @@ private:
         HeadAngles reading;
         std::uint64_t seed = 0;
         double capture_s = 0.0;
+        std::shared_ptr<const SimTruth> truth; ///< the scene at the job's start
+        std::uint32_t scene = 0;
     };
     struct Worker {
         std::thread thread;
@@ -125,7 +133,8 @@ private:
     HeadAngles noisy(const HeadAngles &reading);
     Worker &worker(CameraId camera) { return *m_workers[camera == CameraId::Top ? 0 : 1]; }
 
-    SimTruth m_truth;
+    std::shared_ptr<const SimTruth> m_truth; ///< replaced, never changed, by place()
+    std::uint32_t m_scene = 0;
     FieldModel m_field;
     Options m_options;
     HeadLimits m_limits;
