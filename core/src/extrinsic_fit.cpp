@@ -24,6 +24,14 @@ namespace hm {
 
 namespace {
 
+// Outliers beyond this fraction of a camera's line points: warn that the fit is suspect. Random
+// robots 1-4 on spl2012 with the nominal lens left out 0-10 % in the cameras whose profile came
+// out within 0.3-0.8 deg, and 31-36 % in the top camera of robots 2 and 4; the fit from the
+// spl2020 penalty mark (lines only 0.35 m and 2.4-4 m ahead; bottom profile 2.7 deg off, offset
+// 1.9 deg) left out 32 % of the bottom camera's points.
+constexpr double kMaxOutlierFraction = 0.25;
+
+
 // Crossings closer than this or farther than this from the camera's foot are not used: too close
 // the line is cut by the image border, too far it is a pixel wide and its distance is ill-posed.
 constexpr double kMinCrossingMm = 250.0;
@@ -1548,6 +1556,20 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                          std::to_string(fit.outliers) + " rejected); is the placement right?");
     fit.rms_residual_mm = std::sqrt(ss_mm / fit.points);
     fit.rms_residual_rad = std::sqrt(ss_rad / fit.points);
+
+    // Many points left out: the fit explains the rest with a placement and profile that may be
+    // wrong, and its standard errors cannot show it.
+    for (int c = 0; c < 2; ++c) {
+        const int all = pts[std::size_t(c)] + outl[std::size_t(c)];
+        if (all > 0 && outl[std::size_t(c)] > kMaxOutlierFraction * all)
+            fit.warnings.push_back(
+                std::string(c == 1 ? "top" : "bottom") + " camera: " +
+                std::to_string(outl[std::size_t(c)]) + " of " + std::to_string(all) +
+                " line points (" + std::to_string(int(std::lround(100.0 * outl[std::size_t(c)] / all))) +
+                " %) fit no field line and were left out; the profile may be off. Causes: a wrong "
+                "lens (fit intrinsic first), misassociated lines (a placement far off its nominal, "
+                "or few or ambiguous lines in view: hmanager-cli advise), lines hidden by robots");
+    }
 
     // Lines the model predicts in view but the detector never found.
     {

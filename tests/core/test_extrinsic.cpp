@@ -382,6 +382,44 @@ TEST(ExtrinsicFit, TooFewPointsAndNoAngleSpreadAreClearErrors)
     EXPECT_FALSE(fitExtrinsic({}, field, g).ok());
 }
 
+TEST(ExtrinsicFit, ManyPointsThatFitNoLineAreWarnedOf)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto left_out = [](const ExtrinsicFit &fit, const std::string &camera) {
+        for (const std::string &w : fit.warnings)
+            if (w.rfind(camera + " camera:", 0) == 0 && w.find("were left out") != std::string::npos)
+                return true;
+        return false;
+    };
+    EXPECT_FALSE(left_out(s.calibration->fit, "bottom"));
+    EXPECT_FALSE(left_out(s.calibration->fit, "top"));
+
+    // The same sweep with a spurious crossing 4 degrees beside the first real one in every
+    // bottom-camera frame (clutter the line finder took for paint): about a third of the camera's
+    // points fit no line.
+    auto set = ImageSet::read((s.dir / "pitch-sweep").string());
+    ASSERT_TRUE(set.ok()) << set.message();
+    const RobotConfig lens = trueLenses(s.truth);
+    const SweepLenses lenses{CameraModel(lens.top.lens->intrinsics, lens.top.lens->distortion),
+                             CameraModel(lens.bottom.lens->intrinsics, lens.bottom.lens->distortion)};
+    auto m = measurePitchSweep(*set, lenses, s.truth.nominal_geometry);
+    ASSERT_TRUE(m.ok()) << m.message();
+    int added = 0;
+    for (SweepFrame &f : m->frames) {
+        if (f.camera != CameraId::Bottom || f.v_px.empty())
+            continue;
+        const double a = f.pixel_angle_rad.front() + degToRad(f.pixel_angle_rad.front() > 0 ? -4.0 : 4.0);
+        f.v_px.push_back(f.v_px.front());
+        f.pixel_angle_rad.push_back(a);
+        ++added;
+    }
+    ASSERT_GT(added, 30);
+    auto fit = fitExtrinsic({*m}, spl2012(), s.truth.nominal_geometry);
+    ASSERT_TRUE(fit.ok()) << fit.message();
+    EXPECT_TRUE(left_out(*fit, "bottom")) << "outliers " << fit->outliers << " of " << fit->points + fit->outliers;
+}
+
 TEST(ExtrinsicFit, SetsWithoutPitchSweepAreRefused)
 {
     Scenario &s = scenario();
