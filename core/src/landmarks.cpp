@@ -501,32 +501,75 @@ void findBalls(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &
     }
 }
 
-/// Junctions at full and at half resolution: near the robot the paint is wider than the line
-/// detector takes at full resolution, far away it is too thin at half. Half-resolution
-/// junctions that repeat a full-resolution one are dropped.
-std::vector<DetectedJunction> junctionsAtTwoScales(const cv::Mat &bgr, const LandmarkOptions &o)
+/// Junctions at full resolution and at 1/sqrt(2) and 1/2 of it. The junction detector finds a
+/// corner only where the paint is a few pixels wide: much thinner and the paint mask and the
+/// skeleton lose it; wider, and the skeleton of the two lines bends into the corner or the line
+/// segments found on it end short of the corner by more than the detector's fixed reach (20 px),
+/// both of which grow with the paint's width. With a factor of 2 between the scales corners
+/// fell between them (rendered misses at 5.5-7 px paint from the top camera, 16 px from the
+/// bottom one); with sqrt(2) each width has a scale near the detector's best. A junction that
+/// repeats one found at a finer scale is dropped.
+std::vector<DetectedJunction> junctionsAtScales(const cv::Mat &bgr, const LandmarkOptions &o)
 {
     std::vector<DetectedJunction> out = detectJunctions(bgr, o.corners);
-    cv::Mat half;
-    cv::pyrDown(bgr, half);
-    // (0,0) is the centre of the top-left pixel at both scales: full = 2 half + 0.5.
-    const auto up = [](const Eigen::Vector2d &p) { return Eigen::Vector2d(2.0 * p.x() + 0.5, 2.0 * p.y() + 0.5); };
-    const std::size_t full_count = out.size();
-    for (DetectedJunction j : detectJunctions(half, o.corners)) {
-        j.pixel = up(j.pixel);
-        j.sigma_px *= 2.0;
-        for (JunctionArm &arm : j.arms) {
-            arm.width_px *= 2.0;
-            for (Eigen::Vector2d &p : arm.points_px)
-                p = up(p);
+    for (const double scale : {std::sqrt(0.5), 0.5}) {
+        cv::Mat small;
+        if (scale == 0.5)
+            cv::pyrDown(bgr, small);
+        else
+            cv::resize(bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
+        const double sx = double(bgr.cols) / small.cols, sy = double(bgr.rows) / small.rows;
+        // Pixel centres: (0,0) is the centre of the top-left pixel at every scale.
+        const auto up = [&](const Eigen::Vector2d &p) {
+            return Eigen::Vector2d((p.x() + 0.5) * sx - 0.5, (p.y() + 0.5) * sy - 0.5);
+        };
+        const std::size_t finer = out.size();
+        for (DetectedJunction j : detectJunctions(small, o.corners)) {
+            j.pixel = up(j.pixel);
+            j.sigma_px *= sx;
+            for (JunctionArm &arm : j.arms) {
+                arm.width_px *= sx;
+                for (Eigen::Vector2d &p : arm.points_px)
+                    p = up(p);
+            }
+            bool repeat = false;
+            for (std::size_t i = 0; i < finer && !repeat; ++i)
+                repeat = (out[i].pixel - j.pixel).norm() < std::max(8.0, 2.0 * o.corners.max_width_px / 4);
+            if (!repeat)
+                out.push_back(std::move(j));
         }
-        bool repeat = false;
-        for (std::size_t i = 0; i < full_count && !repeat; ++i)
-            repeat = (out[i].pixel - j.pixel).norm() < std::max(8.0, 2.0 * o.corners.max_width_px / 4);
-        if (!repeat)
-            out.push_back(std::move(j));
     }
     return out;
+}
+
+/// Paint width of an arm near its junction: the median, over the arm's first traced points, of
+/// the run of paint classes across the arm in the class image. The detector's width_px is the
+/// width where its trace ended, which for an arm running towards the camera is several times the
+/// width at the corner; what is looked at around and behind the corner must scale with the
+/// latter. Falls back to the detector's width where the class image shows no run.
+double paintWidthNearJunction(const cv::Mat &classes, const std::vector<bool> &paint,
+                              const JunctionArm &arm, const LandmarkOptions &o)
+{
+    const Eigen::Vector2d n(-arm.direction.y(), arm.direction.x());
+    const auto isPaint = [&](const Eigen::Vector2d &p) {
+        const int u = int(std::lround(p.x())), v = int(std::lround(p.y()));
+        return u >= 0 && v >= 0 && u < classes.cols && v < classes.rows && paint[classes.at<ClassId>(v, u)];
+    };
+    std::vector<double> runs;
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, arm.points_px.size()); ++i) {
+        const Eigen::Vector2d &p = arm.points_px[i];
+        if (!isPaint(p))
+            continue;
+        double run = 1.0;
+        for (const double side : {-1.0, 1.0})
+            for (double s = 1.0; s < o.corners.max_width_px && isPaint(p + side * s * n); s += 1.0)
+                run += 1.0;
+        runs.push_back(run);
+    }
+    if (runs.empty())
+        return arm.width_px;
+    std::nth_element(runs.begin(), runs.begin() + long(runs.size() / 2), runs.end());
+    return runs[runs.size() / 2];
 }
 
 void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
@@ -561,7 +604,7 @@ void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Ma
         double arm_px = 1e18, width_px = 0.0;
         for (std::size_t a = 0; a < j.arms.size(); ++a) {
             arm_px = std::min(arm_px, (c.ends[a] - j.pixel).norm());
-            width_px = std::max(width_px, j.arms[a].width_px);
+            width_px = std::max(width_px, paintWidthNearJunction(classes, paint, j.arms[a], o));
         }
         m.set("arm_px", arm_px);
         // A T whose through line leaves the frame right behind the junction looks like an L:
@@ -797,7 +840,7 @@ Result<Landmarks> recogniseLandmarks(const LandmarkProfiles &profiles, const Col
             if (bgr.empty())
                 break;
             if (!junctions)
-                junctions = junctionsAtTwoScales(bgr, options);
+                junctions = junctionsAtScales(bgr, options);
             findLCorners(found, p, classes, bgr, lut, field, view, options, *junctions);
             break;
         }

@@ -299,6 +299,94 @@ TEST(Landmarks, BadInputIsAnError)
 
 namespace {
 
+// A frame of carpet below a grey wall (the border at row 100) with one painted L: its centre lines
+// meet at `corner` and leave along `dir_a` and `dir_b`; the outer corner is square (each arm is a
+// rectangle reaching half a width behind the corner), as on a field. Blurred and noisy a little.
+// The class image marks the paint as line and the rest of the carpet as field.
+struct PaintedL {
+    cv::Mat bgr, classes;
+    ColourLut lut;
+};
+
+PaintedL paintedL(const Eigen::Vector2d &corner, double dir_a_deg, double dir_b_deg, double width_px,
+                  double widen_b = 1.0)
+{
+    auto classes = ColourClasses::standard();
+    EXPECT_TRUE(classes.ok());
+    auto lut = ColourLut::create(*classes);
+    EXPECT_TRUE(lut.ok());
+    const cv::Size size(640, 480);
+    cv::Mat paint(size, CV_8UC1, cv::Scalar(0));
+    for (const double deg : {dir_a_deg, dir_b_deg}) {
+        const Eigen::Vector2d d(std::cos(degToRad(deg)), std::sin(degToRad(deg)));
+        const Eigen::Vector2d n(-d.y(), d.x());
+        const Eigen::Vector2d from = corner - 0.5 * width_px * d, to = corner + 900.0 * d;
+        // Arm b may widen as under perspective: widen_b times as wide 200 px out.
+        const double grow = deg == dir_b_deg ? 1.0 + (widen_b - 1.0) * 900.0 / 200.0 : 1.0;
+        std::vector<cv::Point> quad;
+        const Eigen::Vector2d h = 0.5 * width_px * n, h_to = grow * h;
+        for (const Eigen::Vector2d &q : std::vector<Eigen::Vector2d>{from + h, to + h_to, to - h_to, from - h})
+            quad.emplace_back(int(std::lround(8.0 * q.x())), int(std::lround(8.0 * q.y())));
+        cv::fillConvexPoly(paint, quad, cv::Scalar(255), cv::LINE_AA, 3); // 3 fractional bits
+    }
+    paint.rowRange(0, 100).setTo(0);
+    PaintedL out{cv::Mat(size, CV_8UC3, cv::Scalar(40, 140, 40)), cv::Mat(size, CV_8UC1, cv::Scalar(0)), *lut};
+    out.bgr.rowRange(0, 100).setTo(cv::Scalar(120, 120, 120));
+    // Paint over carpet by its anti-aliased coverage.
+    for (int v = 0; v < size.height; ++v)
+        for (int u = 0; u < size.width; ++u) {
+            const double a = paint.at<std::uint8_t>(v, u) / 255.0;
+            cv::Vec3b &c = out.bgr.at<cv::Vec3b>(v, u);
+            for (int k = 0; k < 3; ++k)
+                c[k] = cv::saturate_cast<std::uint8_t>((1.0 - a) * c[k] + a * 235.0);
+        }
+    cv::GaussianBlur(out.bgr, out.bgr, cv::Size(0, 0), 0.8);
+    cv::Mat noise(size, CV_16SC3);
+    cv::randn(noise, cv::Scalar(0, 0, 0), cv::Scalar(3, 3, 3));
+    cv::Mat shaded;
+    out.bgr.convertTo(shaded, CV_16SC3);
+    shaded += noise;
+    shaded.convertTo(out.bgr, CV_8UC3);
+    out.classes.rowRange(100, size.height).setTo(*classes->find("field"));
+    out.classes.setTo(*classes->find("line"), paint >= 128);
+    return out;
+}
+
+} // namespace
+
+// An L near the robot: arm b runs towards the camera and widens under perspective (2.5 times as
+// wide 200 px out). What the profile looks at around and behind the corner (field_around,
+// behind_field) scales with the paint's width at the corner, not with the width where the
+// detector's trace along the arm ended. Each L is found once, at its centre lines' meeting point.
+TEST(Landmarks, AnLWithAnArmWideningTowardsTheCameraIsFoundOnceAtItsCorner)
+{
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    const Eigen::Vector2d corner(300.3, 260.6);
+    for (const double width : {6.0, 16.0, 30.0}) {
+        for (const auto &[a, b] : std::vector<std::pair<double, double>>{{-8.0, 112.0}, {12.0, 148.0}, {1.0, 92.0}, {-160.0, -30.0}}) {
+            const PaintedL l = paintedL(corner, a, b, width, 2.5);
+            auto found = recogniseLandmarks(*profiles, l.lut, l.classes, l.bgr, std::nullopt);
+            ASSERT_TRUE(found.ok()) << found.message();
+            const auto ls = found->accepted(LandmarkKind::LCorner);
+            std::string all;
+            for (const LandmarkCandidate &c : found->candidates)
+                if (c.kind == LandmarkKind::LCorner)
+                    all += " (" + std::to_string(c.pixel.x()) + ", " + std::to_string(c.pixel.y()) + "): " + c.reason;
+            ASSERT_EQ(ls.size(), 1u) << "width " << width << " px, arms at " << a << " and " << b
+                                     << " deg; L candidates:" << all;
+            EXPECT_LT((ls.front()->pixel - corner).norm(), 1.5)
+                << "width " << width << " px, arms at " << a << " and " << b << " deg: "
+                << ls.front()->pixel.transpose();
+            // Between the lines, not the arms: at most 90 degrees.
+            EXPECT_NEAR(*ls.front()->value("angle_deg"), std::min(b - a, 180.0 - (b - a)), 2.0)
+                << "width " << width;
+        }
+    }
+}
+
+namespace {
+
 // ---- rendered set with ground truth -------------------------------------------------------------
 
 struct TruthFrame {
@@ -680,6 +768,52 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
     EXPECT_GE(posts.precision(), 0.95);
     EXPECT_GE(corners.recall(), 0.95);
     EXPECT_GE(corners.precision(), 0.95);
+}
+
+// Corners the junction detector misses at full and at half resolution alone (misses of the recall
+// test on robots 601 and 702): far ones from the top camera with paint 5.7-6.7 px wide, whose
+// line segments stop short of the corner at full resolution and which are too thin at half, and
+// a goal-area corner before the bottom camera with paint 16 px wide, whose skeleton bends into
+// the corner. Robot 601's frame 7 also needs the paint width at the corner: with the width where
+// the trace ended, behind_field looks 67 px behind the corner, above the field border. Each is
+// found at its pixel; nothing false is accepted.
+TEST(LandmarksRendered, LCornersBetweenFullAndHalfResolutionAreFound)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 601, 1, 8);
+    for (TruthFrame &f : renderLandmarkSet(*field, 702, 1, 2))
+        frames.push_back(std::move(f));
+    std::vector<SeedFrame> seed;
+    for (const TruthFrame &f : frames)
+        seed.push_back({f.yuyv, f.nominal_view});
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    int checked = 0;
+    cv::Mat cls;
+    for (const std::size_t i : {std::size_t(3), std::size_t(7), std::size_t(9)}) {
+        const TruthFrame &f = frames[i];
+        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
+        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
+        ASSERT_TRUE(found.ok()) << found.message();
+        const std::vector<TruthCorner> tc = truthCorners(*field, f);
+        const auto ac = found->accepted(LandmarkKind::LCorner);
+        for (const TruthCorner &t : tc) {
+            if (!t.expected)
+                continue;
+            ++checked;
+            EXPECT_TRUE(std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); }))
+                << f.name << ": the L at " << t.pixel.transpose() << ", paint " << t.width_px << " px";
+        }
+        for (const LandmarkCandidate *c : ac)
+            EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
+                << f.name << ": false L at " << c->pixel.transpose();
+    }
+    EXPECT_GE(checked, 3);
 }
 
 namespace {

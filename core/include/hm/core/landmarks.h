@@ -100,7 +100,7 @@ struct Landmarks {
 /// Recognition (DESIGN §4.7): field border lines from the top edge of the field colour (column
 /// scan + RANSAC), goal posts and balls from blobs of their profile's classes (a goal blob loses
 /// its crossbar to a vertical opening and falls apart into posts, measured along their principal axes),
-/// L-corners from the line junctions of detectJunctions() on the frame at full and half
+/// L-corners from the line junctions of detectJunctions() on the frame at full, 1/sqrt(2) and half
 /// resolution. Every candidate is measured and checked against its profile;
 /// quantities that need the horizon or ground distances use the view when given and are listed
 /// as unchecked without it.
