@@ -22,6 +22,7 @@ add_library(hm_core STATIC
     src/refit_report.cpp
     src/chessboard_render.cpp
     src/corner_detector.cpp
+    src/skeleton_junctions.cpp
     src/colour_classes.cpp
     src/lut.cpp
     src/lut_commands.cpp

@@ -1,5 +1,7 @@
 #include "hm/core/corner_detector.h"
 
+#include "skeleton_junctions.h"
+
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
@@ -147,36 +149,70 @@ cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorO
 // are mostly green, then the lower convex envelope of those rows over the columns (the field seen
 // from inside is convex in the image; goals and robots standing on it interrupt the green but not
 // the envelope). Empty when hardly any of the frame is green.
-std::vector<double> carpetTop(const cv::Mat &bgr)
+std::vector<double> carpetTop(const cv::Mat &bgr, const cv::Mat &paint)
 {
     constexpr int kRun = 12;           // rows that must be mostly green below the boundary
     constexpr double kRunFraction = 0.7;
-    constexpr int kMinGreenDiff = 10;  // green above red and blue by this many grey levels
+    constexpr int kMinGreen = 20;      // darker is not judged
     const int w = bgr.cols, h = bgr.rows;
     cv::Mat green(h, w, CV_8UC1);
+    // Judged on a slightly blurred image: a real carpet's green is speckled (fibres, JPEG).
+    cv::Mat smooth;
+    cv::blur(bgr, smooth, cv::Size(5, 5));
     long count = 0;
     for (int y = 0; y < h; ++y) {
-        const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
-        std::uint8_t *g = green.ptr<std::uint8_t>(y);
+        const cv::Vec3b *c = smooth.ptr<cv::Vec3b>(y);
+        std::uint8_t *out = green.ptr<std::uint8_t>(y);
         for (int x = 0; x < w; ++x) {
-            const bool is = c[x][1] > c[x][0] + kMinGreenDiff && c[x][1] > c[x][2] + kMinGreenDiff;
-            g[x] = is ? 1 : 0;
+            // Carpet: green above red, blue well below green (a real carpet is yellowish green
+            // and nearly black in shade; a white wall or a grey room tinted green is not).
+            const int b = c[x][0], g = c[x][1], r = c[x][2];
+            const bool is = g > r + 2 && 5 * b < 3 * g && g > kMinGreen;
+            out[x] = is ? 1 : 0;
             count += is ? 1 : 0;
         }
     }
     if (count < long(0.05 * double(w) * double(h)))
         return {};
+    // The carpet is the green reached from the bottom of the image: a scan upwards stops after
+    // kMaxGap rows that are neither mostly green nor paint, so green specks in the room above (a
+    // curtain, a dark corner the camera tints green) do not lift the boundary to them. Lines and
+    // balls on the carpet are shorter than that gap (paint does not count towards it).
+    const int max_gap = std::max(40, h / 10);
     std::vector<double> top(static_cast<std::size_t>(w), static_cast<double>(h));
     for (int x = 0; x < w; ++x) {
-        int run = 0;
+        int run = 0, gap = 0;
+        bool started = false;
         // Scan upwards keeping a window sum of the kRun rows below each row.
         for (int y = h - 1; y >= 0; --y) {
             run += green.at<std::uint8_t>(y, x);
             if (y + kRun < h)
                 run -= green.at<std::uint8_t>(y + kRun, x);
-            if (y + kRun <= h && run >= int(kRunFraction * kRun))
+            if (y + kRun > h)
+                continue;
+            if (run >= int(kRunFraction * kRun)) {
                 top[std::size_t(x)] = y;
+                started = true;
+                gap = 0;
+            } else if (started && !paint.at<std::uint8_t>(y, x) && ++gap > max_gap) {
+                break;
+            }
         }
+    }
+    // A median over neighbouring columns removes narrow spikes both ways: a goal post or a ball
+    // cutting the green short, a strip of window or foliage above the field lifting it.
+    {
+        constexpr int kHalf = 15;
+        std::vector<double> smooth(top.size());
+        std::vector<double> win;
+        for (int x = 0; x < w; ++x) {
+            win.clear();
+            for (int k = std::max(0, x - kHalf); k <= std::min(w - 1, x + kHalf); ++k)
+                win.push_back(top[std::size_t(k)]);
+            std::nth_element(win.begin(), win.begin() + long(win.size() / 2), win.end());
+            smooth[std::size_t(x)] = win[win.size() / 2];
+        }
+        top = std::move(smooth);
     }
     // Lower convex envelope (in image rows, y down) of the points (x, top): monotone chain.
     std::vector<Eigen::Vector2d> hull;
@@ -204,6 +240,19 @@ std::vector<double> carpetTop(const cv::Mat &bgr)
         }
     for (int x = int(hull.back().x()); x < w; ++x)
         env[std::size_t(x)] = hull.back().y();
+    // The envelope bridges dips (obstacles) but follows any column reaching high; a stretch of
+    // green-tinted room wider than the median (a pillar, a door frame, foliage in a window) would
+    // lift the whole boundary. It may rise at most kLift px above the wide median of the columns.
+    constexpr int kWideHalf = 60;
+    constexpr double kLift = 30.0;
+    std::vector<double> win;
+    for (int x = 0; x < w; ++x) {
+        win.clear();
+        for (int k = std::max(0, x - kWideHalf); k <= std::min(w - 1, x + kWideHalf); ++k)
+            win.push_back(top[std::size_t(k)]);
+        std::nth_element(win.begin(), win.begin() + long(win.size() / 2), win.end());
+        env[std::size_t(x)] = std::max(env[std::size_t(x)], win[win.size() / 2] - kLift);
+    }
     return env;
 }
 
@@ -504,7 +553,7 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
         segments.push_back({Eigen::Vector2d(l[0], l[1]), Eigen::Vector2d(l[2], l[3])});
     const std::vector<LineGroup> lines = groupSegments(segments);
 
-    const std::vector<double> carpet = options.carpet_only ? carpetTop(bgr) : std::vector<double>{};
+    const std::vector<double> carpet = options.carpet_only ? carpetTop(bgr, mask) : std::vector<double>{};
     auto onCarpet = [&](const Eigen::Vector2d &x) {
         if (carpet.empty())
             return true;
@@ -630,9 +679,19 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                     lost = true;
                     break;
                 }
+                // Arms run on the carpet: one climbing above the field's boundary is a goal
+                // post or a wall standing on the line, not paint.
+                std::size_t on = 0, n_near = 0;
                 for (const auto &p : arm.points_px)
-                    if ((p - c.x).norm() <= options.fit_length_px + s0)
+                    if ((p - c.x).norm() <= options.fit_length_px + s0) {
                         near[std::size_t(k)].push_back(p);
+                        ++n_near;
+                        on += onCarpet(p) ? 1 : 0;
+                    }
+                if (double(on) < 0.75 * double(n_near)) {
+                    lost = true;
+                    break;
+                }
                 arms_of[std::size_t(k)].push_back(std::move(arm));
             }
         }
@@ -703,7 +762,33 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
             dj.type = JunctionType::X;
         out.push_back(std::move(dj));
     }
+    // T and X junctions from the skeleton's branch points where the straight-line candidates found
+    // none: crossings with the centre circle, thin far lines the Hough segments miss.
+    if (!options.skeleton_junctions)
+        return out;
+    for (DetectedJunction &sj : detail::skeletonJunctions(bgr, mask, skeleton, onCarpet, options)) {
+        const bool known = std::any_of(out.begin(), out.end(), [&](const DetectedJunction &d) {
+            return (d.pixel - sj.pixel).norm() < 10.0;
+        });
+        if (!known)
+            out.push_back(std::move(sj));
+    }
     return out;
+}
+
+cv::Mat linePaintMask(const cv::Mat &bgr, const CornerDetectorOptions &options)
+{
+    if (bgr.empty() || bgr.type() != CV_8UC3)
+        return {};
+    cv::Mat grey8, grey;
+    cv::cvtColor(bgr, grey8, cv::COLOR_BGR2GRAY);
+    grey8.convertTo(grey, CV_32F);
+    return paintMask(bgr, grey, options);
+}
+
+cv::Mat thinMask(const cv::Mat &mask)
+{
+    return thin(mask);
 }
 
 cv::Mat drawJunctions(const cv::Mat &bgr, const std::vector<DetectedJunction> &junctions)

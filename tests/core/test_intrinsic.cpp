@@ -15,6 +15,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
 #include <unistd.h>
 
 namespace hm {
@@ -82,7 +87,12 @@ TEST(CornerDetector, FindsAndClassifiesJunctionsOfRenderedSweepsWithSubPixelAccu
                 if (!best || bd > 4.0)
                     continue;
                 ++found;
-                wrong += best->type != vj.junction.type ? 1 : 0;
+                if (best->type != vj.junction.type) {
+                    ++wrong;
+                    std::cout << "seed " << seed << " shot " << i << ": a " << toString(vj.junction.type)
+                              << " at (" << vj.pixel.x() << ", " << vj.pixel.y() << ") detected as "
+                              << toString(best->type) << " (" << best->arms.size() << " arms)\n";
+                }
                 if (vj.junction.type == JunctionType::L) {
                     l_sq += bd * bd;
                     ++l_count;
@@ -96,6 +106,8 @@ TEST(CornerDetector, FindsAndClassifiesJunctionsOfRenderedSweepsWithSubPixelAccu
             }
         }
     }
+    std::cout << "rendered sweeps: " << found << " of " << visible << " visible junctions found, "
+              << wrong << " misclassified, " << extra << " extra\n";
     ASSERT_GT(visible, 30);
     // Junctions 30 px inside the image with their arms in view: nearly all found.
     EXPECT_GE(found, int(0.85 * visible)) << found << " of " << visible;
@@ -179,27 +191,121 @@ TEST(CornerDetector, TracksTheSweepCornerThroughRenderedViews)
     EXPECT_GE(matched, int(0.85 * in_view));
 }
 
-TEST(CornerDetector, RunsOnRealNaoFrames)
+// Hand labels of the real frames' junctions (tests/core/data/real_junctions.csv).
+struct RealLabel {
+    int point = 0;
+    std::string camera;
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+    char type = '?'; ///< L, T, X; '?' = neither a hit nor a false detection
+    std::string note;
+};
+
+std::vector<RealLabel> readRealLabels(const std::filesystem::path &csv)
+{
+    std::vector<RealLabel> labels;
+    std::ifstream in(csv);
+    std::string line;
+    bool header = true;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#')
+            continue;
+        if (header) {
+            header = false;
+            continue;
+        }
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string cell; cells.size() < 5 && std::getline(ss, cell, ',');)
+            cells.push_back(cell);
+        std::string note;
+        std::getline(ss, note);
+        if (cells.size() < 5 || cells[4].empty())
+            continue;
+        labels.push_back({std::stoi(cells[0]), cells[1],
+                          Eigen::Vector2d(std::stod(cells[2]), std::stod(cells[3])), cells[4][0],
+                          note});
+    }
+    return labels;
+}
+
+TEST(CornerDetector, FindsTheLabelledJunctionsOfRealNaoFrames)
 {
     const std::filesystem::path dir = std::filesystem::path(HM_TEST_DATA_DIR) / "nao-v6-uva";
     if (!std::filesystem::exists(dir))
         GTEST_SKIP() << "real frames not present at " << dir;
-    // No ground truth for these frames: this checks that real JPEG frames (shadows, balls, goals,
-    // the room) go through without error and give finite sub-pixel junctions. Classification
-    // quality on them is reported in docs/intrinsic.md, not asserted.
-    int frames = 0;
+    const std::vector<RealLabel> labels =
+        readRealLabels(std::filesystem::path(HM_SOURCE_DIR) / "tests/core/data/real_junctions.csv");
+    ASSERT_FALSE(labels.empty());
+    constexpr double kHitPx = 6.0;    // the labels' own accuracy
+    constexpr double kIgnorePx = 12.0; // around a '?' label a detection is not counted
+    const char *overlay_dir = std::getenv("HM_OVERLAY_DIR");
+    auto xy = [](const Eigen::Vector2d &p) {
+        return "(" + std::to_string(int(std::lround(p.x()))) + "," +
+               std::to_string(int(std::lround(p.y()))) + ")";
+    };
+    int labelled = 0, found = 0, right_type = 0, detections = 0, false_dets = 0, frames = 0;
     for (int p = 1; p <= 5; ++p)
         for (const char *cam : {"top", "bottom"}) {
             const auto file = dir / ("point" + std::to_string(p)) / (std::string("image") + cam + ".jpg");
             const cv::Mat img = cv::imread(file.string());
             ASSERT_FALSE(img.empty()) << file;
             ++frames;
-            for (const DetectedJunction &j : detectJunctions(img)) {
-                EXPECT_TRUE(std::isfinite(j.pixel.x()) && std::isfinite(j.pixel.y()));
-                EXPECT_GE(j.arms.size(), 2u);
+            const std::vector<DetectedJunction> dets = detectJunctions(img);
+            std::ostringstream msg;
+            msg << "point" << p << " " << cam << ":";
+            std::vector<bool> explained(dets.size(), false);
+            for (const RealLabel &l : labels) {
+                if (l.point != p || l.camera != cam)
+                    continue;
+                int best = -1;
+                double bd = 1e9;
+                for (std::size_t i = 0; i < dets.size(); ++i) {
+                    const double d = (dets[i].pixel - l.pixel).norm();
+                    if (d < bd) {
+                        bd = d;
+                        best = int(i);
+                    }
+                }
+                if (l.type == '?') {
+                    for (std::size_t i = 0; i < dets.size(); ++i)
+                        explained[i] = explained[i] || (dets[i].pixel - l.pixel).norm() < kIgnorePx;
+                    continue;
+                }
+                ++labelled;
+                if (best >= 0 && bd <= kHitPx) {
+                    ++found;
+                    explained[std::size_t(best)] = true;
+                    const char t = toString(dets[std::size_t(best)].type)[0];
+                    right_type += t == l.type ? 1 : 0;
+                    msg << " " << l.type << xy(l.pixel) << " found as " << t << " at "
+                        << std::fixed << std::setprecision(1) << bd << " px;";
+                } else {
+                    msg << " " << l.type << xy(l.pixel) << " MISSED;";
+                }
             }
+            for (std::size_t i = 0; i < dets.size(); ++i) {
+                EXPECT_TRUE(std::isfinite(dets[i].pixel.x()) && std::isfinite(dets[i].pixel.y()));
+                EXPECT_GE(dets[i].arms.size(), 2u);
+                ++detections;
+                if (!explained[i]) {
+                    ++false_dets;
+                    msg << " FALSE " << toString(dets[i].type) << " at " << xy(dets[i].pixel) << ";";
+                }
+            }
+            std::cout << msg.str() << "\n";
+            if (overlay_dir)
+                cv::imwrite(std::string(overlay_dir) + "/real-point" + std::to_string(p) + "-" + cam +
+                                "-junctions.png",
+                            drawJunctions(img, dets));
         }
     EXPECT_EQ(frames, 10);
+    std::cout << "real frames: " << labelled << " labelled junctions, " << found << " found within "
+              << kHitPx << " px, " << right_type << " with the right type; " << detections
+              << " detections, " << false_dets << " false\n";
+    // Measured: 7 of 9 found with the right type, 0 false (docs/intrinsic.md).
+    ASSERT_EQ(labelled, 9);
+    EXPECT_GE(right_type, 6) << "labelled junctions found within " << kHitPx << " px, right type";
+    EXPECT_LE(false_dets, 1) << "detections where no junction is labelled";
 }
 
 // --- planner and coverage ----------------------------------------------------------------------

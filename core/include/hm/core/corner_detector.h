@@ -52,6 +52,9 @@ struct CornerDetectorOptions {
     /// of each column's topmost green run (walls, boards and windows above it are not field).
     /// Frames with hardly any green are searched everywhere.
     bool carpet_only = true;
+    /// Also read T and X junctions off the skeleton's branch points where the straight-line
+    /// candidates found none (line x centre-circle crossings, thin far lines).
+    bool skeleton_junctions = true;
 };
 
 /// Finds L, T and X junctions of painted field lines in a BGR image: paint mask (white, brighter
@@ -62,6 +65,13 @@ struct CornerDetectorOptions {
 /// and intersecting the two fitted (quadratic, so lens curvature does not bias it) centre lines.
 std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                                               const CornerDetectorOptions &options = {});
+
+/// The paint mask detectJunctions works on (0/255): white top-hat above the adaptive threshold,
+/// unsaturated, opened by 2 px.
+cv::Mat linePaintMask(const cv::Mat &bgr, const CornerDetectorOptions &options = {});
+
+/// Zhang-Suen thinning of a 0/255 mask into a one-pixel skeleton (0/255).
+cv::Mat thinMask(const cv::Mat &mask);
 
 /// Draws detections on a copy of the image (L red, T blue, X magenta, arms green).
 cv::Mat drawJunctions(const cv::Mat &bgr, const std::vector<DetectedJunction> &junctions);
