@@ -766,7 +766,7 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
     // none: crossings with the centre circle, thin far lines the Hough segments miss.
     if (!options.skeleton_junctions)
         return out;
-    for (DetectedJunction &sj : detail::skeletonJunctions(bgr, mask, skeleton, onCarpet, options)) {
+    for (DetectedJunction &sj : detail::skeletonJunctions(mask, skeleton, onCarpet, options)) {
         const bool known = std::any_of(out.begin(), out.end(), [&](const DetectedJunction &d) {
             return (d.pixel - sj.pixel).norm() < 10.0;
         });

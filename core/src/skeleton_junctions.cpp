@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <numeric>
 
 namespace hm::detail {
@@ -299,20 +297,13 @@ Poly fitPoly(const std::vector<Eigen::Vector2d> &xy, int degree)
     return p;
 }
 
-bool debugOn()
-{
-    static const bool on = std::getenv("HM_SKELETON_DEBUG") != nullptr;
-    return on;
-}
-
 } // namespace
 
 std::vector<DetectedJunction>
-skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skeleton,
+skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
                   const std::function<bool(const Eigen::Vector2d &)> &on_carpet,
                   const CornerDetectorOptions &options)
 {
-    (void)bgr;
     std::vector<DetectedJunction> out;
     cv::Mat dist;
     cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
@@ -379,15 +370,6 @@ skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skelet
                     continue;
                 paths.push_back(std::move(p));
             }
-        const bool dbg = debugOn() && on_carpet(c) && paths.size() >= 3 && paths.size() <= 4;
-        if (dbg)
-            std::fprintf(stderr, "cluster (%.0f,%.0f) nodes %zu paths %zu lens", c.x(), c.y(),
-                         cluster.size(), paths.size());
-        if (dbg) {
-            for (const Path &p : paths)
-                std::fprintf(stderr, " %zu/%d", p.px.size(), p.end_node);
-            std::fprintf(stderr, "\n");
-        }
         if (paths.size() < 3 || paths.size() > 4)
             continue;
         std::vector<double> pw;
@@ -429,9 +411,6 @@ skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skelet
                                                    : std::max(10.0, 1.5 * w));
             if (a.pts.size() < 6 || near.size() < 4 || a.reach < min_reach ||
                 carpet < int(0.75 * double(a.pts.size()))) {
-                if (dbg)
-                    std::fprintf(stderr, "   arm fails: pts %zu near %zu reach %.1f r0 %.1f carpet %d\n",
-                                 a.pts.size(), near.size(), a.reach, r0, carpet);
                 ok = false;
                 break;
             }
@@ -463,9 +442,6 @@ skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skelet
                     t_dir = d.dot(arms[i].dir) >= 0.0 ? d : Eigen::Vector2d(-d);
                 }
             }
-        if (dbg)
-            std::fprintf(stderr, "skel cluster at (%.0f,%.0f) arms %zu w %.1f r0 %.1f through %d,%d rms %.2f\n",
-                         c.x(), c.y(), arms.size(), w, r0, ti, tj, best_rms);
         if (ti < 0 || best_rms > std::max(1.0, 0.15 * w))
             continue;
         // The others: for an X one on each side of the through line, for a T one stem.
@@ -519,9 +495,6 @@ skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skelet
                 unexplained += near_arm ? 0 : 1;
             }
         const double clutter = ring > 0 ? double(unexplained) / double(ring) : 1.0;
-        if (dbg)
-            std::fprintf(stderr, "   sides %d widths %.1f..%.1f ok %d clutter %.3f\n", int(sides_ok),
-                         w_min, w_max, int(widths_ok), clutter);
         if (!sides_ok || !widths_ok || clutter > 0.05)
             continue;
 
@@ -590,8 +563,6 @@ skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skelet
             ja.width_px = a.width;
             dj.arms.push_back(std::move(ja));
         }
-        if (debugOn())
-            std::fprintf(stderr, "   -> %s at (%.1f,%.1f)\n", toString(dj.type).c_str(), x.x(), x.y());
         out.push_back(std::move(dj));
     }
     return out;

@@ -21,7 +21,7 @@ namespace hm::detail {
 /// around the junction that the arms do not explain (robots, balls, goals).
 /// mask and skeleton are 0/255 CV_8U.
 std::vector<DetectedJunction>
-skeletonJunctions(const cv::Mat &bgr, const cv::Mat &mask, const cv::Mat &skeleton,
+skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
                   const std::function<bool(const Eigen::Vector2d &)> &on_carpet,
                   const CornerDetectorOptions &options);
 

@@ -293,10 +293,20 @@ TEST(CornerDetector, FindsTheLabelledJunctionsOfRealNaoFrames)
                 }
             }
             std::cout << msg.str() << "\n";
-            if (overlay_dir)
+            if (overlay_dir) {
+                // Detections as drawJunctions draws them, the hand labels as small yellow crosses
+                // (grey: '?').
+                cv::Mat overlay = drawJunctions(img, dets);
+                for (const RealLabel &l : labels)
+                    if (l.point == p && l.camera == cam)
+                        cv::drawMarker(overlay, cv::Point(int(l.pixel.x()), int(l.pixel.y())),
+                                       l.type == '?' ? cv::Scalar(160, 160, 160)
+                                                     : cv::Scalar(0, 255, 255),
+                                       cv::MARKER_CROSS, 9, 1);
                 cv::imwrite(std::string(overlay_dir) + "/real-point" + std::to_string(p) + "-" + cam +
                                 "-junctions.png",
-                            drawJunctions(img, dets));
+                            overlay);
+            }
         }
     EXPECT_EQ(frames, 10);
     std::cout << "real frames: " << labelled << " labelled junctions, " << found << " found within "

@@ -63,6 +63,8 @@ struct CornerDetectorOptions {
 /// meeting point (robots, goals, balls) are rejected. Each junction is refined to sub-pixel
 /// accuracy by tracing the paint's centre line along every arm with perpendicular edge profiles
 /// and intersecting the two fitted (quadratic, so lens curvature does not bias it) centre lines.
+/// Where those candidates found nothing, T and X junctions are also read off the skeleton's branch
+/// points (options.skeleton_junctions): crossings of a line with the centre circle among them.
 std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                                               const CornerDetectorOptions &options = {});
 
