@@ -13,6 +13,7 @@
 
 #include "hm/core/capture_plan.h"
 #include "hm/core/extrinsic_calibration.h"
+#include "hm/core/extrinsic_fit.h"
 #include "hm/core/imageset.h"
 #include "hm/core/radial_sweep.h"
 #include "hm/core/units.h"
@@ -289,6 +290,12 @@ int runCalibrate(const QStringList &args)
              .arg(hello->robot_id, host).arg(port).arg(set_dir));
 
     const hm::HeadGeometry geometry = hm::HeadGeometry::naoNominal();
+    // A station with few lines in view fits a wrong profile with small errors: say so before the
+    // sweep (the fit's warnings repeat it).
+    if (auto poor = hm::poorSweepStation(*field, geometry,
+                                         hm::naoV6NominalIntrinsics(size[1].width, size[1].height),
+                                         *nominal))
+        note(qstr(*poor));
     hm::CapturePlanOptions plan_options;
     plan_options.pitch_step_rad = hm::degToRad(step_deg);
     auto sweep = hm::planCapture(hm::Plan::PitchSweep, *field, *nominal, geometry, size[0], size[1],

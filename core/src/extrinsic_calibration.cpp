@@ -93,6 +93,9 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         });
         if (!m)
             return m.error();
+        if (auto poor = poorSweepStation(*field, nominal, naoV6NominalIntrinsics(w, h),
+                                         m->nominal_placement))
+            out.warnings.push_back(s.dir + ": " + *poor);
         sweeps.push_back(std::move(*m));
     }
     if (sweeps.empty())

@@ -14,6 +14,7 @@
 #include <atomic>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -1766,6 +1767,42 @@ std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const He
     if (out.size() > count)
         out.resize(count);
     return out;
+}
+
+std::optional<std::string> poorSweepStation(const FieldModel &field, const HeadGeometry &nominal,
+                                            const Intrinsics &camera, const Placement &placement)
+{
+    const SweepAdvice here = adviseSweepAt(field, nominal, camera, placement);
+    // The field's best takes ~0.2 s to search: once per field and camera size (a refit fits many
+    // sets of one field).
+    static std::mutex mutex;
+    static std::map<std::string, std::optional<SweepAdvice>> cache;
+    char key[160];
+    std::snprintf(key, sizeof key, "%s/%.1f/%.1f/%dx%d", field.name().c_str(), field.lengthMm(),
+                  field.widthMm(), camera.width, camera.height);
+    std::optional<SweepAdvice> best;
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        auto it = cache.find(key);
+        if (it == cache.end()) {
+            const std::vector<SweepAdvice> ranked = adviseSweepPlacements(field, nominal, camera, 1);
+            it = cache.emplace(key, ranked.empty() ? std::nullopt
+                                                   : std::optional<SweepAdvice>(ranked.front())).first;
+        }
+        best = it->second;
+    }
+    if (!best || here.score >= best->score / 3.0)
+        return std::nullopt;
+    const Placement &b = best->placement;
+    char text[480];
+    std::snprintf(text, sizeof text,
+                  "the placement sees few field lines for a pitch sweep (%d crossings 0.5-3.5 m "
+                  "ahead over %.0f mm, score %.1f): the profile may come out wrong without it "
+                  "showing in its errors. The field's best station scores %.1f: %.0f,%.0f,%.0f "
+                  "(x, y mm, heading deg; hmanager-cli advise)",
+                  here.crossings, here.spread_mm, here.score, best->score, b.x_mm, b.y_mm,
+                  radToDeg(b.heading_rad));
+    return std::string(text);
 }
 
 } // namespace hm

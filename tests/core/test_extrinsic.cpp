@@ -445,6 +445,23 @@ TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
 //   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic
 //     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProfileAccuracyOverRandomRobots'
 // HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run.
+TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)
+{
+    const HeadGeometry g = HeadGeometry::naoNominal();
+    const Intrinsics camera = naoV6NominalIntrinsics();
+    auto spl2020 = FieldModel::preset("spl2020");
+    ASSERT_TRUE(spl2020.ok());
+    // spl2020's own penalty mark: lines ahead only at 0.35 m and 2.4-4 m.
+    auto poor = poorSweepStation(*spl2020, g, camera, SimTruth::nominal(*spl2020).nominal_placement);
+    ASSERT_TRUE(poor.has_value());
+    EXPECT_NE(poor->find("few field lines"), std::string::npos) << *poor;
+    const SweepAdvice best = adviseSweepPlacements(*spl2020, g, camera, 1).front();
+    EXPECT_FALSE(poorSweepStation(*spl2020, g, camera, best.placement).has_value());
+    // spl2012's penalty mark fits well (the tests above) and is not flagged.
+    const FieldModel field = spl2012();
+    EXPECT_FALSE(poorSweepStation(field, g, camera, SimTruth::nominal(field).nominal_placement).has_value());
+}
+
 TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
 {
     std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 6, 7, 8, 9};

@@ -150,4 +150,13 @@ std::vector<SweepAdvice> rankSweepAdvice(std::vector<SweepAdvice> advice);
 std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const HeadGeometry &nominal,
                                                const Intrinsics &camera, std::size_t count = 5);
 
+/// Why a placement is a poor station for a pitch sweep, or nullopt when it is fine: its line
+/// coverage scores below a third of the field's best. A station with few lines in view can fit
+/// a wrong profile with small standard errors (spl2020's own penalty mark: lines only 0.35 m and
+/// 2.4-4 m ahead, score 7.8 against a best of 28.5; random robot 7 there came out with the bottom
+/// profile 2.7 deg off, at the best station 0.12 deg). spl2012's penalty mark (19.8 of 43.3) fits
+/// well. The text names the field's best station.
+std::optional<std::string> poorSweepStation(const FieldModel &field, const HeadGeometry &nominal,
+                                            const Intrinsics &camera, const Placement &placement);
+
 } // namespace hm
