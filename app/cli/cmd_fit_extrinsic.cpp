@@ -87,8 +87,16 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
     std::printf("pitch profile: %s%s (cross-validated), correction %.3f deg at mid-range\n",
                 hm::toString(f.form).c_str(), hm::profileDegrees(f).c_str(),
                 hm::radToDeg(cal.pitch_bias_rad));
-    std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
-                pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
+    if (!f.placement_std.empty()) {
+        const auto &sd = f.placement_std.front();
+        std::printf("placement: x %.1f +- %.1f mm, y %.1f +- %.1f mm, heading %.2f +- %.2f deg; "
+                    "camera height offset %.1f +- %.1f mm\n",
+                    pl.x_mm, sd[0], pl.y_mm, sd[1], hm::radToDeg(pl.heading_rad),
+                    hm::radToDeg(sd[2]), f.height_offset_mm, f.height_offset_std_mm);
+    } else {
+        std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
+                    pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
+    }
     if (cal.config.offset)
         std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
                     hm::radToDeg(cal.config.offset->pitch_rad),
@@ -120,6 +128,11 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     p["x_mm"] = pl.x_mm;
     p["y_mm"] = pl.y_mm;
     p["heading_deg"] = hm::radToDeg(pl.heading_rad);
+    if (!f.placement_std.empty()) {
+        p["x_std_mm"] = f.placement_std.front()[0];
+        p["y_std_mm"] = f.placement_std.front()[1];
+        p["heading_std_deg"] = hm::radToDeg(f.placement_std.front()[2]);
+    }
     o["placement"] = p;
     o["form"] = qstr(hm::toString(f.form));
     o["degree"] = f.degree;
@@ -128,6 +141,7 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     o["points"] = f.points;
     o["outliers"] = f.outliers;
     o["height_offset_mm"] = f.height_offset_mm;
+    o["height_offset_std_mm"] = f.height_offset_std_mm;
     o["condition_number"] = f.condition_number;
     o["stop_reason"] = qstr(f.stop_reason);
     QJsonArray cands;

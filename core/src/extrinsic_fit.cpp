@@ -860,16 +860,17 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
     return out;
 }
 
-// Covariance of the profile coefficients (stacked as solveProfile stacks them) with the placement
-// and the height offset estimated alongside them, from the final inliers: the joint least-squares
-// problem linearised at the solution, clustered by frame like solveProfile's (a frame's lines
-// share its encoder error), and the profile block of its inverse kept. Profile and placement
-// trade off (a few millimetres of placement are tenths of a degree at the steep end of a sweep),
-// which the profile's own covariance, placement held fixed, leaves out. Empty when the joint
-// system is singular or has too few frames.
-Mat jointProfileCovariance(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
-                           const CrossingCache &cache, const std::vector<Assoc> &assoc,
-                           const std::vector<char> &inlier)
+// Covariance of placements, height offset and profile estimated together, from the final
+// inliers: the joint least-squares problem linearised at the solution, clustered by frame like
+// solveProfile's (a frame's lines share its encoder error). Columns as jointLayout lays them out:
+// each sweep's x (mm), y (mm), heading (rad), the height offset (mm), then the profile
+// coefficients (stacked as solveProfile stacks them). Profile and placement trade off (a few
+// millimetres of placement are tenths of a degree at the steep end of a sweep), which the
+// profile's own covariance, placement held fixed, leaves out. Empty when the joint system is
+// singular or has too few frames.
+Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
+                    const CrossingCache &cache, const std::vector<Assoc> &assoc,
+                    const std::vector<char> &inlier)
 {
     const JointLayout layout = jointLayout(pb, est.profile);
     const Degrees &per = layout.per;
@@ -892,19 +893,7 @@ Mat jointProfileCovariance(const Problem &pb, const std::vector<int> &rows, cons
     std::vector<int> frame_of_row;
     for (int i : rows)
         frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
-    const Mat cov = clusteredCovariance(A, b, frame_of_row, inverseNormal(qr, norms));
-    if (cov.size() == 0)
-        return {};
-    std::vector<Eigen::Index> idx;
-    for (int c = 0; c < 2; ++c)
-        if (coef_col[std::size_t(c)] >= 0)
-            for (int j = 0; j < per[std::size_t(c)]; ++j)
-                idx.push_back(coef_col[std::size_t(c)] + j);
-    Mat out(Eigen::Index(idx.size()), Eigen::Index(idx.size()));
-    for (std::size_t a = 0; a < idx.size(); ++a)
-        for (std::size_t c = 0; c < idx.size(); ++c)
-            out(Eigen::Index(a), Eigen::Index(c)) = cov(idx[a], idx[c]);
-    return out;
+    return clusteredCovariance(A, b, frame_of_row, inverseNormal(qr, norms));
 }
 
 PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const Mat &cov,
@@ -1596,8 +1585,19 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // Angle-correction profiles per camera, their errors with the placement's uncertainty.
-    Mat profile_cov = jointProfileCovariance(pb, all_rows, Estimate{placements, dh, fin.profile},
-                                             cache, fin.assoc, fin.inlier);
+    const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, dh, fin.profile}, cache,
+                                      fin.assoc, fin.inlier);
+    const int joint_first = int(3 * S) + 1; // the profile block's first column
+    Mat profile_cov;
+    if (joint.rows() == joint_first + fin.covariance.rows()) {
+        profile_cov = joint.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
+        for (std::size_t k = 0; k < S; ++k) {
+            const auto sd = [&](Eigen::Index j) { return std::sqrt(std::max(0.0, joint(j, j))); };
+            fit.placement_std.push_back({sd(Eigen::Index(3 * k)), sd(Eigen::Index(3 * k + 1)),
+                                         sd(Eigen::Index(3 * k + 2))});
+        }
+        fit.height_offset_std_mm = std::sqrt(std::max(0.0, joint(joint_first - 1, joint_first - 1)));
+    }
     if (profile_cov.rows() != fin.covariance.rows()) {
         profile_cov = fin.covariance;
         fit.warnings.push_back("the profile's standard errors hold the placement fixed (the joint "

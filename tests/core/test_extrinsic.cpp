@@ -157,6 +157,26 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_LT(std::abs(p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - mount_yaw),
               degToRad(0.3) + mount_spread);
     EXPECT_NEAR(fit.height_offset_mm, t.neck_height_mm - t.nominal_geometry.neck_height_mm, 5.0);
+    // Standard errors of placement and height come with them. Over eight random robots the errors
+    // ran 2.5-2.9 times the reported ones (RMS of z; the profile polynomial does not follow the
+    // servo's ripple, a bias the statistics cannot see: docs/extrinsic.md), at most 5.8.
+    ASSERT_EQ(fit.placement_std.size(), 1u);
+    const auto &sd = fit.placement_std.front();
+    EXPECT_GT(sd[0], 0.1);
+    EXPECT_LT(sd[0], 10.0);
+    EXPECT_GT(sd[1], 0.1);
+    EXPECT_LT(sd[1], 10.0);
+    EXPECT_GT(radToDeg(sd[2]), 0.01);
+    EXPECT_LT(radToDeg(sd[2]), 0.5);
+    EXPECT_LT(std::abs(p.x_mm - t.placement.x_mm), 6.0 * sd[0]);
+    EXPECT_LT(std::abs(p.y_mm - t.placement.y_mm), 6.0 * sd[1]);
+    EXPECT_GT(fit.height_offset_std_mm, 0.05);
+    EXPECT_LT(std::abs(fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)),
+              6.0 * fit.height_offset_std_mm);
+    std::printf("[ measured ] placement %.1f +- %.1f, %.1f +- %.1f mm off; height %.1f +- %.1f mm off\n",
+                p.x_mm - t.placement.x_mm, sd[0], p.y_mm - t.placement.y_mm, sd[1],
+                fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
+                fit.height_offset_std_mm);
     // Profile: the servo error plus the camera's tilt error, over the swept range.
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;

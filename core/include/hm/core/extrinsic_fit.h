@@ -87,6 +87,11 @@ struct SweepResidual {
 struct ExtrinsicFit {
     std::vector<Placement> placements; ///< refined, one per sweep (heading includes the yaw error)
     double height_offset_mm = 0.0;
+    /// Standard errors of each placement (x mm, y mm, heading rad) and of the height offset, from
+    /// the joint system of placements, height and profile (clustered by frame); empty / 0 when it
+    /// is singular.
+    std::vector<std::array<double, 3>> placement_std;
+    double height_offset_std_mm = 0.0;
     PitchProfile::Form form = PitchProfile::Form::AngleCorrection; ///< chosen by cross-validation
     /// Degree of the chosen bottom profile (else the top's); each camera's own degree is in its
     /// profile: the angle form picks it per camera, the polynomial form one for both.
