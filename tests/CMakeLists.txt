@@ -37,7 +37,7 @@ hm_add_test(test_core_refit
     LIBS hm::core)
 
 hm_add_test(test_core_intrinsic
-    SOURCES core/test_intrinsic.cpp
+    SOURCES core/test_intrinsic.cpp core/test_lens_uncertainty.cpp
     LIBS hm::core)
 
 add_test(NAME core_has_no_qt

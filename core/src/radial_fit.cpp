@@ -590,6 +590,46 @@ Eigen::MatrixXd normalMatrix(const Problem &pb, const Jacobian &J, const Eigen::
     return A;
 }
 
+// Covariance of the estimate from its spread over the views: the delete-one-view jackknife,
+// linearised at the solution (the CR3 cluster-robust estimator). Leaving out view v moves the
+// estimate by delta_v = (A - M_v)^-1 g_v, with M_v = B_v^T B_v and g_v = B_v^T r_v the view's
+// information and score on its own columns U; by Woodbury delta_v = A^-1 U (I - M_v S_v)^-1 g_v,
+// S_v = U^T A^-1 U. Everything a view's rows share -- its head-angle error (the corner and every
+// arm point move together with it), the detector's error along one traced line (neighbouring
+// points on a rendered edge are far from independent), a lens or pose misfit local to that part
+// of the image -- is in its delta_v; the textbook (J^T J)^-1 s^2 takes the ~100 arm points of a
+// view as ~100 independent draws. The priors are not resampled: a view's head corrections keep
+// their prior when its data are left out, so A - M_v stays positive definite. Empty when there
+// are too few views for the spread to say anything (fewer than twice the lens and pinhole terms).
+Eigen::MatrixXd viewJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
+                                        const Eigen::MatrixXd &A_inv)
+{
+    const int views = int(J.blocks.size());
+    const long n = A_inv.rows();
+    if (views < 2 * (kPinholeParams + pb.nk))
+        return {};
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
+    for (int v = 0; v < views; ++v) {
+        const Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
+        const std::vector<int> &cols = J.cols[std::size_t(v)];
+        const long m = long(cols.size());
+        const Eigen::VectorXd g = B.transpose() * r.segment(pb.row_of[std::size_t(v)], B.rows());
+        const Eigen::MatrixXd M = B.transpose() * B;
+        Eigen::MatrixXd S(m, m), AU(n, m);
+        for (long a = 0; a < m; ++a) {
+            AU.col(a) = A_inv.col(cols[std::size_t(a)]);
+            for (long b = 0; b < m; ++b)
+                S(a, b) = A_inv(cols[std::size_t(a)], cols[std::size_t(b)]);
+        }
+        const Eigen::MatrixXd I_MS = Eigen::MatrixXd::Identity(m, m) - M * S;
+        const Eigen::VectorXd delta = AU * I_MS.partialPivLu().solve(g);
+        if (!delta.allFinite())
+            return {};
+        cov.noalias() += delta * delta.transpose();
+    }
+    return cov * (double(views - 1) / double(views));
+}
+
 struct LmResult {
     int iterations = 0;
     std::string stop;
@@ -1004,18 +1044,33 @@ Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
     fit.intrinsics = model.intrinsics();
     fit.distortion = model.distortion();
 
-    // Covariance from the Jacobian at the solution, scaled by the residual variance.
+    // Covariance. The textbook one, (J^T J)^-1 scaled by the residual variance, treats every
+    // row as an independent draw; it is kept as *_std_iid. The reported one is clustered by view.
     const Jacobian J = jacobian(pb, p, e, all);
     const Eigen::MatrixXd A = normalMatrix(pb, J);
     const int dof = std::max(1, pb.rows - pb.n());
     const double s2 = e.cost / dof;
-    const Eigen::MatrixXd cov = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n())) * s2;
-    for (int i = 0; i < kPinholeParams; ++i)
-        fit.intrinsics_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(i, i)));
+    const Eigen::MatrixXd A_inv = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n()));
+    const Eigen::MatrixXd cov_iid = A_inv * s2;
+    const Eigen::MatrixXd cov_view = viewJackknifeCovariance(pb, J, e.r, A_inv);
+    fit.std_error_basis = cov_view.size() > 0 ? "view-jackknife" : "iid";
+    // Reported: per term the larger of the two. The jackknife is itself an estimate from ~40
+    // views (its standard error scatters by ~10 %); where a view's rows really are independent
+    // the textbook error is the better-determined one.
+    auto sd = [](const Eigen::MatrixXd &c, int i) { return std::sqrt(std::max(0.0, c(i, i))); };
+    auto reported = [&](int i) {
+        return cov_view.size() > 0 ? std::max(sd(cov_view, i), sd(cov_iid, i)) : sd(cov_iid, i);
+    };
+    for (int i = 0; i < kPinholeParams; ++i) {
+        fit.intrinsics_std[std::size_t(i)] = reported(i);
+        fit.intrinsics_std_iid[std::size_t(i)] = sd(cov_iid, i);
+    }
     for (int i = 0; i < 3; ++i) {
-        fit.k_u_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(4 + i, 4 + i)));
         const int iv = pb.nk == 6 ? 7 + i : 4 + i;
-        fit.k_v_std[std::size_t(i)] = std::sqrt(std::max(0.0, cov(iv, iv)));
+        fit.k_u_std[std::size_t(i)] = reported(4 + i);
+        fit.k_v_std[std::size_t(i)] = reported(iv);
+        fit.k_u_std_iid[std::size_t(i)] = sd(cov_iid, 4 + i);
+        fit.k_v_std_iid[std::size_t(i)] = sd(cov_iid, iv);
     }
     // Condition number of the lens and pinhole block after eliminating the pose terms (their
     // Schur complement), on unit-scaled columns: how well the sweep determines the lens.
