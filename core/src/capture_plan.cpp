@@ -119,9 +119,13 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
             return makeError("pitch-sweep: the pitch step must be positive, got " +
                              std::to_string(radToDeg(options.pitch_step_rad)) + " deg");
         // Straight ahead at every step, and coarser sweeps looking left and right: lines met
-        // obliquely make the placement's heading and lateral offset observable.
+        // obliquely make the placement's heading and lateral offset observable. 40 degrees to
+        // each side rather than 25: over eight random robots and two noise draws each, the
+        // profile came within 0.1 deg of the truth on 7 of 8 robots in both draws (4 of 8 at 25),
+        // the worst placement error fell from 29-47 mm to 4-14 mm (docs/extrinsic.md).
         auto shots = pitchSweepShots(geometry, top_size, bottom_size, 0.0, 0.0, options.pitch_step_rad);
-        for (double yaw : {degToRad(-25.0), degToRad(25.0)}) {
+        for (double yaw_deg : {-40.0, 40.0}) {
+            const double yaw = degToRad(yaw_deg);
             auto side = pitchSweepShots(geometry, top_size, bottom_size, yaw, 0.0,
                                         options.pitch_step_rad);
             for (std::size_t i = 0; i < side.size(); i += 2)
