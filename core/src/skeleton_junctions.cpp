@@ -54,16 +54,19 @@ Graph buildGraph(const cv::Mat &skeleton, const cv::Mat &dist)
     sk.col(0).setTo(0);
     sk.col(sk.cols - 1).setTo(0);
     auto at = [&](int x, int y) { return sk.at<std::uint8_t>(y, x) != 0; };
+    auto neighbours = [&](int x, int y) {
+        int n8 = 0;
+        for (const cv::Point &d : kRing)
+            n8 += at(x + d.x, y + d.y) ? 1 : 0;
+        return n8;
+    };
     // Staircase corners: a pixel whose only two neighbours are perpendicular 4-neighbours (N and
     // E, ...) is redundant for 8-connectivity; without it the step is one diagonal move.
     for (int y = 1; y < sk.rows - 1; ++y)
         for (int x = 1; x < sk.cols - 1; ++x) {
             if (!at(x, y))
                 continue;
-            int n8 = 0;
-            for (const cv::Point &d : kRing)
-                n8 += at(x + d.x, y + d.y) ? 1 : 0;
-            if (n8 != 2)
+            if (neighbours(x, y) != 2)
                 continue;
             const bool n = at(x, y - 1), e = at(x + 1, y), s = at(x, y + 1), w = at(x - 1, y);
             if ((n && e) || (e && s) || (s && w) || (w && n))
@@ -75,10 +78,7 @@ Graph buildGraph(const cv::Mat &skeleton, const cv::Mat &dist)
         for (int x = 1; x < sk.cols - 1; ++x) {
             if (!at(x, y))
                 continue;
-            int n8 = 0;
-            for (const cv::Point &d : kRing)
-                n8 += at(x + d.x, y + d.y) ? 1 : 0;
-            if (n8 >= 3)
+            if (neighbours(x, y) >= 3)
                 branch.at<std::uint8_t>(y, x) = 1;
         }
     cv::Mat node_label;
