@@ -24,6 +24,9 @@ constexpr double kProfileStepPx = 0.5;
 // A trace stops after this many consecutive profiles without a clean pair of edges (the paint ends,
 // another line crosses, an occluder).
 constexpr int kTraceMaxMisses = 3;
+// A trace has left its line (kinkIndex) where its next points run straight (RMS about their line
+// at most this, px, or that of the points before) in a direction turned by a junction's angle.
+constexpr double kKinkRmsPx = 0.5;
 
 struct Segment {
     Eigen::Vector2d a, b;
@@ -409,9 +412,62 @@ ProfileHit profileEdges(const cv::Mat &grey, const Eigen::Vector2d &p, const Eig
     return hit;
 }
 
+// Direction (unit, along the trace) and residual RMS of the straight line through pts[a, b).
+std::pair<Eigen::Vector2d, double> lineThrough(const std::vector<Eigen::Vector2d> &pts,
+                                               std::size_t a, std::size_t b)
+{
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (std::size_t k = a; k < b; ++k)
+        mean += pts[k];
+    mean /= double(b - a);
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (std::size_t k = a; k < b; ++k)
+        cov += (pts[k] - mean) * (pts[k] - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    Eigen::Vector2d d = es.eigenvectors().col(1);
+    if (d.dot(pts[b - 1] - pts[a]) < 0.0)
+        d = -d;
+    const double dof = double(std::max<std::size_t>(1, b - a - 2));
+    const double rms = std::sqrt(std::max(0.0, es.eigenvalues()[0]) / dof);
+    return {d, rms};
+}
+
+// Where a traced arm leaves its line: the first point from which the next kKinkRun points lie on
+// a straight line (RMS at most kKinkRmsPx) turned by at least min_turn rad from the straight line
+// through the preceding dozen points. Where the trace reaches another line at an acute angle (a T
+// or L seen from the side: the goal area's corners), the other line's paint crosses the profile
+// window at a shallow angle and still looks like one line of about the right width, and the
+// trace follows it: those points belong to the other line and would make the arm's fit bend like
+// a curve (and the junction be rejected as a crossing of the centre circle). min_turn is the
+// smallest angle at which the detector takes two lines for a junction. A lens-bent line or the
+// centre circle that turns that much between the two stretches also turns within the first,
+// which must run straight; a real frame's wiggle (noise, blur, JPEG) is not straight either.
+// Returns pts.size() when the arm does not kink.
+std::size_t kinkIndex(const std::vector<Eigen::Vector2d> &pts, double min_turn)
+{
+    constexpr std::size_t kWindow = 12, kMinBefore = 5, kKinkRun = 6;
+    const double min_cos = std::cos(min_turn);
+    const double straight_cos = std::cos(0.25 * min_turn);
+    for (std::size_t i = kMinBefore; i + kKinkRun <= pts.size(); ++i) {
+        const std::size_t from = i > kWindow ? i - kWindow : 0;
+        const auto [before, rms_before] = lineThrough(pts, from, i);
+        const auto [after, rms_after] = lineThrough(pts, i, i + kKinkRun);
+        if (before.dot(after) > min_cos || rms_after > std::max(kKinkRmsPx, rms_before))
+            continue;
+        // A corner, not a bend: the points before run straight (their halves turn by less than
+        // a quarter of min_turn). A curve turning by min_turn between the two stretches turns
+        // by more than that within the first one, whatever its radius.
+        const std::size_t mid = (from + i) / 2;
+        if (lineThrough(pts, from, mid).first.dot(lineThrough(pts, mid, i).first) >= straight_cos)
+            return i;
+    }
+    return pts.size();
+}
+
 // Traces the paint's centre line from x along d, starting s0 px out.
 JunctionArm traceArm(const cv::Mat &grey, const Eigen::Vector2d &x, Eigen::Vector2d d, double s0,
-                     double width, double min_edge, double max_len, double max_width)
+                     double width, double min_edge, double max_len, double max_width,
+                     double min_turn)
 {
     JunctionArm arm;
     arm.direction = d;
@@ -457,6 +513,7 @@ JunctionArm traceArm(const cv::Mat &grey, const Eigen::Vector2d &x, Eigen::Vecto
     }
     if (!arm.points_px.empty())
         arm.width_px = w;
+    arm.points_px.resize(kinkIndex(arm.points_px, min_turn));
     return arm;
 }
 
@@ -674,7 +731,7 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                 const Eigen::Vector2d d = (s == 0 ? 1.0 : -1.0) * c.dir[std::size_t(k)];
                 const double max_len = options.max_trace_px > 0.0 ? options.max_trace_px : 1e9;
                 JunctionArm arm = traceArm(grey, c.x, d, s0, c.width[std::size_t(k)], min_edge,
-                                           max_len, options.max_width_px);
+                                           max_len, options.max_width_px, options.min_angle_rad);
                 if (arm.points_px.size() < 4) {
                     lost = true;
                     break;

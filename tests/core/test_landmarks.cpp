@@ -816,6 +816,52 @@ TEST(LandmarksRendered, LCornersBetweenFullAndHalfResolutionAreFound)
     EXPECT_GE(checked, 3);
 }
 
+// Goal-area corners seen from the side, 25-30 degrees apart in the image (misses of the recall
+// test on robots 503, 703 and 901 before the detector cut arm traces at a kink): the trace of the
+// short arm ran on into the goal line's T junction and along the goal line, its fit bent like the
+// centre circle and the junction was rejected. Each is found at its pixel; nothing false is
+// accepted.
+TEST(LandmarksRendered, AcuteGoalAreaCornersSeenFromTheSideAreFound)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 503, 1, 7);
+    for (TruthFrame &f : renderLandmarkSet(*field, 703, 1, 1))
+        frames.push_back(std::move(f));
+    for (TruthFrame &f : renderLandmarkSet(*field, 901, 1, 6))
+        frames.push_back(std::move(f));
+    std::vector<SeedFrame> seed;
+    for (const TruthFrame &f : frames)
+        seed.push_back({f.yuyv, f.nominal_view});
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    int checked = 0;
+    cv::Mat cls;
+    for (const std::size_t i : {std::size_t(6), std::size_t(7), std::size_t(13)}) {
+        const TruthFrame &f = frames[i];
+        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
+        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
+        ASSERT_TRUE(found.ok()) << found.message();
+        const std::vector<TruthCorner> tc = truthCorners(*field, f);
+        const auto ac = found->accepted(LandmarkKind::LCorner);
+        for (const TruthCorner &t : tc) {
+            if (!t.expected)
+                continue;
+            ++checked;
+            EXPECT_TRUE(std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); }))
+                << f.name << ": the L at " << t.pixel.transpose() << ", " << t.angle_deg << " deg";
+        }
+        for (const LandmarkCandidate *c : ac)
+            EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
+                << f.name << ": false L at " << c->pixel.transpose();
+    }
+    EXPECT_GE(checked, 3);
+}
+
 namespace {
 
 using hmtest::readRealHead;
@@ -885,6 +931,22 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     ASSERT_TRUE(found->borderVAt(320).has_value());
     for (const auto &[u, v] : std::vector<std::pair<double, double>>{{20, 256}, {320, 244}, {620, 247}})
         EXPECT_NEAR(*found->borderVAt(u), v, 6.0) << "column " << u;
+    // The L-corners accepted on all ten frames, listed to be checked by eye when the junction
+    // detector changes (the frames hold no hand-labelled Ls; point4's top frame shows one at
+    // (111, 252)).
+    int l_accepted = 0;
+    for (std::size_t i = 0; i < seed.size(); ++i) {
+        cv::Mat frame_cls;
+        ASSERT_TRUE(classifyBgr(*lut, seed[i].image, Resolution::Full, frame_cls).ok());
+        auto frame_found = recogniseLandmarks(*profiles, *lut, frame_cls, seed[i].image, seed[i].view);
+        ASSERT_TRUE(frame_found.ok()) << frame_found.message();
+        for (const LandmarkCandidate *c : frame_found->accepted(LandmarkKind::LCorner)) {
+            std::printf("point%zu %s: accepted L-corner at (%.0f, %.0f)\n", i / 2 + 1,
+                        i % 2 == 0 ? "top" : "bottom", c->pixel.x(), c->pixel.y());
+            ++l_accepted;
+        }
+    }
+    std::printf("real frames: %d L-corners accepted\n", l_accepted);
     if (const char *dir = std::getenv("HM_OVERLAY_DIR")) {
         cv::Mat overlay = renderClasses(*lut, cls, p1top);
         drawLandmarks(overlay, *found);
