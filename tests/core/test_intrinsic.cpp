@@ -1,5 +1,7 @@
 // Intrinsic adjust (issue 4): L-corner detection, the radial fit against synthetic ground truth,
 // the OpenCV chessboard peer on the same simulated camera, and the exports.
+#include "radial_sweep_fixture.h"
+
 #include "hm/core/chessboard_render.h"
 #include "hm/core/corner_detector.h"
 #include "hm/core/opencv_export.h"
@@ -25,35 +27,9 @@
 namespace hm {
 namespace {
 
-FieldModel spl2012()
-{
-    auto f = FieldModel::preset("spl2012");
-    EXPECT_TRUE(f.ok()) << f.message();
-    return *f;
-}
-
-struct Sweep {
-    SimTruth truth;
-    std::vector<HeadAngles> commands;
-    Junction corner;
-};
-
-Sweep radialSweep(std::uint64_t seed, const FieldModel &field, CameraId camera)
-{
-    Sweep s;
-    s.truth = *truthForPlan(Plan::RadialSweep, SimTruth::random(seed, field));
-    auto shots = planShots(Plan::RadialSweep, s.truth);
-    EXPECT_TRUE(shots.ok());
-    for (const PlannedShot &p : *shots)
-        if (p.camera == camera)
-            s.commands.push_back(p.command);
-    const CameraView first(CameraModel(naoV6NominalIntrinsics()),
-                           robotFromCamera(s.truth.nominal_geometry, camera, s.commands.front()));
-    auto target = sweepTarget(field, first, s.truth.nominal_placement);
-    EXPECT_TRUE(target.has_value());
-    s.corner = *target;
-    return s;
-}
+using hmtest::radialSweep;
+using hmtest::spl2012;
+using hmtest::Sweep;
 
 // --- detection -------------------------------------------------------------------------------
 

@@ -1,6 +1,8 @@
 // Issue 4: "every estimate with a standard error" -- and the standard errors must be honest.
 // Two noise draws of the same simulated robot's sweep differ by what the reported errors say,
 // and the fitted pinhole lies within a few reported errors of the truth across robots.
+#include "radial_sweep_fixture.h"
+
 #include "hm/core/radial_fit.h"
 #include "hm/core/radial_sweep.h"
 #include "hm/core/simulation.h"
@@ -19,35 +21,9 @@
 namespace hm {
 namespace {
 
-FieldModel spl2012()
-{
-    auto f = FieldModel::preset("spl2012");
-    EXPECT_TRUE(f.ok()) << f.message();
-    return *f;
-}
-
-struct Sweep {
-    SimTruth truth;
-    std::vector<HeadAngles> commands;
-    Junction corner;
-};
-
-Sweep radialSweep(std::uint64_t seed, const FieldModel &field, CameraId camera)
-{
-    Sweep s;
-    s.truth = *truthForPlan(Plan::RadialSweep, SimTruth::random(seed, field));
-    auto shots = planShots(Plan::RadialSweep, s.truth);
-    EXPECT_TRUE(shots.ok());
-    for (const PlannedShot &p : *shots)
-        if (p.camera == camera)
-            s.commands.push_back(p.command);
-    const CameraView first(CameraModel(naoV6NominalIntrinsics()),
-                           robotFromCamera(s.truth.nominal_geometry, camera, s.commands.front()));
-    auto target = sweepTarget(field, first, s.truth.nominal_placement);
-    EXPECT_TRUE(target.has_value());
-    s.corner = *target;
-    return s;
-}
+using hmtest::radialSweep;
+using hmtest::spl2012;
+using hmtest::Sweep;
 
 std::array<double, 4> pinhole(const Intrinsics &in) { return {in.fx, in.fy, in.u0, in.v0}; }
 

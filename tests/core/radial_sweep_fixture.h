@@ -1,0 +1,46 @@
+#pragma once
+// A simulated robot's radial sweep of one camera as the simulator plans it: the truth turned to
+// face the L corner, the planned head commands and the corner the first (centred) view aims at.
+// Shared by the intrinsic tests and the lens-uncertainty tests.
+#include "hm/core/field_model.h"
+#include "hm/core/radial_sweep.h"
+#include "hm/core/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace hmtest {
+
+inline hm::FieldModel spl2012()
+{
+    auto f = hm::FieldModel::preset("spl2012");
+    EXPECT_TRUE(f.ok()) << f.message();
+    return *f;
+}
+
+struct Sweep {
+    hm::SimTruth truth;
+    std::vector<hm::HeadAngles> commands;
+    hm::Junction corner;
+};
+
+inline Sweep radialSweep(std::uint64_t seed, const hm::FieldModel &field, hm::CameraId camera)
+{
+    Sweep s;
+    s.truth = *hm::truthForPlan(hm::Plan::RadialSweep, hm::SimTruth::random(seed, field));
+    auto shots = hm::planShots(hm::Plan::RadialSweep, s.truth);
+    EXPECT_TRUE(shots.ok());
+    for (const hm::PlannedShot &p : *shots)
+        if (p.camera == camera)
+            s.commands.push_back(p.command);
+    const hm::CameraView first(hm::CameraModel(hm::naoV6NominalIntrinsics()),
+                               hm::robotFromCamera(s.truth.nominal_geometry, camera, s.commands.front()));
+    auto target = hm::sweepTarget(field, first, s.truth.nominal_placement);
+    EXPECT_TRUE(target.has_value());
+    s.corner = *target;
+    return s;
+}
+
+} // namespace hmtest
