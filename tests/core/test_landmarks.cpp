@@ -20,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <initializer_list>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -770,6 +771,47 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
     EXPECT_GE(corners.precision(), 0.95);
 }
 
+namespace {
+
+// Seeds a table from `frames`, recognises landmarks in the frames at `indices` and expects every
+// expected truth L-corner there to be accepted at its pixel and no accepted L to be false; counts
+// the expected corners in `checked`.
+void expectLCornersFoundAndNoneFalse(const FieldModel &field, const std::vector<TruthFrame> &frames,
+                                     std::initializer_list<std::size_t> indices, int &checked)
+{
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    std::vector<SeedFrame> seed;
+    for (const TruthFrame &f : frames)
+        seed.push_back({f.yuyv, f.nominal_view});
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    cv::Mat cls;
+    for (const std::size_t i : indices) {
+        const TruthFrame &f = frames[i];
+        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
+        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
+        ASSERT_TRUE(found.ok()) << found.message();
+        const std::vector<TruthCorner> tc = truthCorners(field, f);
+        const auto ac = found->accepted(LandmarkKind::LCorner);
+        for (const TruthCorner &t : tc) {
+            if (!t.expected)
+                continue;
+            ++checked;
+            EXPECT_TRUE(std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); }))
+                << f.name << ": the L at " << t.pixel.transpose() << ", paint " << t.width_px
+                << " px, " << t.angle_deg << " deg";
+        }
+        for (const LandmarkCandidate *c : ac)
+            EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
+                << f.name << ": false L at " << c->pixel.transpose();
+    }
+}
+
+} // namespace
+
 // Corners the junction detector misses at full and at half resolution alone (misses of the recall
 // test on robots 601 and 702): far ones from the top camera with paint 5.7-6.7 px wide, whose
 // line segments stop short of the corner at full resolution and which are too thin at half, and
@@ -781,38 +823,11 @@ TEST(LandmarksRendered, LCornersBetweenFullAndHalfResolutionAreFound)
 {
     auto field = FieldModel::preset("spl2012");
     ASSERT_TRUE(field.ok()) << field.message();
-    auto classes = ColourClasses::standard();
-    ASSERT_TRUE(classes.ok());
-    auto profiles = LandmarkProfiles::standard();
-    ASSERT_TRUE(profiles.ok()) << profiles.message();
     std::vector<TruthFrame> frames = renderLandmarkSet(*field, 601, 1, 8);
     for (TruthFrame &f : renderLandmarkSet(*field, 702, 1, 2))
         frames.push_back(std::move(f));
-    std::vector<SeedFrame> seed;
-    for (const TruthFrame &f : frames)
-        seed.push_back({f.yuyv, f.nominal_view});
-    auto lut = seedLut(*classes, seed);
-    ASSERT_TRUE(lut.ok()) << lut.message();
     int checked = 0;
-    cv::Mat cls;
-    for (const std::size_t i : {std::size_t(3), std::size_t(7), std::size_t(9)}) {
-        const TruthFrame &f = frames[i];
-        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
-        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
-        ASSERT_TRUE(found.ok()) << found.message();
-        const std::vector<TruthCorner> tc = truthCorners(*field, f);
-        const auto ac = found->accepted(LandmarkKind::LCorner);
-        for (const TruthCorner &t : tc) {
-            if (!t.expected)
-                continue;
-            ++checked;
-            EXPECT_TRUE(std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); }))
-                << f.name << ": the L at " << t.pixel.transpose() << ", paint " << t.width_px << " px";
-        }
-        for (const LandmarkCandidate *c : ac)
-            EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
-                << f.name << ": false L at " << c->pixel.transpose();
-    }
+    expectLCornersFoundAndNoneFalse(*field, frames, {3, 7, 9}, checked);
     EXPECT_GE(checked, 3);
 }
 
@@ -825,40 +840,13 @@ TEST(LandmarksRendered, AcuteGoalAreaCornersSeenFromTheSideAreFound)
 {
     auto field = FieldModel::preset("spl2012");
     ASSERT_TRUE(field.ok()) << field.message();
-    auto classes = ColourClasses::standard();
-    ASSERT_TRUE(classes.ok());
-    auto profiles = LandmarkProfiles::standard();
-    ASSERT_TRUE(profiles.ok()) << profiles.message();
     std::vector<TruthFrame> frames = renderLandmarkSet(*field, 503, 1, 7);
     for (TruthFrame &f : renderLandmarkSet(*field, 703, 1, 1))
         frames.push_back(std::move(f));
     for (TruthFrame &f : renderLandmarkSet(*field, 901, 1, 6))
         frames.push_back(std::move(f));
-    std::vector<SeedFrame> seed;
-    for (const TruthFrame &f : frames)
-        seed.push_back({f.yuyv, f.nominal_view});
-    auto lut = seedLut(*classes, seed);
-    ASSERT_TRUE(lut.ok()) << lut.message();
     int checked = 0;
-    cv::Mat cls;
-    for (const std::size_t i : {std::size_t(6), std::size_t(7), std::size_t(13)}) {
-        const TruthFrame &f = frames[i];
-        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
-        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
-        ASSERT_TRUE(found.ok()) << found.message();
-        const std::vector<TruthCorner> tc = truthCorners(*field, f);
-        const auto ac = found->accepted(LandmarkKind::LCorner);
-        for (const TruthCorner &t : tc) {
-            if (!t.expected)
-                continue;
-            ++checked;
-            EXPECT_TRUE(std::any_of(ac.begin(), ac.end(), [&](const LandmarkCandidate *c) { return cornerMatches(*c, t); }))
-                << f.name << ": the L at " << t.pixel.transpose() << ", " << t.angle_deg << " deg";
-        }
-        for (const LandmarkCandidate *c : ac)
-            EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
-                << f.name << ": false L at " << c->pixel.transpose();
-    }
+    expectLCornersFoundAndNoneFalse(*field, frames, {6, 7, 13}, checked);
     EXPECT_GE(checked, 3);
 }
 
