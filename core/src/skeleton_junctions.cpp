@@ -547,22 +547,19 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
         const Eigen::Vector2d tan_t = (t_dir + f.slope(u) * n).normalized();
         const Eigen::Vector2d tan_o = (gpoly.slope(v) * t_dir + n).normalized();
         dj.angle_rad = std::acos(std::clamp(std::abs(tan_t.dot(tan_o)), 0.0, 1.0));
-        for (int k : {ti, tj}) {
+        // Each arm along its element's tangent at the crossing, pointing the way the arm runs.
+        auto addArm = [&](int k, const Eigen::Vector2d &tangent) {
             const Arm &a = arms[std::size_t(k)];
             JunctionArm ja;
-            ja.direction = tan_t.dot(a.dir) >= 0.0 ? tan_t : Eigen::Vector2d(-tan_t);
+            ja.direction = tangent.dot(a.dir) >= 0.0 ? tangent : Eigen::Vector2d(-tangent);
             ja.points_px = a.pts;
             ja.width_px = a.width;
             dj.arms.push_back(std::move(ja));
-        }
-        for (int k : others) {
-            const Arm &a = arms[std::size_t(k)];
-            JunctionArm ja;
-            ja.direction = tan_o.dot(a.dir) >= 0.0 ? tan_o : Eigen::Vector2d(-tan_o);
-            ja.points_px = a.pts;
-            ja.width_px = a.width;
-            dj.arms.push_back(std::move(ja));
-        }
+        };
+        for (int k : {ti, tj})
+            addArm(k, tan_t);
+        for (int k : others)
+            addArm(k, tan_o);
         out.push_back(std::move(dj));
     }
     return out;
