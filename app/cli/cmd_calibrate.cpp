@@ -87,14 +87,6 @@ std::optional<hm::Placement> parsePlacement(const QString &text, const hm::Field
     return std::nullopt;
 }
 
-// X,Y,HEADING as --placement takes it (mm, mm, degrees).
-std::string placementText(const hm::Placement &p)
-{
-    char text[96];
-    std::snprintf(text, sizeof text, "%.0f,%.0f,%.0f", p.x_mm, p.y_mm, hm::radToDeg(p.heading_rad));
-    return text;
-}
-
 // Saves every frame it is shown into the image set, as the purpose currently being captured.
 class SetRecorder
 {
@@ -308,7 +300,7 @@ int runCalibrate(const QStringList &args)
     if (!radial) {
         std::string hint;
         if (auto spot = hm::suggestRadialPlacement(*field, *nominal, geometry, size[0], size[1]))
-            hint = "; for a lens calibration give --radial-placement " + placementText(*spot);
+            hint = "; for a lens calibration give --radial-placement " + hm::placementArgument(*spot);
         warnings.push_back(radial.message() + ": radial sweep skipped, the lens of --config (else "
                                               "the nominal Nao V6 lens) is used" + hint);
     }
@@ -371,7 +363,7 @@ int runCalibrate(const QStringList &args)
     // 3. Radial sweep of an L corner, for the intrinsic fit; the robot is put down for it first
     //    when it has to stand elsewhere.
     if (radial && move_for_radial) {
-        const std::string where = placementText(*radial_nominal);
+        const std::string where = hm::placementArgument(*radial_nominal);
         if (can_place) {
             note(QStringLiteral("putting the robot down at %1 for the radial sweep").arg(qstr(where)));
             const hm::Status placed = link.placeRobot(*radial_nominal, kConnectTimeoutMs);

@@ -1793,16 +1793,13 @@ std::optional<std::string> poorSweepStation(const FieldModel &field, const HeadG
     }
     if (!best || here.score >= best->score / 3.0)
         return std::nullopt;
-    const Placement &b = best->placement;
-    char text[480];
+    char text[400];
     std::snprintf(text, sizeof text,
                   "the placement sees few field lines for a pitch sweep (%d crossings 0.5-3.5 m "
                   "ahead over %.0f mm, score %.1f): the profile may come out wrong without it "
-                  "showing in its errors. The field's best station scores %.1f: %.0f,%.0f,%.0f "
-                  "(x, y mm, heading deg; hmanager-cli advise)",
-                  here.crossings, here.spread_mm, here.score, best->score, b.x_mm, b.y_mm,
-                  radToDeg(b.heading_rad));
-    return std::string(text);
+                  "showing in its errors. The field's best station scores %.1f: ",
+                  here.crossings, here.spread_mm, here.score, best->score);
+    return text + placementArgument(best->placement) + " (x, y mm, heading deg; hmanager-cli advise)";
 }
 
 } // namespace hm

@@ -3,6 +3,7 @@
 #include "hm/core/units.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace hm {
 
@@ -165,6 +166,13 @@ Eigen::Vector2d Placement::toField(const Eigen::Vector2d &robot_xy) const
 Eigen::Vector2d Placement::toRobot(const Eigen::Vector2d &field_xy) const
 {
     return fieldFromRobot().inverse() * field_xy;
+}
+
+std::string placementArgument(const Placement &p)
+{
+    char text[96];
+    std::snprintf(text, sizeof text, "%.0f,%.0f,%.0f", p.x_mm, p.y_mm, radToDeg(p.heading_rad));
+    return text;
 }
 
 } // namespace hm

@@ -106,4 +106,7 @@ struct Placement {
     Eigen::Vector2d toRobot(const Eigen::Vector2d &field_xy) const;
 };
 
+/// "X,Y,HEADING" in mm, mm and whole degrees, as `--placement` takes a placement.
+std::string placementArgument(const Placement &p);
+
 } // namespace hm
