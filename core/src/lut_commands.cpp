@@ -36,6 +36,39 @@ void forCellsNear(const ColourLut &lut, const Yuv &c, double radius_levels, F &&
             }
 }
 
+// A colour under light `gain` times as bright: its RGB (BT.601 full range, as yuyv.h) scaled and
+// clipped at 255, back in YUV.
+Yuv underLight(const Yuv &c, double gain)
+{
+    const double y = c.y, u = c.u - 128.0, v = c.v - 128.0;
+    const auto clip = [](double x) { return std::clamp(x, 0.0, 255.0); };
+    const double r = clip(gain * clip(y + 1.402 * v));
+    const double g = clip(gain * clip(y - 0.344136 * u - 0.714136 * v));
+    const double b = clip(gain * clip(y + 1.772 * u));
+    const auto byte = [&](double x) { return std::uint8_t(std::lround(clip(x))); };
+    return {byte(0.299 * r + 0.587 * g + 0.114 * b),
+            byte(128.0 - 0.168736 * r - 0.331264 * g + 0.5 * b),
+            byte(128.0 + 0.5 * r - 0.418688 * g - 0.081312 * b)};
+}
+
+// Calls f(index) for every cell near c (forCellsNear) and, with a light range, near c as it looks
+// under every light in the range: the path in YUV is sampled at most half a cell (or half the
+// radius, if smaller) apart.
+template <typename F>
+void forCellsNearUnderLight(const ColourLut &lut, const Yuv &c, double radius_levels,
+                            const LightRange &light, F &&f)
+{
+    forCellsNear(lut, c, radius_levels, f);
+    const double lo = std::min(light.min_gain, light.max_gain), hi = std::max(light.min_gain, light.max_gain);
+    if (!(hi > lo) || !(lo >= 0.0))
+        return;
+    // Y, U and V change by at most 255 levels per unit of gain for a colour in range.
+    const double step = 0.5 * std::max(1.0, std::min(double(lut.cellSizeLevels()), std::max(radius_levels, 1.0)));
+    const int n = std::max(1, int(std::ceil((hi - lo) * 255.0 / step)));
+    for (int k = 0; k <= n; ++k)
+        forCellsNear(lut, underLight(c, lo + (hi - lo) * k / n), radius_levels, f);
+}
+
 std::string className(const ColourLut &lut, ClassId id)
 {
     return id < lut.classes().size() ? lut.classes().at(id).name : "#" + std::to_string(int(id));
@@ -68,17 +101,23 @@ void LutCommand::undo()
 }
 
 AssignColoursCommand::AssignColoursCommand(ColourLut &lut, std::vector<Yuv> colours, ClassId cls,
-                                           double radius_levels, AssignPolicy policy)
+                                           double radius_levels, AssignPolicy policy, LightRange light)
     : LutCommand(lut), m_colours(std::move(colours)), m_class(cls),
-      m_radius_levels(radius_levels), m_policy(policy)
+      m_radius_levels(radius_levels), m_policy(policy), m_light(light)
 {
 }
 
 std::string AssignColoursCommand::text() const
 {
+    std::string light;
+    if (m_light.min_gain != 1.0 || m_light.max_gain != 1.0) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, " (light x%g-%g)", m_light.min_gain, m_light.max_gain);
+        light = buf;
+    }
     return "assign " + className(lut(), m_class) +
            (m_colours.size() == 1 ? "" : " from " + std::to_string(m_colours.size()) + " colours") +
-           radiusText(m_radius_levels);
+           radiusText(m_radius_levels) + light;
 }
 
 std::vector<LutCommand::CellChange> AssignColoursCommand::computeChanges(const ColourLut &lut) const
@@ -88,7 +127,7 @@ std::vector<LutCommand::CellChange> AssignColoursCommand::computeChanges(const C
         return out; // an id the table does not have changes nothing
     std::vector<char> seen(lut.cellCount(), 0);
     for (const Yuv &c : m_colours)
-        forCellsNear(lut, c, m_radius_levels, [&](std::size_t i) {
+        forCellsNearUnderLight(lut, c, m_radius_levels, m_light, [&](std::size_t i) {
             if (seen[i])
                 return;
             seen[i] = 1;

@@ -480,10 +480,16 @@ std::vector<TruthFrame> renderLandmarkSet(const FieldModel &field, std::uint64_t
     return out;
 }
 
+// The light a simulated click covers: 0.7 to 1.4 times the clicked pixel's brightness (the set's
+// global gain alone spans 0.75-1.2, and the lighting gradient, vignetting and a post's shaded side
+// add to it).
+const LightRange kClickLight{0.7, 1.4};
+
 // The user's clicks on the goal colour: each takes the colour cell holding the most goal pixels
-// that are not yet goal and assigns it with a neighbourhood (never over field or line cells).
+// that are not yet goal and assigns it with a neighbourhood, under the light range `light` (never
+// over field or line cells).
 void clickGoal(ColourLut &lut, LutUndoStack &stack, const std::vector<TruthFrame> &frames,
-               double radius_levels)
+               double radius_levels, LightRange light)
 {
     const ClassId goal = *lut.classes().find("goal");
     std::map<std::size_t, std::size_t> wrong;
@@ -507,7 +513,7 @@ void clickGoal(ColourLut &lut, LutUndoStack &stack, const std::vector<TruthFrame
     auto worst = std::max_element(wrong.begin(), wrong.end(),
                                   [](const auto &a, const auto &b) { return a.second < b.second; });
     stack.push(std::make_unique<AssignColoursCommand>(lut, std::vector<Yuv>{colour[worst->first]}, goal,
-                                                      radius_levels, AssignPolicy::KeepAssigned));
+                                                      radius_levels, AssignPolicy::KeepAssigned, light));
 }
 
 struct TruthPost {
@@ -685,7 +691,7 @@ TEST(LandmarksRendered, GoalPostsAndLCornersReachPrecisionAndRecallOf95Percent)
     ASSERT_TRUE(lut.ok()) << lut.message();
     LutUndoStack stack;
     for (int click = 0; click < 5; ++click)
-        clickGoal(*lut, stack, frames, 16.0);
+        clickGoal(*lut, stack, frames, 16.0, kClickLight);
     EXPECT_LE(stack.count(), 5u);
 
     const char *overlay_dir = std::getenv("HM_OVERLAY_DIR");
@@ -848,6 +854,55 @@ TEST(LandmarksRendered, AcuteGoalAreaCornersSeenFromTheSideAreFound)
     int checked = 0;
     expectLCornersFoundAndNoneFalse(*field, frames, {6, 7, 13}, checked);
     EXPECT_GE(checked, 3);
+}
+
+// Goal posts whose colour the set's typical brightness leaves far behind (misses of the recall
+// test on robots 901-905 with clicks that covered only a ball around the clicked colour): a near
+// post at gain ~0.75 whose lit side alone was goal (robot 901 frame 7) and a post at gain ~1.2
+// with its red and green saturated (903 frame 3). The table is seeded from the two robots' frames
+// and clicked five times as in the recall test; with the clicks' light range each post is
+// accepted at its base and no accepted post is false (without it, on these 18 frames, the bright
+// post is missed).
+TEST(LandmarksRendered, GoalPostsUnderDimmerAndBrighterLightAreFound)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    auto classes = ColourClasses::standard();
+    ASSERT_TRUE(classes.ok());
+    auto profiles = LandmarkProfiles::standard();
+    ASSERT_TRUE(profiles.ok()) << profiles.message();
+    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 901, 1, 9);
+    for (TruthFrame &f : renderLandmarkSet(*field, 903, 1, 9))
+        frames.push_back(std::move(f));
+    std::vector<SeedFrame> seed;
+    for (const TruthFrame &f : frames)
+        seed.push_back({f.yuyv, f.nominal_view});
+    auto lut = seedLut(*classes, seed);
+    ASSERT_TRUE(lut.ok()) << lut.message();
+    LutUndoStack stack;
+    for (int click = 0; click < 5; ++click)
+        clickGoal(*lut, stack, frames, 16.0, kClickLight);
+    int checked = 0;
+    cv::Mat cls;
+    for (const std::size_t i : {std::size_t(7), std::size_t(9 + 3)}) {
+        const TruthFrame &f = frames[i];
+        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
+        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
+        ASSERT_TRUE(found.ok()) << found.message();
+        const std::vector<TruthPost> tp = truthPosts(*field, f);
+        const auto ap = found->accepted(LandmarkKind::GoalPost);
+        for (const TruthPost &t : tp) {
+            if (!t.expected)
+                continue;
+            ++checked;
+            EXPECT_TRUE(std::any_of(ap.begin(), ap.end(), [&](const LandmarkCandidate *c) { return postMatches(*c, t); }))
+                << f.name << ": the post at " << t.base.transpose() << ", " << t.width_px << " px wide";
+        }
+        for (const LandmarkCandidate *c : ap)
+            EXPECT_TRUE(std::any_of(tp.begin(), tp.end(), [&](const TruthPost &t) { return postMatches(*c, t); }))
+                << f.name << ": false post at " << c->pixel.transpose();
+    }
+    EXPECT_GE(checked, 2);
 }
 
 namespace {

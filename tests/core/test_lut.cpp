@@ -2,6 +2,7 @@
 #include "hm/core/colour_classes.h"
 #include "hm/core/lut.h"
 #include "hm/core/lut_commands.h"
+#include "hm/core/yuyv.h"
 
 #include <gtest/gtest.h>
 
@@ -217,6 +218,53 @@ TEST(LutCommands, ClickAssignsANeighbourhoodAndUndoRestoresIt)
     EXPECT_TRUE(lut == before);
     stack.redo();
     EXPECT_TRUE(lut == after);
+}
+
+namespace {
+
+// The YUV of a surface of colour `bgr` under light `gain` times as bright, as the camera sees it
+// (scaled and saturated in BGR, converted as the frames are).
+Yuv seenUnderLight(const cv::Vec3b &bgr, double gain)
+{
+    cv::Mat px(1, 2, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2])), lit;
+    px.convertTo(lit, CV_8UC3, gain);
+    const cv::Mat yuyv = bgrToYuyv(lit);
+    const std::uint8_t *p = yuyv.ptr<std::uint8_t>(0);
+    return {p[0], p[1], p[3]};
+}
+
+} // namespace
+
+// A yellow post under brighter and dimmer light: its chroma grows with its brightness, so the
+// colours lie along a ray in YUV, most of them outside a ball around the clicked one. A click
+// with a light range covers the ray and nothing of other hues (white paint, carpet, grey).
+TEST(LutCommands, AClickWithALightRangeCoversTheColourUnderBrighterAndDimmerLight)
+{
+    const cv::Vec3b yellow(40, 190, 200);
+    const Yuv clicked = seenUnderLight(yellow, 1.0);
+    for (const bool with_light : {false, true}) {
+        ColourLut lut = emptyLut();
+        const ColourLut before = lut;
+        const ClassId goal = id(lut, "goal");
+        LutUndoStack stack;
+        auto click = std::make_unique<AssignColoursCommand>(lut, std::vector<Yuv>{clicked}, goal, 8.0,
+                                                            AssignPolicy::KeepAssigned,
+                                                            with_light ? LightRange{0.7, 1.4} : LightRange{});
+        const std::string text = click->text();
+        EXPECT_EQ(text, with_light ? "assign goal (r=8) (light x0.7-1.4)" : "assign goal (r=8)");
+        stack.push(std::move(click));
+        EXPECT_EQ(lut.classify(clicked), goal);
+        for (const double gain : {0.7, 0.8, 1.2, 1.4}) {
+            const Yuv c = seenUnderLight(yellow, gain);
+            EXPECT_EQ(lut.classify(c) == goal, with_light)
+                << "gain " << gain << ": (" << int(c.y) << ", " << int(c.u) << ", " << int(c.v) << ")";
+        }
+        for (const double gain : {0.6, 1.0, 1.5})
+            for (const cv::Vec3b &other : {cv::Vec3b(235, 235, 235), cv::Vec3b(40, 140, 40), cv::Vec3b(120, 120, 120)})
+                EXPECT_EQ(lut.classify(seenUnderLight(other, gain)), kUnknownClass) << gain;
+        stack.undo();
+        EXPECT_TRUE(lut == before);
+    }
 }
 
 TEST(LutCommands, KeepAssignedRefinesWithoutStealing)

@@ -54,13 +54,25 @@ private:
     bool m_computed = false;
 };
 
+/// The light a click also covers: the clicked colour as the same surface shows it under light
+/// from min_gain to max_gain times as bright (its RGB scaled by the gain and clipped at 255, as a
+/// brighter or dimmer light or exposure, lighting gradients and vignetting change it). Chroma
+/// grows with brightness, so a surface's colours under changing light lie along a ray in YUV,
+/// not in a ball around one colour. {1, 1}: the clicked colour only.
+struct LightRange {
+    double min_gain = 1.0;
+    double max_gain = 1.0;
+};
+
 /// Assigns colours and every cell within radius_levels of them (Euclidean in YUV levels) to a
-/// class. One colour is a click on a pixel; many colours are a region (see yuvSamples).
+/// class. One colour is a click on a pixel; many colours are a region (see yuvSamples). With a
+/// light range, every cell within radius_levels of a colour as it looks under that light.
 class AssignColoursCommand : public LutCommand
 {
 public:
     AssignColoursCommand(ColourLut &lut, std::vector<Yuv> colours, ClassId cls,
-                         double radius_levels = 0.0, AssignPolicy policy = AssignPolicy::Overwrite);
+                         double radius_levels = 0.0, AssignPolicy policy = AssignPolicy::Overwrite,
+                         LightRange light = {});
     std::string text() const override;
 
 protected:
@@ -71,6 +83,7 @@ private:
     ClassId m_class;
     double m_radius_levels;
     AssignPolicy m_policy;
+    LightRange m_light;
 };
 
 /// Sets colours and their neighbourhood back to unknown; with `only`, only cells of that class.
