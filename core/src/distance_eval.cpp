@@ -14,7 +14,17 @@ namespace hm {
 namespace {
 
 constexpr double kBinHalfWidthMm = 250.0;
-constexpr double kMinIncidenceRad = 25.0 * 3.14159265358979323846 / 180.0;
+// A sample's truth is the distance along the camera's bearing to the line it shows, and that
+// bearing is known to about a degree only: the tape's heading, and the head's yaw offset and the
+// cameras' mount yaw, which a pitch sweep cannot tell from the robot's heading (the fit's heading
+// carries all three). A bearing error d moves the crossing of a line met at incidence i by
+// D d / tan(i). Where that exceeds 2 % of D the truth is too loose to judge distances to a few
+// percent, and the sample is left out like a grazing one: i below atan(d / 0.02), 41 degrees for
+// d = 1 degree. (At 25-35 degrees the centre circle's crossings of random robots came out 1-5 %
+// off on average with profiles within 0.1 degrees, against 0.5-0.8 % above 60 degrees.)
+constexpr double kBearingToleranceRad = 1.0 * 3.14159265358979323846 / 180.0;
+constexpr double kMaxTruthShiftFraction = 0.02;
+const double kMinIncidenceRad = std::atan(kBearingToleranceRad / kMaxTruthShiftFraction);
 
 CameraModel lensFor(const RobotConfig &config, CameraId camera, const FrameInfo &frame)
 {

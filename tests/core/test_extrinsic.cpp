@@ -66,6 +66,8 @@ Scenario &scenario(std::uint64_t seed = 5)
         fs::remove_all(sc.dir);
         SimulateOptions o;
         o.seed = seed;
+        if (const char *draw = std::getenv("HM_TEST_DRAW")) // another noise draw of the same robots
+            o.seed += static_cast<std::uint64_t>(std::atoll(draw));
         for (Plan p : {Plan::PitchSweep, Plan::Offset, Plan::Validation}) {
             auto r = simulateImageSet(sc.truth, p, (sc.dir / toString(p)).string(), o);
             if (!r) {
@@ -157,9 +159,9 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_LT(std::abs(p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - mount_yaw),
               degToRad(0.3) + mount_spread);
     EXPECT_NEAR(fit.height_offset_mm, t.neck_height_mm - t.nominal_geometry.neck_height_mm, 5.0);
-    // Standard errors of placement and height come with them. Over eight random robots the errors
-    // ran 2.5-2.9 times the reported ones (RMS of z; the profile polynomial does not follow the
-    // servo's ripple, a bias the statistics cannot see: docs/extrinsic.md), at most 5.8.
+    // Standard errors of placement and height come with them. Over eight random robots in three
+    // noise draws the errors ran 1.0-1.3 times the reported ones (RMS of z over x, y and height;
+    // docs/extrinsic.md), at most 3.1.
     ASSERT_EQ(fit.placement_std.size(), 1u);
     const auto &sd = fit.placement_std.front();
     EXPECT_GT(sd[0], 0.1);
@@ -168,11 +170,11 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_LT(sd[1], 10.0);
     EXPECT_GT(radToDeg(sd[2]), 0.01);
     EXPECT_LT(radToDeg(sd[2]), 0.5);
-    EXPECT_LT(std::abs(p.x_mm - t.placement.x_mm), 6.0 * sd[0]);
-    EXPECT_LT(std::abs(p.y_mm - t.placement.y_mm), 6.0 * sd[1]);
+    EXPECT_LT(std::abs(p.x_mm - t.placement.x_mm), 4.0 * sd[0]);
+    EXPECT_LT(std::abs(p.y_mm - t.placement.y_mm), 4.0 * sd[1]);
     EXPECT_GT(fit.height_offset_std_mm, 0.05);
     EXPECT_LT(std::abs(fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)),
-              6.0 * fit.height_offset_std_mm);
+              4.0 * fit.height_offset_std_mm);
     std::printf("[ measured ] placement %.1f +- %.1f, %.1f +- %.1f mm off; height %.1f +- %.1f mm off\n",
                 p.x_mm - t.placement.x_mm, sd[0], p.y_mm - t.placement.y_mm, sd[1],
                 fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
@@ -359,6 +361,38 @@ TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnASecondRobot)
     EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
 }
 
+// A sample's truth is the distance along the camera's bearing to its line, and the bearing is
+// known to about a degree (tape, head yaw offset, mount yaw). Samples whose truth a degree of
+// bearing moves by more than 2 % are left out: lines met at a shallow angle, such as the centre
+// circle seen from the side, came out several percent off with a profile within 0.1 degrees.
+TEST(DistanceEvaluation, ADegreeOfHeadingErrorMovesNoSamplesTruthByMoreThanTwoPercent)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto set = ImageSet::read((s.dir / "validation").string());
+    ASSERT_TRUE(set.ok()) << set.message();
+    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
+    ASSERT_TRUE(ev.ok()) << ev.message();
+    for (double turn : {-1.0, 1.0}) {
+        ImageSet turned = *set;
+        for (FrameInfo &f : turned.frames)
+            if (f.placement)
+                f.placement->placement.heading_rad += degToRad(turn);
+        auto tv = evaluateDistances(turned, spl2012(), s.calibration->config);
+        ASSERT_TRUE(tv.ok()) << tv.message();
+        int compared = 0;
+        for (const DistanceSample &a : ev->samples)
+            for (const DistanceSample &b : tv->samples)
+                if (a.frame == b.frame && a.v_px == b.v_px && a.element == b.element) {
+                    EXPECT_LE(100.0 * std::abs(b.true_mm - a.true_mm) / a.true_mm, 2.0 + 1e-6)
+                        << "frame " << a.frame << " row " << a.v_px << ", " << a.element << " at " << a.true_mm
+                        << " mm, turned " << turn << " deg";
+                    ++compared;
+                }
+        EXPECT_GT(compared, 100);
+    }
+}
+
 TEST(DistanceEvaluation, RefusesASetWithoutMeasuredPlacement)
 {
     Scenario &s = scenario();
@@ -460,11 +494,6 @@ TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
     EXPECT_LT(advice[0].bottom_min_pitch_rad, advice[0].bottom_max_pitch_rad);
 }
 
-// Not part of the suite (a few minutes of rendering): the table of docs/extrinsic.md, "Over
-// random robots". Run with
-//   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic
-//     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProfileAccuracyOverRandomRobots'
-// HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run.
 TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)
 {
     const HeadGeometry g = HeadGeometry::naoNominal();
@@ -482,6 +511,14 @@ TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)
     EXPECT_FALSE(poorSweepStation(field, g, camera, SimTruth::nominal(field).nominal_placement).has_value());
 }
 
+// Not part of the suite (a few minutes of rendering): the table of docs/extrinsic.md, "Over
+// random robots". Run with
+//   HMANAGER_RESOURCES=resources build/tests/test_core_extrinsic
+//     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_ProfileAccuracyOverRandomRobots'
+// HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run;
+// HM_TEST_DRAW=100 takes another noise draw (here and in every scenario of this file);
+// HM_STUDY_PROFILE=1 prints each camera's profile error and its points per 2 degrees of reading,
+// HM_STUDY_CANDIDATES=1 the held-out errors of every degree and form.
 TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
 {
     std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 6, 7, 8, 9};
@@ -503,6 +540,8 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
         const fs::path dir = root / std::to_string(seed);
         SimulateOptions o;
         o.seed = seed;
+        if (const char *draw = std::getenv("HM_TEST_DRAW")) // another noise draw of the same robots
+            o.seed += static_cast<std::uint64_t>(std::atoll(draw));
         for (Plan p : {Plan::PitchSweep, Plan::Offset, Plan::Validation})
             if (!fs::exists(dir / toString(p) / "manifest.xml")) {
                 fs::remove_all(dir / toString(p));
@@ -547,6 +586,47 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                     std::hypot(p.x_mm - t.placement.x_mm, p.y_mm - t.placement.y_mm),
                     cal->offset ? radToDeg(cal->offset->pitch_rad - t.offsetPitchRad()) : 0.0,
                     ev->adjusted_mean_pct, ev->adjusted_max_pct);
+        const DistanceSample *worst_sample = nullptr;
+        for (const DistanceSample &ds : ev->samples)
+            if (!worst_sample || ds.adjustedErrorPct() > worst_sample->adjustedErrorPct())
+                worst_sample = &ds;
+        if (worst_sample)
+            std::printf("    worst sample: frame %d %s %s v %.0f px, %s at %.0f mm, adjusted %.0f mm (%.2f %%)\n",
+                        worst_sample->frame, toString(worst_sample->camera).c_str(),
+                        toString(worst_sample->position).c_str(), worst_sample->v_px, worst_sample->element.c_str(),
+                        worst_sample->true_mm, worst_sample->adjusted_mm, worst_sample->adjustedErrorPct());
+        std::printf("    placement z: x %.1f y %.1f heading %.1f height %.1f (std %.1f mm, %.1f mm, %.2f deg, %.1f mm)\n",
+                    (p.x_mm - t.placement.x_mm) / fit.placement_std.front()[0],
+                    (p.y_mm - t.placement.y_mm) / fit.placement_std.front()[1],
+                    // the fitted heading carries the servo's yaw error and the cameras' mount yaw
+                    (p.heading_rad - t.placement.heading_rad - t.yaw_error_rad -
+                     0.5 * (t.camera(CameraId::Top).mount.yaw_rad - t.nominal_geometry.mount(CameraId::Top).yaw_rad +
+                            t.camera(CameraId::Bottom).mount.yaw_rad -
+                            t.nominal_geometry.mount(CameraId::Bottom).yaw_rad)) /
+                        fit.placement_std.front()[2],
+                    (fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)) /
+                        fit.height_offset_std_mm,
+                    fit.placement_std.front()[0], fit.placement_std.front()[1],
+                    radToDeg(fit.placement_std.front()[2]), fit.height_offset_std_mm);
+        if (std::getenv("HM_STUDY_PROFILE"))
+            for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+                const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+                std::printf("    %s:", toString(cam).c_str());
+                for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad + 1e-9; q += degToRad(2.0)) {
+                    int n = 0, out = 0;
+                    double sr = 0;
+                    for (const SweepResidual &r : fit.residuals)
+                        if (r.camera == cam && std::abs(r.reading_pitch_rad - q) < degToRad(1.0)) {
+                            if (r.outlier) { ++out; continue; }
+                            ++n;
+                            sr += r.fitted_distance_mm - r.true_distance_mm;
+                        }
+                    std::printf(" [%.0f: %+.3f n%d o%d]", radToDeg(q),
+                                radToDeg(evaluateProfilePolynomial(*prof, q) - (t.pitch_error.errorRad(q) + dtilt)), n, out);
+                }
+                std::printf("\n");
+            }
         if (std::getenv("HM_STUDY_CANDIDATES"))
             for (const ProfileCandidate &c : fit.candidates)
                 std::printf("    %s %d: %.3f %% / bottom %.4f top %.4f deg\n", toString(c.form).c_str(), c.degree,
