@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 namespace hm::detail {
 
@@ -241,7 +242,40 @@ struct Arm {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     double width = 0.0;
     double reach = 0.0; ///< farthest distance from the centre
+    bool cut = false;   ///< ends at the image border too short to fit (borderJunction)
 };
+
+// Fraction of the ring r0..r_out around c (inside the image) covered by paint farther than half
+// a width (+2 px) from every arm's skeleton: balls, robots, goals around a junction.
+double unexplainedPaint(const cv::Mat &mask, const std::vector<Arm> &arms, const Eigen::Vector2d &c,
+                        double r0, double r_out)
+{
+    int ring = 0, unexplained = 0;
+    for (int y = int(std::floor(c.y() - r_out)); y <= int(std::ceil(c.y() + r_out)); ++y)
+        for (int x = int(std::floor(c.x() - r_out)); x <= int(std::ceil(c.x() + r_out)); ++x) {
+            if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows)
+                continue;
+            const Eigen::Vector2d q(x, y);
+            const double d = (q - c).norm();
+            if (d < r0 || d > r_out)
+                continue;
+            ++ring;
+            if (!mask.at<std::uint8_t>(y, x))
+                continue;
+            bool near_arm = false;
+            for (const Arm &a : arms) {
+                for (std::size_t k = 0; k < a.all.size(); ++k)
+                    if ((a.all[k] - q).squaredNorm() <= std::pow(a.half[k] + 2.0, 2)) {
+                        near_arm = true;
+                        break;
+                    }
+                if (near_arm)
+                    break;
+            }
+            unexplained += near_arm ? 0 : 1;
+        }
+    return ring > 0 ? double(unexplained) / double(ring) : 1.0;
+}
 
 // Principal direction of points, oriented away from c.
 Eigen::Vector2d principalDir(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d &c,
@@ -297,6 +331,272 @@ Poly fitPoly(const std::vector<Eigen::Vector2d> &xy, int degree)
     return p;
 }
 
+// Standard error of the x^2 coefficient of a quadratic fitted to xy with residual RMS rms.
+double curvatureError(const std::vector<Eigen::Vector2d> &xy, double rms)
+{
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    for (const auto &q : xy) {
+        const Eigen::Vector3d row(1.0, q.x(), q.x() * q.x());
+        ata += row * row.transpose();
+    }
+    return rms * std::sqrt(std::max(0.0, ata.inverse()(2, 2)));
+}
+
+// A line or curve through skeleton points, for extrapolating to a crossing outside them: in its
+// own frame (origin o, direction d) the distance across as a polynomial of the distance along.
+struct Element {
+    Eigen::Vector2d o = Eigen::Vector2d::Zero(), d = Eigen::Vector2d::UnitX(),
+                    nrm = Eigen::Vector2d::UnitY();
+    Poly f;
+    int degree = 1;
+    double rms = 0.0;
+    int n = 0;
+
+    Eigen::Vector2d at(double t) const { return o + t * d + f.at(t) * nrm; }
+    /// Signed distance of p from the element (first order).
+    double distance(const Eigen::Vector2d &p) const
+    {
+        const double t = d.dot(p - o);
+        return (nrm.dot(p - o) - f.at(t)) / std::sqrt(1.0 + f.slope(t) * f.slope(t));
+    }
+    Eigen::Vector2d tangentAt(const Eigen::Vector2d &p) const
+    {
+        return (d + f.slope(d.dot(p - o)) * nrm).normalized();
+    }
+};
+
+Element fitPolyElement(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d &o,
+                       const Eigen::Vector2d &dir)
+{
+    Element e;
+    e.o = o;
+    e.d = dir;
+    e.nrm = Eigen::Vector2d(-dir.y(), dir.x());
+    e.n = int(pts.size());
+    std::vector<Eigen::Vector2d> ts;
+    double t_min = 1e18, t_max = -1e18;
+    for (const auto &p : pts) {
+        ts.emplace_back(e.d.dot(p - o), e.nrm.dot(p - o));
+        t_min = std::min(t_min, ts.back().x());
+        t_max = std::max(t_max, ts.back().x());
+    }
+    e.f = fitPoly(ts, 1);
+    if (t_max - t_min > 40.0 && ts.size() >= 10) {
+        const Poly q2 = fitPoly(ts, 2);
+        if (std::abs(q2.c[2]) > 4.0 * curvatureError(ts, q2.rms)) {
+            e.f = q2;
+            e.degree = 2;
+        }
+    }
+    e.rms = e.f.rms;
+    return e;
+}
+
+// The element through pts (quadratic only where the points show the curvature clearly, 4 standard
+// errors), refitted once without the points beyond max(1.5, 2.5 RMS) px (where the skeleton path
+// runs into a spur of the paint's outline on its way).
+Element fitElement(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d &o,
+                   const Eigen::Vector2d &dir)
+{
+    auto trimmed = [](const Element &e, const std::vector<Eigen::Vector2d> &in) {
+        std::vector<Eigen::Vector2d> out;
+        for (const auto &p : in)
+            if (std::abs(e.distance(p)) <= std::max(1.5, 2.5 * e.rms))
+                out.push_back(p);
+        return out;
+    };
+    Element e = fitPolyElement(pts, o, dir);
+    std::vector<Eigen::Vector2d> kept = trimmed(e, pts);
+    if (kept.size() >= 6 && kept.size() < pts.size())
+        e = fitPolyElement(kept, o, dir);
+    return e;
+}
+
+// A junction whose arms on one side are cut off by the image border, short of a fit (wide near
+// lines in the bottom camera: the skeleton of the cut blob has no proper node). It comes from the
+// two arms that are long enough, each fitted in its own frame (fitElement), extrapolated to
+// their crossing; then each element goes on through the crossing to the
+// border (paint all the way, X when both do, T when one does and the other stops at carpet) or not.
+std::optional<DetectedJunction> borderJunction(const cv::Mat &mask, const std::vector<Arm> &arms,
+                                               const Eigen::Vector2d &c, double r0, double w,
+                                               double max_line_width,
+                                               const CornerDetectorOptions &options)
+{
+    std::vector<int> full, cut;
+    for (std::size_t k = 0; k < arms.size(); ++k)
+        (arms[k].cut ? cut : full).push_back(int(k));
+    if (full.size() != 2 || cut.empty())
+        return std::nullopt;
+    const Arm &a0 = arms[std::size_t(full[0])], &a1 = arms[std::size_t(full[1])];
+    // Two arms running on in one line are a through line whose other side is cut: not this case.
+    if (a0.dir.dot(a1.dir) < -std::cos(kThroughTolRad))
+        return std::nullopt;
+    const double max_rms = std::max(1.0, 0.15 * w);
+    std::array<Element, 2> el;
+    for (int k = 0; k < 2; ++k) {
+        const Arm &a = k == 0 ? a0 : a1;
+        // Extrapolated to the crossing, well outside the points: a straight line is fitted over a
+        // long stretch, a curve (the centre circle, whose curvature changes along the arc) only
+        // over the usual fit length next to the junction.
+        std::vector<Eigen::Vector2d> pts, near;
+        for (const auto &p : a.all) {
+            const double d = (p - c).norm();
+            if (d >= r0 && d <= r0 + 3.0 * options.fit_length_px)
+                pts.push_back(p);
+            if (d >= r0 && d <= r0 + options.fit_length_px)
+                near.push_back(p);
+        }
+        if (near.size() < 6)
+            return std::nullopt;
+        Element &e = el[std::size_t(k)];
+        e = fitElement(pts, c, a.dir);
+        if (e.degree == 2)
+            e = fitElement(near, c, a.dir);
+        if (e.rms > max_rms)
+            return std::nullopt;
+    }
+    // The crossing: element 0 as a curve, where element 1's signed distance changes sign, nearest
+    // to the cluster.
+    const Element &e0 = el[0], &e1 = el[1];
+    const double lim = r0 + 2.0 * w;
+    std::optional<double> root;
+    double prev_t = -lim, prev_f = e1.distance(e0.at(-lim));
+    for (double tt = -lim + 1.0; tt <= lim; tt += 1.0) {
+        const double f = e1.distance(e0.at(tt));
+        if (std::isfinite(f) && std::isfinite(prev_f) && (f == 0.0 || (f > 0.0) != (prev_f > 0.0))) {
+            // Bisection.
+            double lo = prev_t, hi = tt, flo = prev_f;
+            for (int it = 0; it < 40; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                const double fm = e1.distance(e0.at(mid));
+                if ((fm > 0.0) == (flo > 0.0)) {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            const double r = 0.5 * (lo + hi);
+            if (!root || (e0.at(r) - c).norm() < (e0.at(*root) - c).norm())
+                root = r;
+        }
+        prev_t = tt;
+        prev_f = f;
+    }
+    if (!root)
+        return std::nullopt;
+    const Eigen::Vector2d x = e0.at(*root);
+    if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || (x - c).norm() > r0 + w)
+        return std::nullopt;
+    const int xi = int(std::lround(x.x())), yi = int(std::lround(x.y()));
+    if (xi < 0 || yi < 0 || xi >= mask.cols || yi >= mask.rows || !mask.at<std::uint8_t>(yi, xi))
+        return std::nullopt;
+    // Tangents at the crossing, pointing along each fitted arm.
+    std::array<Eigen::Vector2d, 2> tan;
+    for (int k = 0; k < 2; ++k) {
+        tan[std::size_t(k)] = el[std::size_t(k)].tangentAt(x);
+        if (tan[std::size_t(k)].dot((k == 0 ? a0 : a1).dir) < 0.0)
+            tan[std::size_t(k)] = -tan[std::size_t(k)];
+    }
+    const double sin_angle = std::abs(tan[0].x() * tan[1].y() - tan[0].y() * tan[1].x());
+    if (sin_angle < std::sin(options.min_angle_rad))
+        return std::nullopt;
+    // Each element beyond the crossing, from where the other's paint is clear: paint up to the
+    // border (it goes on, cut by the border), carpet (it ends at the other), or neither.
+    auto onPaint = [&](const Eigen::Vector2d &q) {
+        const int u = int(std::lround(q.x())), v = int(std::lround(q.y()));
+        return u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<std::uint8_t>(v, u) != 0;
+    };
+    std::array<int, 2> goes_on{0, 0}; // 1 on to the border, -1 stops, 0 unclear
+    std::array<std::vector<Eigen::Vector2d>, 2> beyond;
+    for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector2d back = -tan[std::size_t(k)];
+        const Eigen::Vector2d nb(-back.y(), back.x());
+        const double s0 = 0.5 * (k == 0 ? a1 : a0).width / sin_angle + 3.0;
+        const double s_max = s0 + std::max(15.0, 3.0 * w);
+        int on = 0, total = 0;
+        bool border = false;
+        for (double s = s0; s <= s_max; s += 1.5) {
+            const Eigen::Vector2d q = x + s * back;
+            if (q.x() < 1.0 || q.y() < 1.0 || q.x() > mask.cols - 2.0 || q.y() > mask.rows - 2.0) {
+                border = true;
+                break;
+            }
+            ++total;
+            bool hit = false;
+            for (double o = -2.0; o <= 2.0 && !hit; o += 1.0)
+                hit = onPaint(q + o * nb);
+            on += hit ? 1 : 0;
+            if (hit)
+                beyond[std::size_t(k)].push_back(q);
+        }
+        if (total >= 4 && border && on >= 0.8 * total)
+            goes_on[std::size_t(k)] = 1;
+        else if (total >= 6 && on <= 0.2 * total)
+            goes_on[std::size_t(k)] = -1;
+        else
+            return std::nullopt;
+    }
+    const int n_on = (goes_on[0] > 0 ? 1 : 0) + (goes_on[1] > 0 ? 1 : 0);
+    if (n_on == 0)
+        return std::nullopt;
+    // Each cut arm runs where a continuing element goes on.
+    for (int k : cut) {
+        const Eigen::Vector2d dc = (arms[std::size_t(k)].all.back() - x).normalized();
+        bool matched = false;
+        for (int e = 0; e < 2; ++e)
+            matched = matched || (goes_on[std::size_t(e)] > 0 &&
+                                  dc.dot(-tan[std::size_t(e)]) > std::cos(35.0 * kPi / 180.0));
+        if (!matched)
+            return std::nullopt;
+    }
+    // Widths of lines (perspective allows a loose ratio, as for the other junctions) and no paint
+    // around that neither the arms nor the elements' ways on to the border explain.
+    const double w_max = std::max(a0.width, a1.width), w_min = std::min(a0.width, a1.width);
+    if (w_max > max_line_width || w_max > 6.0 * std::max(1.5, w_min))
+        return std::nullopt;
+    std::vector<Arm> explained = arms;
+    for (int k = 0; k < 2; ++k) {
+        if (goes_on[std::size_t(k)] <= 0)
+            continue;
+        Arm on;
+        on.all = beyond[std::size_t(k)];
+        on.half.assign(on.all.size(), 0.5 * (k == 0 ? a0 : a1).width);
+        explained.push_back(std::move(on));
+    }
+    if (unexplainedPaint(mask, explained, c, r0, r0 + std::max(12.0, 2.0 * w)) > 0.05)
+        return std::nullopt;
+    DetectedJunction dj;
+    dj.type = n_on == 2 ? JunctionType::X : JunctionType::T;
+    dj.pixel = x;
+    dj.sigma_px = std::sqrt(el[0].rms * el[0].rms / double(std::max(1, el[0].n)) +
+                            el[1].rms * el[1].rms / double(std::max(1, el[1].n)));
+    dj.angle_rad = std::acos(std::clamp(std::abs(tan[0].dot(tan[1])), 0.0, 1.0));
+    auto fullArm = [&](int k) {
+        const Arm &a = k == 0 ? a0 : a1;
+        JunctionArm ja;
+        ja.direction = tan[std::size_t(k)];
+        ja.points_px = a.pts;
+        ja.width_px = a.width;
+        return ja;
+    };
+    auto cutArm = [&](int k) {
+        JunctionArm ja;
+        ja.direction = -tan[std::size_t(k)];
+        ja.points_px = beyond[std::size_t(k)];
+        ja.width_px = (k == 0 ? a0 : a1).width;
+        return ja;
+    };
+    // Through line first for a T: the element that goes on.
+    const int through = goes_on[0] > 0 ? 0 : 1;
+    dj.arms.push_back(fullArm(through));
+    dj.arms.push_back(cutArm(through));
+    dj.arms.push_back(fullArm(1 - through));
+    if (n_on == 2)
+        dj.arms.push_back(cutArm(1 - through));
+    return dj;
+}
+
 } // namespace
 
 std::vector<DetectedJunction>
@@ -342,7 +642,7 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
         if (g.degree[n] >= 3)
             clusters[std::size_t(find(int(n)))].push_back(int(n));
 
-    const double max_line_width = 0.5 * options.max_width_px;
+    const double max_line_width = 0.75 * options.max_width_px;
     for (const std::vector<int> &cluster : clusters) {
         if (cluster.empty())
             continue;
@@ -409,10 +709,25 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
             const double min_reach =
                 r0 + (p.end_node < 0 && !at_border ? std::max(15.0, 3.0 * w)
                                                    : std::max(10.0, 1.5 * w));
-            if (a.pts.size() < 6 || near.size() < 4 || a.reach < min_reach ||
-                carpet < int(0.75 * double(a.pts.size()))) {
+            const bool long_enough = a.pts.size() >= 6 && near.size() >= 4 && a.reach >= min_reach;
+            // A wide line's skeleton ends (or forks into spurs to the paint's corners) about half
+            // a width inside the border that cuts it.
+            const double border_gap = std::min({double(last.x), double(last.y),
+                                                double(mask.cols - 1 - last.x),
+                                                double(mask.rows - 1 - last.y)});
+            const bool cut_by_border = border_gap <= std::max(3.0, 0.5 * w + 3.0);
+            if ((!long_enough && !cut_by_border) || carpet < int(0.75 * double(a.pts.size()))) {
                 ok = false;
                 break;
+            }
+            if (!long_enough) {
+                // Cut off by the image border before it can be fitted: it explains paint, and the
+                // junction comes from the other arms (borderJunction).
+                a.cut = true;
+                a.width = median(p.width);
+                a.dir = (a.all.back() - c).normalized();
+                arms.push_back(std::move(a));
+                continue;
             }
             a.width = median(wa);
             a.dir = principalDir(near, c);
@@ -423,6 +738,11 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
         }
         if (!ok)
             continue;
+        if (std::any_of(arms.begin(), arms.end(), [](const Arm &a) { return a.cut; })) {
+            if (auto dj = borderJunction(mask, arms, c, r0, w, max_line_width, options))
+                out.push_back(std::move(*dj));
+            continue;
+        }
         // The through line: two arms continuing each other, the straightest such pair.
         int ti = -1, tj = -1;
         double best_rms = 1e9;
@@ -469,32 +789,7 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
         const bool widths_ok = w_max <= max_line_width && w_max <= 6.0 * std::max(1.5, w_min);
         // Unexplained paint around the junction: mask pixels in the ring r0..r0 + max(12, 2w)
         // farther than half a width (+2 px) from every arm.
-        const double r_out = r0 + std::max(12.0, 2.0 * w);
-        int ring = 0, unexplained = 0;
-        for (int y = int(std::floor(c.y() - r_out)); y <= int(std::ceil(c.y() + r_out)); ++y)
-            for (int x = int(std::floor(c.x() - r_out)); x <= int(std::ceil(c.x() + r_out)); ++x) {
-                if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows)
-                    continue;
-                const Eigen::Vector2d q(x, y);
-                const double d = (q - c).norm();
-                if (d < r0 || d > r_out)
-                    continue;
-                ++ring;
-                if (!mask.at<std::uint8_t>(y, x))
-                    continue;
-                bool near_arm = false;
-                for (const Arm &a : arms) {
-                    for (std::size_t k = 0; k < a.all.size(); ++k)
-                        if ((a.all[k] - q).squaredNorm() <= std::pow(a.half[k] + 2.0, 2)) {
-                            near_arm = true;
-                            break;
-                        }
-                    if (near_arm)
-                        break;
-                }
-                unexplained += near_arm ? 0 : 1;
-            }
-        const double clutter = ring > 0 ? double(unexplained) / double(ring) : 1.0;
+        const double clutter = unexplainedPaint(mask, arms, c, r0, r0 + std::max(12.0, 2.0 * w));
         if (!sides_ok || !widths_ok || clutter > 0.05)
             continue;
 

@@ -18,7 +18,10 @@ namespace hm::detail {
 /// straight line or a curve (the centre circle) — its crossing is found by fitting it as a function
 /// of the distance from the through line, so its curvature does not matter. Gates: every arm long
 /// enough, of a line's width and about the through line's width, on the carpet, and no paint
-/// around the junction that the arms do not explain (robots, balls, goals).
+/// around the junction that the arms do not explain (robots, balls, goals). Where the arms on one
+/// side are cut off by the image border too short to fit (wide near lines), the crossing of the
+/// other two arms' fitted centre lines is taken, X or T by whether each element's paint runs on
+/// through it to the border.
 /// mask and skeleton are 0/255 CV_8U.
 std::vector<DetectedJunction>
 skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,

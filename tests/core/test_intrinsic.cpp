@@ -9,6 +9,7 @@
 #include "hm/core/radial_sweep.h"
 #include "hm/core/renderer.h"
 #include "hm/core/simulation.h"
+#include "hm/core/units.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -133,6 +134,35 @@ TEST(CornerDetector, KeepsOnlyJunctionsOnTheCarpet)
     EXPECT_TRUE(near(field, {300, 400}));
 }
 
+
+TEST(CornerDetector, FindsWideJunctionsCutByTheImageBorder)
+{
+    // Two lines 26 and 32 px wide (a near line in the bottom camera) crossing or meeting 38-50 px
+    // from the left border, at 52 deg: the border cuts the arms on its side before they can be
+    // fitted. Both crossings (the halfway line over the centre circle) and T junctions whose
+    // through line runs on out of the image are found from the long arms' fitted centre lines.
+    for (int variant = 0; variant < 4; ++variant) {
+        cv::Mat img(480, 640, CV_8UC3);
+        cv::randn(img, cv::Scalar(40, 140, 40), cv::Scalar(4, 4, 4));
+        const Eigen::Vector2d x(38 + 4 * variant, 250);
+        const bool cross = variant % 2 == 0;
+        auto line = [&](double deg, double from, int width) {
+            const Eigen::Vector2d d(std::cos(degToRad(deg)), std::sin(degToRad(deg)));
+            const Eigen::Vector2d a = x + from * d, b = x + 400.0 * d;
+            cv::line(img, cv::Point(int(std::lround(a.x())), int(std::lround(a.y()))),
+                     cv::Point(int(std::lround(b.x())), int(std::lround(b.y()))),
+                     cv::Scalar(235, 235, 235), width, cv::LINE_AA);
+        };
+        line(-28.0, -200.0, 26);
+        line(24.0, cross ? -200.0 : 0.0, 32); // for a T the stem ends on the first line
+        cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
+        const std::vector<DetectedJunction> dets = detectJunctions(img);
+        ASSERT_EQ(dets.size(), 1u) << "variant " << variant;
+        EXPECT_EQ(dets[0].type, cross ? JunctionType::X : JunctionType::T) << "variant " << variant;
+        EXPECT_EQ(dets[0].arms.size(), cross ? 4u : 3u);
+        EXPECT_LT((dets[0].pixel - x).norm(), 2.0) << "variant " << variant;
+    }
+}
 TEST(CornerDetector, TracksTheSweepCornerThroughRenderedViews)
 {
     const FieldModel field = spl2012();
@@ -288,10 +318,10 @@ TEST(CornerDetector, FindsTheLabelledJunctionsOfRealNaoFrames)
     std::cout << "real frames: " << labelled << " labelled junctions, " << found << " found within "
               << kHitPx << " px, " << right_type << " with the right type; " << detections
               << " detections, " << false_dets << " false\n";
-    // Measured: 7 of 9 found with the right type, 0 false (docs/intrinsic.md).
+    // Measured: 8 of 9 found with the right type, 0 false (docs/intrinsic.md).
     ASSERT_EQ(labelled, 9);
-    EXPECT_GE(right_type, 6) << "labelled junctions found within " << kHitPx << " px, right type";
-    EXPECT_LE(false_dets, 1) << "detections where no junction is labelled";
+    EXPECT_GE(right_type, 8) << "labelled junctions found within " << kHitPx << " px, right type";
+    EXPECT_EQ(false_dets, 0) << "detections where no junction is labelled";
 }
 
 // --- planner and coverage ----------------------------------------------------------------------
