@@ -43,6 +43,12 @@ QJsonObject fitJson(const hm::RadialFit &f)
     o["v0"] = f.intrinsics.v0;
     o["intrinsics_std"] = QJsonArray{f.intrinsics_std[0], f.intrinsics_std[1], f.intrinsics_std[2],
                                      f.intrinsics_std[3]};
+    // The textbook (J^T J)^-1 s^2 errors, every row an independent draw; the ones above are the
+    // delete-one-view jackknife's, at least these per term.
+    o["k_u_std_iid"] = triple(f.k_u_std_iid);
+    o["k_v_std_iid"] = triple(f.k_v_std_iid);
+    o["intrinsics_std_iid"] = QJsonArray{f.intrinsics_std_iid[0], f.intrinsics_std_iid[1],
+                                         f.intrinsics_std_iid[2], f.intrinsics_std_iid[3]};
     o["rms_px"] = f.rms_px;
     o["arm_rms_px"] = f.arm_rms_px;
     o["expected_rms_px"] = f.expected_rms_px;
