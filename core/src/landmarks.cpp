@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -355,7 +356,9 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
             const Eigen::Vector2d centre(blob.min_u + mo.m10 / mo.m00, blob.min_v + mo.m01 / mo.m00);
             // Base and top: the part's extreme pixels along the axis (a post's foot or a
             // remnant of the crossbar make it no rectangle).
-            double t_min = 0.0, t_max = 0.0;
+            // Pixels in the image's first or last column: how far up the axis the part touches
+            // a side (a post leaning out of the frame leaves it through the side, its top unseen).
+            double t_min = 0.0, t_max = 0.0, t_side = std::numeric_limits<double>::infinity();
             for (int v = 0; v < part.rows; ++v) {
                 const std::uint8_t *row = part.ptr<std::uint8_t>(v);
                 for (int u = 0; u < part.cols; ++u)
@@ -363,6 +366,9 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                         const double t = dir.dot(Eigen::Vector2d(blob.min_u + u, blob.min_v + v) - centre);
                         t_min = std::min(t_min, t);
                         t_max = std::max(t_max, t);
+                        const int image_u = blob.min_u + u;
+                        if (image_u == 0 || image_u == classes.cols - 1)
+                            t_side = std::min(t_side, t);
                     }
             }
             LandmarkCandidate c;
@@ -377,9 +383,37 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
             m.set("area_px", area);
             m.set("width_px", width);
             m.set("height_px", length);
-            const bool top_cut = c.min_v <= 1; // a dark first row may stay unclassified
-            if (top_cut) // only a lower bound: the rest of the post is above the frame
-                m.miss("aspect", "top cut by the image's upper edge");
+            // The top is cut when the part reaches the upper edge (a dark first row may stay
+            // unclassified), or a side within a width of its upper end where a post standing at
+            // the base would leave the frame through that side: with a view, the image of the
+            // world's vertical through the base leaves the frame there before it reaches the
+            // horizon, no lower than the part's upper end (a white ball cut by the side, whose
+            // upper end lies below where a post there would leave the frame, is no post).
+            const bool top_cut_above = c.min_v <= 1;
+            bool top_cut_side = t_side <= t_min + std::max(2.0, width);
+            if (top_cut_side && view && found.horizon) {
+                const GroundPoint g = view->pixelToGround(c.pixel);
+                bool leaves = false;
+                if (g.onGround()) {
+                    for (double h = 20.0; h <= 5000.0; h += 20.0) {
+                        const auto p = view->robotToPixel(Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), h));
+                        if (!p || p->y() < found.horizon->vAt(p->x()) || p->y() < 0.0)
+                            break;
+                        if (p->x() < 0.0 || p->x() > classes.cols - 1.0) {
+                            // ... and the part reaches up to where it leaves: a post is seen
+                            // all the way to the side.
+                            leaves = (centre + t_min * dir).y() <= p->y() + std::max(4.0, width);
+                            break;
+                        }
+                    }
+                }
+                top_cut_side = leaves;
+            }
+            const bool top_cut = top_cut_above || top_cut_side;
+            const char *top_cut_why = top_cut_above ? "top cut by the image's upper edge"
+                                                    : "top cut by the image's side";
+            if (top_cut) // only a lower bound: the rest of the post is outside the frame
+                m.miss("aspect", top_cut_why);
             else
                 m.set("aspect", length / width);
             m.set("fill_ratio", std::min(1.0, double(area) / std::max(1.0, length * width)));
@@ -396,7 +430,8 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                 }
             }
             if (top_cut && length < 2.0 * width) // a stub: its axis says nothing about its lean
-                m.miss("lean_deg", "too short a stub below the image's upper edge");
+                m.miss("lean_deg", top_cut_above ? "too short a stub below the image's upper edge"
+                                                 : "too short a stub beside the image's side");
             else
                 m.set("lean_deg", radToDeg(std::acos(std::clamp(std::abs(up_dir.dot(dir)), 0.0, 1.0))));
             const bool base_cut = c.max_v >= classes.rows - 1;
@@ -415,7 +450,7 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
             if (!found.horizon)
                 m.miss("top_above_horizon_px", "no camera view");
             else if (top_cut)
-                m.miss("top_above_horizon_px", "top cut by the image's upper edge");
+                m.miss("top_above_horizon_px", top_cut_why);
             else
                 m.set("top_above_horizon_px", found.horizon->vAt(top.x()) - top.y());
             if (!view) {

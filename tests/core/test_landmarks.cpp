@@ -544,9 +544,26 @@ Label labelAt(const cv::Mat &labels, const Eigen::Vector2d &p)
     return Label(labels.at<std::uint8_t>(v, u));
 }
 
+// A point's pixel through the view, or nothing when the lens model cannot give it: behind the
+// camera, or so far outside the lens's field that the distortion polynomial folds back (the pixel's
+// ray no longer points at the point; a post a few decimetres from the camera put its base at
+// (-6265, -529)).
+std::optional<Eigen::Vector2d> pixelOf(const CameraView &view, const Eigen::Vector3d &p_robot)
+{
+    const auto px = view.robotToPixel(p_robot);
+    if (!px)
+        return px;
+    const auto ray = view.rayInRobot(*px);
+    const Eigen::Vector3d to = (p_robot - view.robotFromCamera().translation()).normalized();
+    if (!ray || ray->dot(to) < std::cos(degToRad(0.5)))
+        return std::nullopt;
+    return px;
+}
+
 // Posts of the truth projected through the true camera. A post counts for recall when its base
 // is in the frame, it is at least 3 px wide, at least 15 px of it are in the frame and most of
-// its axis is unoccluded (goal-labelled).
+// its axis is unoccluded (goal-labelled). A post whose base the lens model cannot project (too
+// near, below the frame) is listed from its lowest point that projects, for precision only.
 std::vector<TruthPost> truthPosts(const FieldModel &field, const TruthFrame &f)
 {
     const CameraView view = f.truth.trueView(f.camera, f.head);
@@ -554,19 +571,27 @@ std::vector<TruthPost> truthPosts(const FieldModel &field, const TruthFrame &f)
     for (const Goal &g : field.goals())
         for (const Eigen::Vector2d &p : {g.left_post, g.right_post}) {
             const Eigen::Vector2d r = f.truth.placement.toRobot(p);
-            const auto base = view.groundToPixel(r);
+            double base_h = 0.0;
+            std::optional<Eigen::Vector2d> base;
+            for (; base_h < g.height_mm && !base; base_h += 20.0)
+                base = pixelOf(view, Eigen::Vector3d(r.x(), r.y(), base_h));
+            base_h -= 20.0;
             // The highest point of the post that projects (near posts leave the lens's field).
             std::optional<Eigen::Vector2d> top;
-            for (double h = g.height_mm; h >= 50.0 && !top; h *= 0.7)
-                top = view.robotToPixel(Eigen::Vector3d(r.x(), r.y(), h));
+            for (double h = g.height_mm; h >= std::max(50.0, base_h + 20.0) && !top; h *= 0.7)
+                top = pixelOf(view, Eigen::Vector3d(r.x(), r.y(), h));
             if (!base || !top)
                 continue;
             TruthPost t{*base, *top};
             const Eigen::Vector2d c = view.robotFromCamera().translation().head<2>();
             const Eigen::Vector2d across = Eigen::Vector2d(-(r - c).y(), (r - c).x()).normalized();
-            const auto a = view.groundToPixel(r + 0.5 * g.post_diameter_mm * across);
-            const auto b = view.groundToPixel(r - 0.5 * g.post_diameter_mm * across);
-            t.width_px = a && b ? (*a - *b).norm() : 0.0;
+            const Eigen::Vector2d a_xy = r + 0.5 * g.post_diameter_mm * across, b_xy = r - 0.5 * g.post_diameter_mm * across;
+            // Across the post at its base, or as low as both sides project.
+            for (double h = base_h; h < g.height_mm && t.width_px == 0.0; h += 20.0) {
+                const auto a = pixelOf(view, Eigen::Vector3d(a_xy.x(), a_xy.y(), h));
+                const auto b = pixelOf(view, Eigen::Vector3d(b_xy.x(), b_xy.y(), h));
+                t.width_px = a && b ? (*a - *b).norm() : 0.0;
+            }
             int inside = 0, goal = 0;
             for (double s = 0.0; s <= 1.0; s += 0.01) {
                 const Eigen::Vector2d q = t.base + s * (t.top - t.base);
@@ -576,8 +601,8 @@ std::vector<TruthPost> truthPosts(const FieldModel &field, const TruthFrame &f)
                 goal += labelAt(f.labels, q) == Label::Goal;
             }
             const double visible_px = (t.top - t.base).norm() * inside / 101.0;
-            t.expected = insideFrame(f.labels, t.base, 2.0) && t.width_px >= 3.0 && visible_px >= 15.0 &&
-                         goal >= 0.7 * inside;
+            t.expected = base_h == 0.0 && insideFrame(f.labels, t.base, 2.0) && t.width_px >= 3.0 &&
+                         visible_px >= 15.0 && goal >= 0.7 * inside;
             out.push_back(t);
         }
     return out;
@@ -856,24 +881,19 @@ TEST(LandmarksRendered, AcuteGoalAreaCornersSeenFromTheSideAreFound)
     EXPECT_GE(checked, 3);
 }
 
-// Goal posts whose colour the set's typical brightness leaves far behind (misses of the recall
-// test on robots 901-905 with clicks that covered only a ball around the clicked colour): a near
-// post at gain ~0.75 whose lit side alone was goal (robot 901 frame 7) and a post at gain ~1.2
-// with its red and green saturated (903 frame 3). The table is seeded from the two robots' frames
-// and clicked five times as in the recall test; with the clicks' light range each post is
-// accepted at its base and no accepted post is false (without it, on these 18 frames, the bright
-// post is missed).
-TEST(LandmarksRendered, GoalPostsUnderDimmerAndBrighterLightAreFound)
+namespace {
+
+// Seeds a table from `frames`, clicks the goal colour five times as the recall test does,
+// recognises landmarks in the frames at `indices` and expects every expected truth post there to
+// be accepted at its base and no accepted post to be false; counts the expected posts in
+// `checked`.
+void expectPostsFoundAndNoneFalse(const FieldModel &field, const std::vector<TruthFrame> &frames,
+                                  std::initializer_list<std::size_t> indices, int &checked)
 {
-    auto field = FieldModel::preset("spl2012");
-    ASSERT_TRUE(field.ok()) << field.message();
     auto classes = ColourClasses::standard();
     ASSERT_TRUE(classes.ok());
     auto profiles = LandmarkProfiles::standard();
     ASSERT_TRUE(profiles.ok()) << profiles.message();
-    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 901, 1, 9);
-    for (TruthFrame &f : renderLandmarkSet(*field, 903, 1, 9))
-        frames.push_back(std::move(f));
     std::vector<SeedFrame> seed;
     for (const TruthFrame &f : frames)
         seed.push_back({f.yuyv, f.nominal_view});
@@ -882,14 +902,13 @@ TEST(LandmarksRendered, GoalPostsUnderDimmerAndBrighterLightAreFound)
     LutUndoStack stack;
     for (int click = 0; click < 5; ++click)
         clickGoal(*lut, stack, frames, 16.0, kClickLight);
-    int checked = 0;
     cv::Mat cls;
-    for (const std::size_t i : {std::size_t(7), std::size_t(9 + 3)}) {
+    for (const std::size_t i : indices) {
         const TruthFrame &f = frames[i];
         ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
         auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
         ASSERT_TRUE(found.ok()) << found.message();
-        const std::vector<TruthPost> tp = truthPosts(*field, f);
+        const std::vector<TruthPost> tp = truthPosts(field, f);
         const auto ap = found->accepted(LandmarkKind::GoalPost);
         for (const TruthPost &t : tp) {
             if (!t.expected)
@@ -902,6 +921,42 @@ TEST(LandmarksRendered, GoalPostsUnderDimmerAndBrighterLightAreFound)
             EXPECT_TRUE(std::any_of(tp.begin(), tp.end(), [&](const TruthPost &t) { return postMatches(*c, t); }))
                 << f.name << ": false post at " << c->pixel.transpose();
     }
+}
+
+} // namespace
+
+// Goal posts whose colour the set's typical brightness leaves far behind (misses of the recall
+// test on robots 901-905 with clicks that covered only a ball around the clicked colour): a near
+// post at gain ~0.75 whose lit side alone was goal (robot 901 frame 7) and a post at gain ~1.2
+// with its red and green saturated (903 frame 3). With the clicks' light range each post is
+// accepted at its base and no accepted post is false (without it, on these 18 frames, the bright
+// post is missed).
+TEST(LandmarksRendered, GoalPostsUnderDimmerAndBrighterLightAreFound)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 901, 1, 9);
+    for (TruthFrame &f : renderLandmarkSet(*field, 903, 1, 9))
+        frames.push_back(std::move(f));
+    int checked = 0;
+    expectPostsFoundAndNoneFalse(*field, frames, {7, 9 + 3}, checked);
+    EXPECT_GE(checked, 2);
+}
+
+// Posts at the frame's side whose upper part leaves the frame through the side, not the top
+// (misses of the recall test on robots 803 and 1404, rejected by top_above_horizon_px -205 and
+// -80: the wedge's upper end at the side was taken for the post's top): the top is cut, and
+// aspect and top_above_horizon_px are not checked on it. Each is accepted at its base, nothing
+// false.
+TEST(LandmarksRendered, PostsLeavingTheFrameThroughItsSideAreFound)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    std::vector<TruthFrame> frames = renderLandmarkSet(*field, 803, 1, 3);
+    for (TruthFrame &f : renderLandmarkSet(*field, 1404, 1, 3))
+        frames.push_back(std::move(f));
+    int checked = 0;
+    expectPostsFoundAndNoneFalse(*field, frames, {2, 3 + 2}, checked);
     EXPECT_GE(checked, 2);
 }
 
