@@ -25,6 +25,10 @@ constexpr double kBinHalfWidthMm = 250.0;
 constexpr double kBearingToleranceRad = 1.0 * 3.14159265358979323846 / 180.0;
 constexpr double kMaxTruthShiftFraction = 0.02;
 const double kMinIncidenceRad = std::atan(kBearingToleranceRad / kMaxTruthShiftFraction);
+// Paint of another element this close to a line's own paint along the ray images as one band
+// with it (a few pixels of carpet between them are lost to blur at 0.5-3 m).
+constexpr double kMergeGapMinMm = 100.0;
+constexpr double kMergeGapFraction = 0.05;
 
 CameraModel lensFor(const RobotConfig &config, CameraId camera, const FrameInfo &frame)
 {
@@ -148,6 +152,21 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                     grazing_nearby = grazing_nearby ||
                                      (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
                                                          std::max(150.0, 0.15 * best->distance_mm));
+            // Other paint touching or close to the line's own (a circle's paint next to a line
+            // crossing it, where the ray passes just outside the circle's centre line; a line's
+            // end cap; a mark): the detector sees one band.
+            if (best && !grazing_nearby) {
+                const double margin = std::max(kMergeGapMinMm, kMergeGapFraction * best->distance_mm);
+                const auto spans = field.paintAlongBearing(from, 0.0, best->distance_mm + 1000.0);
+                const PaintSpan *own = nullptr;
+                for (const PaintSpan &p : spans)
+                    if (p.element == best->element && p.from_mm <= best->distance_mm && best->distance_mm <= p.to_mm)
+                        own = &p;
+                if (own)
+                    for (const PaintSpan &p : spans)
+                        grazing_nearby = grazing_nearby ||
+                                         (&p != own && p.from_mm < own->to_mm + margin && own->from_mm < p.to_mm + margin);
+            }
             if (grazing_nearby) {
                 ++slot.unmatched;
                 continue;

@@ -479,6 +479,77 @@ std::vector<LineCrossing> FieldModel::crossingsAlongBearing(const Placement &pla
     return crossings;
 }
 
+std::vector<PaintSpan> FieldModel::paintAlongBearing(const Placement &placement, double bearing_rad,
+                                                     double max_distance_mm) const
+{
+    std::vector<PaintSpan> spans;
+    const Eigen::Vector2d o(placement.x_mm, placement.y_mm);
+    const double angle = placement.heading_rad + bearing_rad;
+    const Eigen::Vector2d d(std::cos(angle), std::sin(angle));
+    const double hw = 0.5 * m_line_width_mm;
+    auto keep = [&](const std::string &name, double from, double to) {
+        from = std::max(from, 0.0);
+        to = std::min(to, max_distance_mm);
+        if (from <= to)
+            spans.push_back({name, from, to});
+    };
+    // A painted strip from a to b, square caps: a box of half extents |b - a| / 2 + hw and hw
+    // (slab method in the box's frame).
+    auto strip = [&](const std::string &name, const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+        const Eigen::Vector2d e = b - a;
+        const double len = e.norm();
+        if (!(len > 0.0))
+            return;
+        const Eigen::Vector2d u = e / len, v(-u.y(), u.x());
+        const Eigen::Vector2d f = o - 0.5 * (a + b);
+        const double origin[2] = {f.dot(u), f.dot(v)};
+        const double dir[2] = {d.dot(u), d.dot(v)};
+        const double half[2] = {0.5 * len + hw, hw};
+        double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 2; ++k) {
+            if (std::abs(dir[k]) < 1e-12) {
+                if (std::abs(origin[k]) > half[k])
+                    return;
+                continue;
+            }
+            double t1 = (-half[k] - origin[k]) / dir[k], t2 = (half[k] - origin[k]) / dir[k];
+            if (t1 > t2)
+                std::swap(t1, t2);
+            lo = std::max(lo, t1);
+            hi = std::min(hi, t2);
+        }
+        if (lo <= hi)
+            keep(name, lo, hi);
+    };
+    for (const FieldLine &line : m_lines)
+        strip(line.name, line.a, line.b);
+    for (const FieldMark &m : m_marks) {
+        const double h = std::max(0.0, 0.5 * m.size_mm - hw); // as the renderer paints the cross
+        strip(m.name, m.centre - Eigen::Vector2d(h, 0), m.centre + Eigen::Vector2d(h, 0));
+        strip(m.name, m.centre - Eigen::Vector2d(0, h), m.centre + Eigen::Vector2d(0, h));
+    }
+    for (const FieldCircle &circle : m_circles) {
+        // The ring between radius - hw and radius + hw: the outer disc's chord less the inner's.
+        const Eigen::Vector2d f = o - circle.centre;
+        const double b = f.dot(d);
+        const double outer = b * b - (f.squaredNorm() - (circle.radius_mm + hw) * (circle.radius_mm + hw));
+        if (outer < 0.0)
+            continue;
+        const double so = std::sqrt(outer);
+        const double inner = b * b - (f.squaredNorm() - (circle.radius_mm - hw) * (circle.radius_mm - hw));
+        if (inner <= 0.0) {
+            keep(circle.name, -b - so, -b + so);
+        } else {
+            const double si = std::sqrt(inner);
+            keep(circle.name, -b - so, -b - si);
+            keep(circle.name, -b + si, -b + so);
+        }
+    }
+    std::sort(spans.begin(), spans.end(),
+              [](const PaintSpan &x, const PaintSpan &y) { return x.from_mm < y.from_mm; });
+    return spans;
+}
+
 VisibleElements FieldModel::visibleFrom(const CameraView &view, const Placement &placement) const
 {
     VisibleElements visible;

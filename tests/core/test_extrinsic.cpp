@@ -361,6 +361,23 @@ TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnASecondRobot)
     EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
 }
 
+TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnAThirdRobot)
+{
+    // Robot 13's validation station looks at the X where the centre line meets the circle with
+    // the ray passing just outside the circle's centre line: the circle's paint and the line's
+    // image as one band (7.7 % off before the evaluation compared paint, not centre lines).
+    Scenario &s = scenario(13);
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto set = ImageSet::read((s.dir / "validation").string());
+    ASSERT_TRUE(set.ok()) << set.message();
+    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
+    ASSERT_TRUE(ev.ok()) << ev.message();
+    EXPECT_GT(ev->samples.size(), 100u);
+    EXPECT_LE(ev->adjusted_mean_pct, 2.0);
+    EXPECT_LE(ev->adjusted_max_pct, 5.0);
+    EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
+}
+
 // A sample's truth is the distance along the camera's bearing to its line, and the bearing is
 // known to about a degree (tape, head yaw offset, mount yaw). Samples whose truth a degree of
 // bearing moves by more than 2 % are left out: lines met at a shallow angle, such as the centre
@@ -535,8 +552,14 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
     const FieldModel field = spl2012();
     std::printf("| seed | degree bottom / top | bottom profile max err deg (at reading deg) | top | height offset err mm | "
                 "placement err mm | offset err deg | adjusted mean / max %% |\n");
+    std::optional<Placement> station; // HM_STUDY_STATION="x,y,heading_deg": sweep from there
+    if (const char *env = std::getenv("HM_STUDY_STATION")) {
+        double x = 0, y = 0, h = 0;
+        ASSERT_EQ(std::sscanf(env, "%lf,%lf,%lf", &x, &y, &h), 3) << env;
+        station = Placement{x, y, degToRad(h)};
+    }
     for (std::uint64_t seed : seeds) {
-        const SimTruth t = SimTruth::random(seed, field);
+        const SimTruth t = station ? SimTruth::random(seed, field).putDownAt(*station) : SimTruth::random(seed, field);
         const fs::path dir = root / std::to_string(seed);
         SimulateOptions o;
         o.seed = seed;

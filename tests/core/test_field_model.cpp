@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <Eigen/Geometry>
 
 #include <cstdlib>
@@ -296,6 +298,48 @@ TEST(FieldModel, CrossingsFromPenaltyMark)
     ASSERT_EQ(back.size(), 2u);
     EXPECT_EQ(back[0].element, "own-penalty-front");
     EXPECT_NEAR(back[0].distance_mm, 1200.0, 1e-9);
+}
+
+TEST(FieldModel, PaintAlongARayIncludesWhatTheCentreLinesMiss)
+{
+    const FieldModel &f = spl2012(); // circle radius 600, lines 50 wide, marks 100
+    auto spanOf = [](const std::vector<hm::PaintSpan> &spans, const std::string &element, double near_mm) {
+        for (const hm::PaintSpan &p : spans)
+            if (p.element == element && p.from_mm - 1.0 <= near_mm && near_mm <= p.to_mm + 1.0)
+                return std::optional<hm::PaintSpan>(p);
+        return std::optional<hm::PaintSpan>();
+    };
+    // From the own penalty mark straight ahead: the mark under the feet, the circle's two
+    // crossings and the centre line, each the paint's full width.
+    const auto ahead = f.paintAlongBearing({-1200.0, 0.0, 0.0}, 0.0, 2000.0);
+    auto mark = spanOf(ahead, "own-penalty-mark", 0.0);
+    ASSERT_TRUE(mark);
+    EXPECT_NEAR(mark->to_mm, 50.0, 1e-9);
+    auto near_arc = spanOf(ahead, "centre-circle", 600.0);
+    ASSERT_TRUE(near_arc);
+    EXPECT_NEAR(near_arc->from_mm, 575.0, 1e-9);
+    EXPECT_NEAR(near_arc->to_mm, 625.0, 1e-9);
+    auto line = spanOf(ahead, "centre-line", 1200.0);
+    ASSERT_TRUE(line);
+    EXPECT_NEAR(line->from_mm, 1175.0, 1e-9);
+    EXPECT_NEAR(line->to_mm, 1225.0, 1e-9);
+    ASSERT_TRUE(spanOf(ahead, "centre-circle", 1800.0));
+
+    // 610 mm to the side the ray passes outside the circle's centre line, so there is no
+    // crossing, but it runs 272 mm over the circle's paint where the centre line crosses.
+    const hm::Placement beside{-1200.0, 610.0, 0.0};
+    for (const auto &c : f.crossingsAlongBearing(beside, 0.0, 2000.0))
+        EXPECT_NE(c.element, "centre-circle");
+    const auto touched = f.paintAlongBearing(beside, 0.0, 2000.0);
+    auto ring = spanOf(touched, "centre-circle", 1200.0);
+    ASSERT_TRUE(ring);
+    const double half = std::sqrt(625.0 * 625.0 - 610.0 * 610.0);
+    EXPECT_NEAR(ring->from_mm, 1200.0 - half, 1e-9);
+    EXPECT_NEAR(ring->to_mm, 1200.0 + half, 1e-9);
+    EXPECT_TRUE(spanOf(touched, "centre-line", 1200.0));
+    // Sorted nearest first.
+    for (std::size_t i = 1; i < touched.size(); ++i)
+        EXPECT_LE(touched[i - 1].from_mm, touched[i].from_mm);
 }
 
 TEST(FieldModel, CrossingsObliqueAndAlongALine)

@@ -61,6 +61,14 @@ struct LineCrossing {
     double incidence_rad = 0.0; ///< angle between the ray and the line (pi/2 = perpendicular)
 };
 
+/// A stretch of a ground ray that runs over an element's paint (its full width, the square caps
+/// of a line included).
+struct PaintSpan {
+    std::string element;   ///< line, circle or mark name
+    double from_mm = 0.0;  ///< along the ray, from its origin
+    double to_mm = 0.0;
+};
+
 /// What a camera sees of the field: the line segments (clipped to the part projecting inside the
 /// image) and junctions inside the image, with their pixels.
 struct VisibleElements {
@@ -107,6 +115,11 @@ public:
     /// line and circle, nearest first, out to max_distance_mm.
     std::vector<LineCrossing> crossingsAlongBearing(const Placement &placement, double bearing_rad,
                                                     double max_distance_mm = 20000.0) const;
+    /// Stretches of the same ray over paint, nearest first: where a circle's paint is touched
+    /// without its centre line being crossed, or a line's end cap, crossingsAlongBearing has
+    /// nothing, but the camera sees paint.
+    std::vector<PaintSpan> paintAlongBearing(const Placement &placement, double bearing_rad,
+                                             double max_distance_mm = 20000.0) const;
     /// Lines, junctions and goals a posed camera sees from a placement.
     VisibleElements visibleFrom(const CameraView &view, const Placement &placement) const;
 
