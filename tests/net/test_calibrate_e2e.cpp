@@ -12,8 +12,10 @@
 //
 // Tolerances and why: lens fits from rendered sweeps reach 0.04-0.3 px distortion-field RMS
 // (docs/intrinsic.md; the target is 0.3 px), the test allows 0.3 px. The pinhole came out
-// 0.3-2.8 px off the truth here (fy the worst: the sweep's vertical extent trades it against the
-// servo's pitch error), so the test allows 1 % on fx, fy and 3 px on u0, v0. With the lens
+// 0.2-5 px off the truth here over runs (fy the worst: the sweep's vertical extent trades it against
+// the servo's pitch error), so the test allows 1 % on fx, fy and 3 px on u0, v0; the reported
+// standard errors follow (fy 5 px off at 4.0 px reported; at most 2.1 of them in three runs), and the
+// test asks for each within 4 of them. With the lens
 // known the core tests reach 1-9 mm placement and 0.05-0.08° offset (docs/extrinsic.md) from a 1°
 // sweep; this test sweeps at 2° (half the frames, to stay within its time budget) and takes real
 // protocol frames with the simulator's encoder noise, so it allows placement 40 mm, offset pitch
@@ -170,10 +172,16 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
         EXPECT_LT(std::abs(in.fy - tr.fy), 0.01 * tr.fy) << toString(c);
         EXPECT_LT(std::abs(in.u0 - tr.u0), 3.0) << toString(c);
         EXPECT_LT(std::abs(in.v0 - tr.v0), 3.0) << toString(c);
-        std::printf("[ measured ] %s lens: distortion field %.3f px RMS, fx %+.2f fy %+.2f u0 %+.2f "
-                    "v0 %+.2f px off the truth\n",
-                    toString(c).c_str(), e.rms_px, in.fx - tr.fx, in.fy - tr.fy, in.u0 - tr.u0,
-                    in.v0 - tr.v0);
+        const auto &sd = lens->intrinsics_std;
+        const double off[4] = {in.fx - tr.fx, in.fy - tr.fy, in.u0 - tr.u0, in.v0 - tr.v0};
+        for (int k = 0; k < 4; ++k)
+            EXPECT_LT(std::abs(off[k]), 4.0 * sd[std::size_t(k)])
+                << toString(c) << " camera, " << (k == 0 ? "fx" : k == 1 ? "fy" : k == 2 ? "u0" : "v0")
+                << ": the reported standard error is not honest";
+        std::printf("[ measured ] %s lens: distortion field %.3f px RMS, fx %+.2f +- %.2f, fy %+.2f +- %.2f, "
+                    "u0 %+.2f +- %.2f, v0 %+.2f +- %.2f px off the truth\n",
+                    toString(c).c_str(), e.rms_px, in.fx - tr.fx, sd[0], in.fy - tr.fy, sd[1], in.u0 - tr.u0, sd[2],
+                    in.v0 - tr.v0, sd[3]);
     }
     const double offset_err_deg = radToDeg(fitted->offset->pitch_rad - t.offsetPitchRad());
     EXPECT_LT(std::abs(offset_err_deg), 0.15) << "offset pitch " << radToDeg(fitted->offset->pitch_rad)
