@@ -50,6 +50,7 @@
   <landmark name="l-corner" kind="l-corner" classes="line">
     <limit quantity="angle_deg" min="10" max="170"/>
     <limit quantity="arm_px" min="12"/>
+    <limit quantity="arm_bend_px" max="4.5"/>
     <limit quantity="room_px" min="40"/>
     <limit quantity="field_around" min="0.8"/>
     <limit quantity="behind_field" min="0.4"/>

@@ -64,6 +64,11 @@ const std::vector<LandmarkQuantity> kFieldBorder = {
 const std::vector<LandmarkQuantity> kLCorner = {
     {"angle_deg", "deg", false, "angle between the two arms in the image"},
     {"arm_px", "px", false, "length of the shorter traced arm"},
+    {"arm_bend_px", "px", false,
+     "how far an arm's traced centre line bends within 40 px of the junction: the largest "
+     "distance of its points there from the chord through the first and last of them, the "
+     "larger of the two arms (paint lines are straight that near a corner; an arc of the "
+     "centre circle is not)"},
     {"room_px", "px", false,
      "frame left behind the junction against either arm (where a T's through line would go on)"},
     {"field_around", "", false, "share of field among the non-paint pixels around the corner"},

@@ -642,6 +642,27 @@ void findLCorners(Landmarks &found, const LandmarkProfile &profile, const cv::Ma
             width_px = std::max(width_px, paintWidthNearJunction(classes, paint, j.arms[a], o));
         }
         m.set("arm_px", arm_px);
+        // Near the junction the arms of a corner are straight (the lens bends a line by well
+        // under a pixel over 40 px); where a line meets the centre circle, or at the tight end
+        // of the circle's ellipse far away, an arm runs along the arc.
+        double bend = -1.0;
+        for (const JunctionArm &arm : j.arms) {
+            std::size_t n = 0;
+            while (n < arm.points_px.size() && (arm.points_px[n] - arm.points_px.front()).norm() <= o.arm_bend_reach_px)
+                ++n;
+            if (n < 3)
+                continue;
+            const Eigen::Vector2d a = arm.points_px.front(), chord = arm.points_px[n - 1] - a;
+            if (chord.norm() <= 0.0)
+                continue;
+            const Eigen::Vector2d across(-chord.y() / chord.norm(), chord.x() / chord.norm());
+            for (std::size_t i = 0; i < n; ++i)
+                bend = std::max(bend, std::abs(across.dot(arm.points_px[i] - a)));
+        }
+        if (bend >= 0.0)
+            m.set("arm_bend_px", bend);
+        else
+            m.miss("arm_bend_px", "arms traced too short");
         // A T whose through line leaves the frame right behind the junction looks like an L:
         // the frame must leave room where the missing arm would be.
         double room = 1e18;

@@ -881,6 +881,20 @@ TEST(LandmarksRendered, AcuteGoalAreaCornersSeenFromTheSideAreFound)
     EXPECT_GE(checked, 3);
 }
 
+// Where the halfway line meets the centre circle, and at the tight end of the circle's ellipse
+// seen from afar, one arm of a junction runs along the arc (false Ls of the recall test on robots
+// 1401-1405, robot 1404 frame 3): the arc bends 5.6 and 8.5 px from its chord within 40 px of
+// the junction, a corner's straight arms at most 3.3 px on the ten rendered sets. arm_bend_px
+// rejects them; nothing false is accepted and every expected L is found.
+TEST(LandmarksRendered, JunctionsOnTheCentreCircleAreNoLCorners)
+{
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok()) << field.message();
+    const std::vector<TruthFrame> frames = renderLandmarkSet(*field, 1404, 1, 4);
+    int checked = 0;
+    expectLCornersFoundAndNoneFalse(*field, frames, {3}, checked);
+}
+
 namespace {
 
 // Seeds a table from `frames`, clicks the goal colour five times as the recall test does,
