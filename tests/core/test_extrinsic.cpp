@@ -535,7 +535,8 @@ TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)
 // HM_STUDY_SEEDS="1 2 3" picks the robots; HM_STUDY_DIR keeps the rendered sets for a re-run;
 // HM_TEST_DRAW=100 takes another noise draw (here and in every scenario of this file);
 // HM_STUDY_PROFILE=1 prints each camera's profile error and its points per 2 degrees of reading,
-// HM_STUDY_CANDIDATES=1 the held-out errors of every degree and form.
+// HM_STUDY_CANDIDATES=1 the held-out errors of every degree and form; HM_STUDY_STATION="x,y,deg"
+// puts every robot down at another station for all its sets.
 TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
 {
     std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 6, 7, 8, 9};
