@@ -4,6 +4,7 @@
 
 #include "hm/core/line_scan.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/units.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +23,7 @@ constexpr double kBinHalfWidthMm = 250.0;
 // percent, and the sample is left out like a grazing one: i below atan(d / 0.02), 41 degrees for
 // d = 1 degree. (At 25-35 degrees the centre circle's crossings of random robots came out 1-5 %
 // off on average with profiles within 0.1 degrees, against 0.5-0.8 % above 60 degrees.)
-constexpr double kBearingToleranceRad = 1.0 * 3.14159265358979323846 / 180.0;
+constexpr double kBearingToleranceRad = degToRad(1.0);
 constexpr double kMaxTruthShiftFraction = 0.02;
 const double kMinIncidenceRad = std::atan(kBearingToleranceRad / kMaxTruthShiftFraction);
 // Paint of another element this close to a line's own paint along the ray images as one band
@@ -133,12 +134,12 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             // Lines met at a grazing angle have no well-defined distance along the ray, and a
             // crossing far from the estimate is not the line this pixel shows.
             const LineCrossing *best = nullptr;
-            bool grazing_nearby = false;
+            bool ambiguous = false;
             const auto crossings = field.crossingsAlongBearing(from, 0.0, 8000.0);
             for (const LineCrossing &lc : crossings) {
                 if (lc.incidence_rad < kMinIncidenceRad) {
                     // Paint the ray runs along: near the estimate it makes the sample ambiguous.
-                    grazing_nearby = grazing_nearby ||
+                    ambiguous = ambiguous ||
                                      std::abs(lc.distance_mm - est) < std::max(150.0, 0.15 * est);
                     continue;
                 }
@@ -149,25 +150,26 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             // one merged band whose midpoint is neither: ambiguous.
             if (best)
                 for (const LineCrossing &lc : crossings)
-                    grazing_nearby = grazing_nearby ||
+                    ambiguous = ambiguous ||
                                      (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
                                                          std::max(150.0, 0.15 * best->distance_mm));
             // Other paint touching or close to the line's own (a circle's paint next to a line
             // crossing it, where the ray passes just outside the circle's centre line; a line's
             // end cap; a mark): the detector sees one band.
-            if (best && !grazing_nearby) {
+            if (best && !ambiguous) {
                 const double margin = std::max(kMergeGapMinMm, kMergeGapFraction * best->distance_mm);
                 const auto spans = field.paintAlongBearing(from, 0.0, best->distance_mm + 1000.0);
                 const PaintSpan *own = nullptr;
                 for (const PaintSpan &p : spans)
                     if (p.element == best->element && p.from_mm <= best->distance_mm && best->distance_mm <= p.to_mm)
                         own = &p;
+                ambiguous = !own; // the crossing lies in its own paint; if not, trust nothing
                 if (own)
                     for (const PaintSpan &p : spans)
-                        grazing_nearby = grazing_nearby ||
+                        ambiguous = ambiguous ||
                                          (&p != own && p.from_mm < own->to_mm + margin && own->from_mm < p.to_mm + margin);
             }
-            if (grazing_nearby) {
+            if (ambiguous) {
                 ++slot.unmatched;
                 continue;
             }

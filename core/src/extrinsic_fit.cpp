@@ -37,7 +37,9 @@ constexpr double kMaxOutlierFraction = 0.25;
 // the line is cut by the image border, too far it is a pixel wide and its distance is ill-posed.
 constexpr double kMinCrossingMm = 250.0;
 constexpr double kMaxCrossingMm = 6000.0;
-// Lines met at a grazing angle have an ill-defined crossing distance along the ray.
+// Lines met at a grazing angle have an ill-defined crossing distance along the ray. (The
+// evaluation leaves out lines below 41 degrees because its truth depends on a bearing known to a
+// degree only; the fit estimates the heading with the yaw errors in it, so it keeps them.)
 constexpr double kMinIncidenceRad = degToRad(25.0);
 // The largest servo pitch error the search expects (DESIGN: up to 5 degrees), with margin.
 constexpr double kMaxBiasRad = degToRad(8.0);

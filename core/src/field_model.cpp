@@ -498,9 +498,9 @@ std::vector<PaintSpan> FieldModel::paintAlongBearing(const Placement &placement,
     auto strip = [&](const std::string &name, const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
         const Eigen::Vector2d e = b - a;
         const double len = e.norm();
-        if (!(len > 0.0))
-            return;
-        const Eigen::Vector2d u = e / len, v(-u.y(), u.x());
+        // A zero-length strip is still a square of paint a line width across (a small mark).
+        const Eigen::Vector2d u = len > 0.0 ? Eigen::Vector2d(e / len) : Eigen::Vector2d(1.0, 0.0);
+        const Eigen::Vector2d v(-u.y(), u.x());
         const Eigen::Vector2d f = o - 0.5 * (a + b);
         const double origin[2] = {f.dot(u), f.dot(v)};
         const double dir[2] = {d.dot(u), d.dot(v)};
@@ -537,7 +537,7 @@ std::vector<PaintSpan> FieldModel::paintAlongBearing(const Placement &placement,
             continue;
         const double so = std::sqrt(outer);
         const double inner = b * b - (f.squaredNorm() - (circle.radius_mm - hw) * (circle.radius_mm - hw));
-        if (inner <= 0.0) {
+        if (inner <= 0.0 || circle.radius_mm <= hw) { // no hole: the ray misses it, or the ring is a disc
             keep(circle.name, -b - so, -b + so);
         } else {
             const double si = std::sqrt(inner);

@@ -59,7 +59,11 @@ void forCellsNearUnderLight(const ColourLut &lut, const Yuv &c, double radius_le
                             const LightRange &light, F &&f)
 {
     forCellsNear(lut, c, radius_levels, f);
-    const double lo = std::min(light.min_gain, light.max_gain), hi = std::max(light.min_gain, light.max_gain);
+    // Beyond a gain of 16 every colour but black is clipped white: a larger (or infinite) gain
+    // adds nothing but samples.
+    constexpr double kMaxGain = 16.0;
+    const double lo = std::min(light.min_gain, light.max_gain);
+    const double hi = std::min(std::max(light.min_gain, light.max_gain), kMaxGain);
     if (!(hi > lo) || !(lo >= 0.0))
         return;
     // Y, U and V change by at most 255 levels per unit of gain for a colour in range.

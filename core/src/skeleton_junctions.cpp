@@ -499,7 +499,7 @@ std::optional<DetectedJunction> borderJunction(const cv::Mat &mask, const std::v
             tan[std::size_t(k)] = -tan[std::size_t(k)];
     }
     const double sin_angle = std::abs(tan[0].x() * tan[1].y() - tan[0].y() * tan[1].x());
-    if (sin_angle < std::sin(options.min_angle_rad))
+    if (sin_angle < std::max(std::sin(options.min_angle_rad), 1e-3)) // parallel: no crossing
         return std::nullopt;
     // Each element beyond the crossing, from where the other's paint is clear: paint up to the
     // border (it goes on, cut by the border), carpet (it ends at the other), or neither.
