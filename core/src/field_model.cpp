@@ -34,6 +34,21 @@ constexpr double kVisibilityStep_mm = 20.0;
 // Bisection steps refining each clipped end: 20 mm / 2^10 is well below a millimetre.
 constexpr int kClipBisections = 10;
 
+// Where the ray o + t d (d a unit vector) meets a circle: t at entry and exit, false if it misses.
+bool rayCircle(const Eigen::Vector2d &o, const Eigen::Vector2d &d, const Eigen::Vector2d &centre,
+               double radius, double &t_in, double &t_out)
+{
+    const Eigen::Vector2d f = o - centre;
+    const double b = f.dot(d);
+    const double disc = b * b - (f.squaredNorm() - radius * radius);
+    if (disc < 0.0)
+        return false;
+    const double sq = std::sqrt(disc);
+    t_in = -b - sq;
+    t_out = -b + sq;
+    return true;
+}
+
 double cross2(const Eigen::Vector2d &a, const Eigen::Vector2d &b)
 {
     return a.x() * b.y() - a.y() * b.x();
@@ -454,14 +469,10 @@ std::vector<LineCrossing> FieldModel::crossingsAlongBearing(const Placement &pla
     }
 
     for (const FieldCircle &circle : m_circles) {
-        const Eigen::Vector2d f = o - circle.centre;
-        const double b = f.dot(d);
-        const double disc = b * b - (f.squaredNorm() - circle.radius_mm * circle.radius_mm);
-        if (disc < 0.0)
+        double roots[2];
+        if (!rayCircle(o, d, circle.centre, circle.radius_mm, roots[0], roots[1]))
             continue;
-        const double sq = std::sqrt(disc);
-        const double roots[2] = {-b - sq, -b + sq};
-        for (int i = 0; i < (sq > 0.0 ? 2 : 1); ++i) {
+        for (int i = 0; i < (roots[1] > roots[0] ? 2 : 1); ++i) {
             const double t = roots[i];
             if (t < 0.0 || t > max_distance_mm)
                 continue;
@@ -477,6 +488,20 @@ std::vector<LineCrossing> FieldModel::crossingsAlongBearing(const Placement &pla
                   return x.distance_mm < y.distance_mm;
               });
     return crossings;
+}
+
+std::vector<PaintStrip> FieldModel::paintStrips() const
+{
+    std::vector<PaintStrip> strips;
+    for (const FieldLine &line : m_lines)
+        strips.push_back({line.name, line.a, line.b});
+    const double hw = 0.5 * m_line_width_mm;
+    for (const FieldMark &m : m_marks) {
+        const double h = std::max(0.0, 0.5 * m.size_mm - hw);
+        strips.push_back({m.name, m.centre - Eigen::Vector2d(h, 0), m.centre + Eigen::Vector2d(h, 0)});
+        strips.push_back({m.name, m.centre - Eigen::Vector2d(0, h), m.centre + Eigen::Vector2d(0, h)});
+    }
+    return strips;
 }
 
 std::vector<PaintSpan> FieldModel::paintAlongBearing(const Placement &placement, double bearing_rad,
@@ -521,28 +546,19 @@ std::vector<PaintSpan> FieldModel::paintAlongBearing(const Placement &placement,
         if (lo <= hi)
             keep(name, lo, hi);
     };
-    for (const FieldLine &line : m_lines)
-        strip(line.name, line.a, line.b);
-    for (const FieldMark &m : m_marks) {
-        const double h = std::max(0.0, 0.5 * m.size_mm - hw); // as the renderer paints the cross
-        strip(m.name, m.centre - Eigen::Vector2d(h, 0), m.centre + Eigen::Vector2d(h, 0));
-        strip(m.name, m.centre - Eigen::Vector2d(0, h), m.centre + Eigen::Vector2d(0, h));
-    }
+    for (const PaintStrip &p : paintStrips())
+        strip(p.element, p.a, p.b);
     for (const FieldCircle &circle : m_circles) {
         // The ring between radius - hw and radius + hw: the outer disc's chord less the inner's.
-        const Eigen::Vector2d f = o - circle.centre;
-        const double b = f.dot(d);
-        const double outer = b * b - (f.squaredNorm() - (circle.radius_mm + hw) * (circle.radius_mm + hw));
-        if (outer < 0.0)
+        double o_in, o_out, i_in, i_out;
+        if (!rayCircle(o, d, circle.centre, circle.radius_mm + hw, o_in, o_out))
             continue;
-        const double so = std::sqrt(outer);
-        const double inner = b * b - (f.squaredNorm() - (circle.radius_mm - hw) * (circle.radius_mm - hw));
-        if (inner <= 0.0 || circle.radius_mm <= hw) { // no hole: the ray misses it, or the ring is a disc
-            keep(circle.name, -b - so, -b + so);
+        if (circle.radius_mm <= hw || !rayCircle(o, d, circle.centre, circle.radius_mm - hw, i_in, i_out) ||
+            !(i_out > i_in)) { // no hole on the ray: it misses the hole, or the ring is a disc
+            keep(circle.name, o_in, o_out);
         } else {
-            const double si = std::sqrt(inner);
-            keep(circle.name, -b - so, -b - si);
-            keep(circle.name, -b + si, -b + so);
+            keep(circle.name, o_in, i_in);
+            keep(circle.name, i_out, o_out);
         }
     }
     std::sort(spans.begin(), spans.end(),

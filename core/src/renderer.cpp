@@ -189,14 +189,8 @@ Paint paintOf(const FieldModel &field)
 {
     Paint p;
     p.half_width = 0.5 * field.lineWidthMm();
-    for (const FieldLine &l : field.lines())
-        p.strips.push_back(makeStrip(l.a, l.b));
-    for (const FieldMark &m : field.marks()) {
-        // Two bars whose square caps make the cross exactly size_mm long.
-        const double h = std::max(0.0, 0.5 * m.size_mm - p.half_width);
-        p.strips.push_back(makeStrip(m.centre - Eigen::Vector2d(h, 0), m.centre + Eigen::Vector2d(h, 0)));
-        p.strips.push_back(makeStrip(m.centre - Eigen::Vector2d(0, h), m.centre + Eigen::Vector2d(0, h)));
-    }
+    for (const PaintStrip &s : field.paintStrips()) // lines, and two bars per mark
+        p.strips.push_back(makeStrip(s.a, s.b));
     for (const FieldCircle &c : field.circles())
         p.rings.push_back({c.centre, c.radius_mm});
     return p;

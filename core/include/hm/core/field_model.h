@@ -61,6 +61,14 @@ struct LineCrossing {
     double incidence_rad = 0.0; ///< angle between the ray and the line (pi/2 = perpendicular)
 };
 
+/// A painted strip: a line, or one bar of a mark's cross, from a to b along its centre line. The
+/// paint is a line width across and runs half a width past each end (square caps).
+struct PaintStrip {
+    std::string element;
+    Eigen::Vector2d a = Eigen::Vector2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+};
+
 /// A stretch of a ground ray that runs over an element's paint (its full width, the square caps
 /// of a line included).
 struct PaintSpan {
@@ -115,6 +123,9 @@ public:
     /// line and circle, nearest first, out to max_distance_mm.
     std::vector<LineCrossing> crossingsAlongBearing(const Placement &placement, double bearing_rad,
                                                     double max_distance_mm = 20000.0) const;
+    /// Every straight piece of paint: the lines, then two bars per mark whose caps make the cross
+    /// size_mm long (as the renderer paints them).
+    std::vector<PaintStrip> paintStrips() const;
     /// Stretches of the same ray over paint, nearest first: where a circle's paint is touched
     /// without its centre line being crossed, or a line's end cap, crossingsAlongBearing has
     /// nothing, but the camera sees paint.
