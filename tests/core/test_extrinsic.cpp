@@ -346,36 +346,27 @@ TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnHeldOutFrames)
     }
 }
 
-TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnASecondRobot)
+// Further random robots, lens known: the bounds on held-out frames and the offset.
+// Robot 11 has a larger servo error (raw mean about 11 %). Robot 13's validation station looks at
+// the X where the centre line meets the circle with the ray passing just outside the circle's
+// centre line: the circle's paint and the line's image as one band (7.7 % off before the
+// evaluation compared paint, not only centre-line crossings).
+TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnFurtherRobots)
 {
-    // Another random robot (larger servo error: raw mean about 11 %), lens known.
-    Scenario &s = scenario(11);
-    ASSERT_TRUE(s.calibration.has_value()) << s.error;
-    auto set = ImageSet::read((s.dir / "validation").string());
-    ASSERT_TRUE(set.ok()) << set.message();
-    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
-    ASSERT_TRUE(ev.ok()) << ev.message();
-    EXPECT_LE(ev->adjusted_mean_pct, 2.0);
-    EXPECT_LE(ev->adjusted_max_pct, 5.0);
-    EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
-    EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
-}
-
-TEST(DistanceEvaluation, AdjustedDistancesMeetTheTargetOnAThirdRobot)
-{
-    // Robot 13's validation station looks at the X where the centre line meets the circle with
-    // the ray passing just outside the circle's centre line: the circle's paint and the line's
-    // image as one band (7.7 % off before the evaluation compared paint, not centre lines).
-    Scenario &s = scenario(13);
-    ASSERT_TRUE(s.calibration.has_value()) << s.error;
-    auto set = ImageSet::read((s.dir / "validation").string());
-    ASSERT_TRUE(set.ok()) << set.message();
-    auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
-    ASSERT_TRUE(ev.ok()) << ev.message();
-    EXPECT_GT(ev->samples.size(), 100u);
-    EXPECT_LE(ev->adjusted_mean_pct, 2.0);
-    EXPECT_LE(ev->adjusted_max_pct, 5.0);
-    EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
+    for (std::uint64_t seed : {11u, 13u}) {
+        SCOPED_TRACE("robot " + std::to_string(seed));
+        Scenario &s = scenario(seed);
+        ASSERT_TRUE(s.calibration.has_value()) << s.error;
+        auto set = ImageSet::read((s.dir / "validation").string());
+        ASSERT_TRUE(set.ok()) << set.message();
+        auto ev = evaluateDistances(*set, spl2012(), s.calibration->config);
+        ASSERT_TRUE(ev.ok()) << ev.message();
+        EXPECT_GT(ev->samples.size(), 100u);
+        EXPECT_LE(ev->adjusted_mean_pct, 2.0);
+        EXPECT_LE(ev->adjusted_max_pct, 5.0);
+        EXPECT_GT(ev->raw_mean_pct, 2.0 * ev->adjusted_mean_pct);
+        EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
+    }
 }
 
 // A sample's truth is the distance along the camera's bearing to its line, and the bearing is
