@@ -24,7 +24,7 @@
     <limit quantity="angle_to_horizon_deg" max="60"/>
   </landmark>
 
-  <landmark name="goal-post" kind="goal-post" classes="goal" size_mm="100">
+  <landmark name="goal-post" kind="goal-post" classes="goal" size_mm="100" height_mm="800">
     <limit quantity="area_px" min="20"/>
     <limit quantity="width_px" min="2"/>
     <limit quantity="aspect" min="1.5"/>
@@ -34,7 +34,8 @@
     <limit quantity="base_below_border_px" min="-8"/>
     <limit quantity="base_below_horizon_px" min="-60"/>
     <limit quantity="top_above_horizon_px" min="-60"/>
-    <limit quantity="size_ratio" min="0.3" max="3"/>
+    <limit quantity="size_ratio" min="0.3" max="2.5"/>
+    <limit quantity="aspect_share" min="0.5"/>
   </landmark>
 
   <landmark name="ball" kind="ball" classes="line black" size_mm="100">

@@ -33,6 +33,9 @@ const std::vector<LandmarkQuantity> kGoalPost = {
     {"base_below_horizon_px", "px", true, "base below the horizon (image rows)"},
     {"top_above_horizon_px", "px", true, "top above the horizon (image rows)"},
     {"size_ratio", "", true, "width over the width size_mm has at the base's distance"},
+    {"aspect_share", "", true,
+     "aspect over the aspect a size_mm wide, height_mm tall post standing at the base has in the "
+     "image (a lower bound when the top is cut)"},
     {"distance_mm", "mm", true, "ground distance of the base"},
 };
 
@@ -110,6 +113,9 @@ Result<LandmarkProfile> readProfile(const std::string &source, const XMLElement 
     HM_XML_TRY(r.optionalNumber("size_mm", p.size_mm));
     if (p.size_mm < 0)
         return r.attributeError("size_mm", "size_mm must not be negative");
+    HM_XML_TRY(r.optionalNumber("height_mm", p.height_mm));
+    if (p.height_mm < 0)
+        return r.attributeError("height_mm", "height_mm must not be negative");
     HM_XML_TRY(r.finishAttributes());
     HM_XML_TRY(r.noText());
 
@@ -147,6 +153,9 @@ Result<LandmarkProfile> readProfile(const std::string &source, const XMLElement 
                             xml::formatDouble(*limit.max));
         if (limit.quantity == "size_ratio" && p.size_mm <= 0)
             return lr.error("bounds size_ratio but <landmark name='" + p.name + "'> has no size_mm");
+        if (limit.quantity == "aspect_share" && (p.size_mm <= 0 || p.height_mm <= 0))
+            return lr.error("bounds aspect_share but <landmark name='" + p.name +
+                            "'> lacks size_mm or height_mm");
         HM_XML_TRY(lr.finishAttributes());
         p.limits.push_back(limit);
     }

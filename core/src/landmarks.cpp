@@ -22,9 +22,18 @@ namespace {
 struct Measures {
     std::map<std::string, double> values;
     std::map<std::string, std::string> missing;
+    /// Quantities known only as a lower bound (also in missing, with why).
+    std::map<std::string, double> at_least;
 
     void set(const char *q, double v) { values[q] = v; }
     void miss(const char *q, const std::string &why) { missing[q] = why; }
+    /// The quantity is at least v (cut by the frame): it breaks a maximum v already exceeds,
+    /// and is unchecked otherwise.
+    void atLeast(const char *q, double v, const std::string &why)
+    {
+        missing[q] = why;
+        at_least[q] = v;
+    }
 };
 
 std::string formatNumber(double v)
@@ -51,8 +60,17 @@ void judge(LandmarkCandidate &c, const LandmarkProfile &profile, const Measures 
         auto it = m.values.find(limit.quantity);
         if (it == m.values.end()) {
             auto why = m.missing.find(limit.quantity);
-            c.unchecked.push_back(limit.quantity + ": " +
-                                  (why != m.missing.end() ? why->second : "not measured"));
+            std::string text = limit.quantity + ": " + (why != m.missing.end() ? why->second : "not measured");
+            if (auto lb = m.at_least.find(limit.quantity); lb != m.at_least.end()) {
+                if (limit.max && lb->second > *limit.max) {
+                    LandmarkCheck check{limit.quantity, lb->second, limit.min, limit.max};
+                    check.at_least = true;
+                    c.failed.push_back(check);
+                    continue;
+                }
+                text += ", at least " + formatNumber(lb->second);
+            }
+            c.unchecked.push_back(text);
             continue;
         }
         const double v = it->second;
@@ -455,25 +473,49 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                 m.set("top_above_horizon_px", found.horizon->vAt(top.x()) - top.y());
             if (!view) {
                 m.miss("size_ratio", "no camera view");
+                m.miss("aspect_share", "no camera view");
                 m.miss("distance_mm", "no camera view");
             } else if (base_cut) {
                 m.miss("size_ratio", "base at the image's lower edge");
+                m.miss("aspect_share", "base at the image's lower edge");
                 m.miss("distance_mm", "base at the image's lower edge");
             } else {
                 const GroundPoint g = view->pixelToGround(c.pixel);
                 const bool side_cut = c.min_u <= 0 || c.max_u >= classes.cols - 1;
                 if (!g.onGround()) {
                     m.miss("size_ratio", "base above the horizon");
+                    m.miss("aspect_share", "base above the horizon");
                     m.miss("distance_mm", "base above the horizon");
                 } else {
                     m.set("distance_mm", g.distance_mm);
-                    if (side_cut)
-                        m.miss("size_ratio", "cut by the image's side");
-                    else if (auto w = expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm);
-                             w && profile.size_mm > 0)
-                        m.set("size_ratio", width / *w);
+                    // Cut by the side, the part is at least as wide as seen: a wall cut by the
+                    // side, already far wider than a post there, is no post.
+                    const auto w = profile.size_mm > 0 ? expectedWidthPx(*view, g.robot_xy_mm, profile.size_mm)
+                                                       : std::nullopt;
+                    if (!w)
+                        m.miss("size_ratio", profile.size_mm > 0 ? "the post's width does not project"
+                                                                 : "no size_mm in the profile");
+                    else if (side_cut)
+                        m.atLeast("size_ratio", width / *w, "cut by the image's side");
                     else
-                        m.miss("size_ratio", "no size_mm in the profile");
+                        m.set("size_ratio", width / *w);
+                    // The aspect a post of the profile's size has standing at the base: its
+                    // height's image over its width's. The distance cancels, so a pitch error
+                    // of a few degrees, which moves a far base's distance by half or double,
+                    // hardly changes it.
+                    const auto p0 = view->robotToPixel(Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), 0.0));
+                    const auto p1 = view->robotToPixel(
+                        Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), profile.height_mm));
+                    if (!w || profile.height_mm <= 0)
+                        m.miss("aspect_share", "no size_mm or height_mm in the profile");
+                    else if (!p0 || !p1)
+                        m.miss("aspect_share", "the post's top does not project");
+                    else if (side_cut) // the width only a lower bound, the aspect an upper one
+                        m.miss("aspect_share", "cut by the image's side");
+                    else if (const double expected = (*p1 - *p0).norm() / *w; top_cut)
+                        m.atLeast("aspect_share", length / width / expected, top_cut_why);
+                    else
+                        m.set("aspect_share", length / width / expected);
                 }
             }
             judge(c, profile, m);
@@ -809,6 +851,8 @@ double Horizon::vAt(double u) const
 
 std::string LandmarkCheck::describe() const
 {
+    if (at_least && max)
+        return quantity + " at least " + formatNumber(measured) + " is above the maximum " + formatNumber(*max);
     if (min && max && *min == *max)
         return quantity + " " + formatNumber(measured) + " is not " + formatNumber(*min);
     if (min && measured < *min)

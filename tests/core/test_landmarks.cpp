@@ -140,6 +140,9 @@ TEST(LandmarkProfiles, MalformedFilesSayWhatAndWhichLine)
                          "<landmark name=\"b\" kind=\"ball\" classes=\"ball\">\n<limit quantity=\"size_ratio\" min=\"1\"/>\n</landmark>\n" + tail)
                   .find("has no size_mm"),
               std::string::npos);
+    EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect_share\" min=\"0.5\"/>\n</landmark>\n" + tail)
+                  .find("lacks size_mm or height_mm"),
+              std::string::npos);
     EXPECT_NE(parseError(std::string(kHead) + lm + "<limit quantity=\"aspect\" min=\"1\">\n" + tail).find("p.xml:"),
               std::string::npos);
     EXPECT_NE(parseError("<hmanager-landmark-profiles version=\"2\" field_class=\"field\"/>")
@@ -1027,6 +1030,32 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     for (const LandmarkCandidate &c : found->candidates)
         if (c.accepted)
             std::printf("accepted %s at (%.0f, %.0f)\n", c.profile.c_str(), c.pixel.x(), c.pixel.y());
+    // Goal posts: the white posts stand in front of white walls and curtains, and colour joins
+    // them into blobs. The wall at the left (a part ~180 px wide, cut by the frame's top and
+    // left side) is at least 10 times as wide as a 100 mm post at its base's distance; a patch
+    // of curtain above the carpet at (366, 243) is 29 px wide and 44 px tall, a fifth of the
+    // aspect a 100 x 800 mm post has there. Both were accepted before size_ratio counted a cut
+    // part's width as a lower bound and aspect_share existed; the real goal at the right is not
+    // found (its posts are parts of the wall's blobs), so no post is accepted here.
+    EXPECT_TRUE(found->accepted(LandmarkKind::GoalPost).empty());
+    const LandmarkCandidate *wall = nullptr, *patch = nullptr;
+    for (const LandmarkCandidate &c : found->candidates) {
+        if (c.kind != LandmarkKind::GoalPost)
+            continue;
+        if (c.min_u == 0 && c.min_v == 0 && c.max_u - c.min_u > 150)
+            wall = &c;
+        if ((c.pixel - Eigen::Vector2d(366, 243)).norm() < 10)
+            patch = &c;
+    }
+    ASSERT_NE(wall, nullptr);
+    ASSERT_FALSE(wall->failed.empty());
+    EXPECT_EQ(wall->failed.front().quantity, "size_ratio") << wall->reason;
+    EXPECT_TRUE(wall->failed.front().at_least) << wall->reason;
+    EXPECT_GT(wall->failed.front().measured, 8.0) << wall->reason;
+    ASSERT_NE(patch, nullptr);
+    ASSERT_FALSE(patch->failed.empty());
+    EXPECT_EQ(patch->failed.front().quantity, "aspect_share") << patch->reason;
+    EXPECT_LT(patch->value("aspect_share").value_or(1.0), 0.3) << patch->reason;
     // Checked by eye on the overlay (docs/images/colour-real-landmarks.png): the carpet's top
     // edge runs at rows ~256, ~244 and ~247 at columns 20, 320 and 620; five balls lie on the carpet, the two at the
     // far border and the left edge are small or cut, the three nearer ones must be found, and
@@ -1046,19 +1075,34 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     // The L-corners accepted on all ten frames, listed to be checked by eye when the junction
     // detector changes (the frames hold no hand-labelled Ls; point4's top frame shows one at
     // (111, 252)).
-    int l_accepted = 0;
+    // Goal posts accepted on the ten frames: the left post of the goal on point2's top frame and
+    // point4's, checked by eye (their right posts and point1's goal are joined with the wall
+    // behind them). Point4's white pillar at the right edge (26 px wide, cut by the top and the
+    // side, at least 2.8 times a post's width at its base) was accepted with size_ratio up to 3.
+    const std::vector<std::pair<std::size_t, Eigen::Vector2d>> real_posts = {{2, {148, 299}}, {6, {269, 240}}};
+    int l_accepted = 0, posts_accepted = 0;
     for (std::size_t i = 0; i < seed.size(); ++i) {
         cv::Mat frame_cls;
         ASSERT_TRUE(classifyBgr(*lut, seed[i].image, Resolution::Full, frame_cls).ok());
         auto frame_found = recogniseLandmarks(*profiles, *lut, frame_cls, seed[i].image, seed[i].view);
         ASSERT_TRUE(frame_found.ok()) << frame_found.message();
+        for (const LandmarkCandidate *c : frame_found->accepted(LandmarkKind::GoalPost)) {
+            std::printf("point%zu %s: accepted goal post at (%.0f, %.0f), box (%d, %d)-(%d, %d)\n", i / 2 + 1,
+                        i % 2 == 0 ? "top" : "bottom", c->pixel.x(), c->pixel.y(), c->min_u, c->min_v,
+                        c->max_u, c->max_v);
+            EXPECT_TRUE(std::any_of(real_posts.begin(), real_posts.end(), [&](const auto &p) {
+                return p.first == i && (c->pixel - p.second).norm() < 10;
+            })) << "frame " << i << ": a goal post accepted at " << c->pixel.transpose();
+            ++posts_accepted;
+        }
         for (const LandmarkCandidate *c : frame_found->accepted(LandmarkKind::LCorner)) {
             std::printf("point%zu %s: accepted L-corner at (%.0f, %.0f)\n", i / 2 + 1,
                         i % 2 == 0 ? "top" : "bottom", c->pixel.x(), c->pixel.y());
             ++l_accepted;
         }
     }
-    std::printf("real frames: %d L-corners accepted\n", l_accepted);
+    std::printf("real frames: %d L-corners, %d goal posts accepted\n", l_accepted, posts_accepted);
+    EXPECT_EQ(posts_accepted, 2);
     if (const char *dir = std::getenv("HM_OVERLAY_DIR")) {
         cv::Mat overlay = renderClasses(*lut, cls, p1top);
         drawLandmarks(overlay, *found);

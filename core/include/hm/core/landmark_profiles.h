@@ -46,6 +46,8 @@ struct LandmarkProfile {
     std::vector<std::string> classes;
     /// Physical width (post diameter, ball diameter), for the size_ratio quantity; 0 = unknown.
     double size_mm = 0.0;
+    /// Physical height (a goal post up to the crossbar), for the aspect_share quantity; 0 = unknown.
+    double height_mm = 0.0;
     std::vector<LandmarkLimit> limits;
     int line = 0;
 

@@ -38,8 +38,11 @@ struct LandmarkCheck {
     double measured = 0.0;
     std::optional<double> min;
     std::optional<double> max;
+    /// measured is only a lower bound (a part cut by the frame is at least this wide): it can
+    /// break a maximum, never a minimum.
+    bool at_least = false;
 
-    /// "aspect 1.3 is below the minimum 2.5".
+    /// "aspect 1.3 is below the minimum 2.5", "size_ratio at least 12 is above the maximum 3".
     std::string describe() const;
 };
 
@@ -55,6 +58,8 @@ struct LandmarkCandidate {
     /// Every quantity that could be measured, in landmarkQuantities() order.
     std::vector<std::pair<std::string, double>> measured;
     /// Limits of the profile that could not be checked, with why ("distance_mm: no camera view").
+    /// A quantity known only as a lower bound (a part cut by the frame) that does not break the
+    /// limit's maximum is listed here too, with the bound.
     std::vector<std::string> unchecked;
 
     /// Goal post: centre of the base; ball: centre; L-corner: the junction; border: midpoint.
