@@ -34,7 +34,7 @@
     <limit quantity="base_below_border_px" min="-8"/>
     <limit quantity="base_below_horizon_px" min="-60"/>
     <limit quantity="top_above_horizon_px" min="-60"/>
-    <limit quantity="size_ratio" min="0.3" max="2.5"/>
+    <limit quantity="size_ratio" min="0.3" max="3"/>
     <limit quantity="aspect_share" min="0.5"/>
   </landmark>
 

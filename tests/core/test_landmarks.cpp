@@ -1076,10 +1076,12 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     // detector changes (the frames hold no hand-labelled Ls; point4's top frame shows one at
     // (111, 252)).
     // Goal posts accepted on the ten frames: the left post of the goal on point2's top frame and
-    // point4's, checked by eye (their right posts and point1's goal are joined with the wall
-    // behind them). Point4's white pillar at the right edge (26 px wide, cut by the top and the
-    // side, at least 2.8 times a post's width at its base) was accepted with size_ratio up to 3.
-    const std::vector<std::pair<std::size_t, Eigen::Vector2d>> real_posts = {{2, {148, 299}}, {6, {269, 240}}};
+    // point4's, checked by eye (their right posts and point1's goal merge with the white
+    // background behind them), and one false one, point4's white pillar at the right edge
+    // (613..639 wide, cut by the top and the side: size_ratio at least 2.8, inside the maximum 3;
+    // a maximum of 2.5 loses a rendered post at 2.56, robot 1104 frame 2).
+    const std::vector<std::pair<std::size_t, Eigen::Vector2d>> real_posts = {
+        {2, {148, 299}}, {6, {269, 240}}, {6, {626, 233}}};
     int l_accepted = 0, posts_accepted = 0;
     for (std::size_t i = 0; i < seed.size(); ++i) {
         cv::Mat frame_cls;
@@ -1102,7 +1104,7 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
         }
     }
     std::printf("real frames: %d L-corners, %d goal posts accepted\n", l_accepted, posts_accepted);
-    EXPECT_EQ(posts_accepted, 2);
+    EXPECT_EQ(posts_accepted, 3);
     if (const char *dir = std::getenv("HM_OVERLAY_DIR")) {
         cv::Mat overlay = renderClasses(*lut, cls, p1top);
         drawLandmarks(overlay, *found);
