@@ -551,7 +551,16 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
         station = Placement{x, y, degToRad(h)};
     }
     for (std::uint64_t seed : seeds) {
-        const SimTruth t = station ? SimTruth::random(seed, field).putDownAt(*station) : SimTruth::random(seed, field);
+        SimTruth t = station ? SimTruth::random(seed, field).putDownAt(*station) : SimTruth::random(seed, field);
+        // What the profile model leaves out, one at a time: HM_STUDY_NO_ROLL=1 / HM_STUDY_NO_TILT=1
+        // render the robot with its cameras' nominal mount roll / tilt.
+        for (CameraId cam : {CameraId::Top, CameraId::Bottom}) {
+            CameraMount &m = cam == CameraId::Top ? t.top.mount : t.bottom.mount;
+            if (std::getenv("HM_STUDY_NO_ROLL"))
+                m.roll_rad = t.nominal_geometry.mount(cam).roll_rad;
+            if (std::getenv("HM_STUDY_NO_TILT"))
+                m.tilt_rad = t.nominal_geometry.mount(cam).tilt_rad;
+        }
         const fs::path dir = root / std::to_string(seed);
         SimulateOptions o;
         o.seed = seed;
