@@ -13,6 +13,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 namespace hm {
 
@@ -311,6 +312,68 @@ void blobsOf(const cv::Mat &classes, const LandmarkProfile &profile, const Colou
     finder.find(mask, min_area);
 }
 
+/// Runs of a too-wide part's columns that stand like a post: solid from the column's lowest pixel
+/// up for at least post_column_share of the image height height_mm has standing there (or up to
+/// the frame's top when the post would leave it). Each run, each column cut at that height, is
+/// returned as a mask of the blob's box with its area and box.
+std::vector<std::tuple<cv::Mat, int, cv::Rect>> postColumns(const cv::Mat &part, const Blob &blob,
+                                                            const CameraView &view, double height_mm,
+                                                            const LandmarkOptions &o)
+{
+    std::vector<int> base(std::size_t(part.cols), -1), keep(std::size_t(part.cols), 0);
+    for (int u = 0; u < part.cols; ++u) {
+        int vb = -1;
+        for (int v = part.rows - 1; v >= 0; --v)
+            if (part.at<std::uint8_t>(v, u)) {
+                vb = v;
+                break;
+            }
+        if (vb < 0)
+            continue;
+        int run = 0;
+        while (vb - run >= 0 && part.at<std::uint8_t>(vb - run, u))
+            ++run;
+        const GroundPoint g = view.pixelToGround(Eigen::Vector2d(blob.min_u + u, blob.min_v + vb));
+        if (!g.onGround())
+            continue;
+        const auto top = view.robotToPixel(Eigen::Vector3d(g.robot_xy_mm.x(), g.robot_xy_mm.y(), height_mm));
+        if (!top)
+            continue;
+        const double post_px = double(blob.min_v + vb) - top->y();
+        if (post_px <= 0.0)
+            continue;
+        const int image_vb = blob.min_v + vb;
+        const double need = std::min(o.post_column_share * post_px, double(image_vb + 1));
+        if (run >= need) {
+            base[std::size_t(u)] = vb;
+            keep[std::size_t(u)] = int(std::min<double>(run, std::ceil(post_px)));
+        }
+    }
+    std::vector<std::tuple<cv::Mat, int, cv::Rect>> out;
+    for (int u = 0; u < part.cols;) {
+        if (!keep[std::size_t(u)]) {
+            ++u;
+            continue;
+        }
+        int end = u;
+        while (end + 1 < part.cols && keep[std::size_t(end + 1)])
+            ++end;
+        cv::Mat sub = cv::Mat::zeros(part.size(), CV_8UC1);
+        int area = 0, top = part.rows, bottom = 0;
+        for (int x = u; x <= end; ++x) {
+            const int vb = base[std::size_t(x)], h = keep[std::size_t(x)];
+            sub(cv::Rect(x, vb - h + 1, 1, h)).setTo(255);
+            area += h;
+            top = std::min(top, vb - h + 1);
+            bottom = std::max(bottom, vb);
+        }
+        if (area >= o.min_blob_area_px)
+            out.emplace_back(sub, area, cv::Rect(u, top, end - u + 1, bottom - top + 1));
+        u = end + 1;
+    }
+    return out;
+}
+
 void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::Mat &classes,
                    const ColourLut &lut, const std::vector<bool> &ground,
                    const std::optional<CameraView> &view,
@@ -355,13 +418,10 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                          cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, k_len)));
         padded(cv::Rect(pad, pad, mask.cols, mask.rows)).copyTo(mask);
         const int parts = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 4, CV_32S);
-        for (int k = 1; k < parts; ++k) {
-            const int area = stats.at<int>(k, cv::CC_STAT_AREA);
-            if (area < o.min_blob_area_px)
-                continue;
+        // One part (a mask of the blob's box, its area and box in it): measured and judged.
+        auto measure = [&](const cv::Mat &part, int area, const cv::Rect &box) {
             // Principal axes of the part: a post leans in the image (perspective, lens), so its
             // length and width are measured along them, not along the image axes.
-            const cv::Mat part = labels == k;
             const cv::Moments mo = cv::moments(part, true);
             Eigen::Matrix2d cov;
             cov << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
@@ -390,10 +450,10 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                     }
             }
             LandmarkCandidate c;
-            c.min_u = blob.min_u + stats.at<int>(k, cv::CC_STAT_LEFT);
-            c.min_v = blob.min_v + stats.at<int>(k, cv::CC_STAT_TOP);
-            c.max_u = c.min_u + stats.at<int>(k, cv::CC_STAT_WIDTH) - 1;
-            c.max_v = c.min_v + stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1;
+            c.min_u = blob.min_u + box.x;
+            c.min_v = blob.min_v + box.y;
+            c.max_u = c.min_u + box.width - 1;
+            c.max_v = c.min_v + box.height - 1;
             c.pixel = centre + t_max * dir; // the base: the lower end of the axis
             const Eigen::Vector2d top = centre + t_min * dir;
             c.ends = {top, c.pixel};
@@ -519,7 +579,28 @@ void findGoalPosts(Landmarks &found, const LandmarkProfile &profile, const cv::M
                 }
             }
             judge(c, profile, m);
+            return c;
+        };
+        for (int k = 1; k < parts; ++k) {
+            const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+            if (area < o.min_blob_area_px)
+                continue;
+            const cv::Mat part = labels == k;
+            LandmarkCandidate c = measure(part, area,
+                                          cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                                                   stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT)));
+            const bool too_wide = std::any_of(c.failed.begin(), c.failed.end(), [](const LandmarkCheck &f) {
+                return f.quantity == "size_ratio" && f.max && f.measured > *f.max;
+            });
             found.candidates.push_back(std::move(c));
+            // A post in front of a background of its colour (a white post before a white wall or
+            // curtain) is part of a blob far wider than a post. Its columns stand out: each is
+            // solid from its lowest pixel up for a good part of a post's height there, where
+            // the background's speckled columns break off. Runs of such columns, cut at a post's
+            // height, are candidates of their own (measured and judged like any part).
+            if (too_wide && view && profile.height_mm > 0)
+                for (const auto &[sub, sub_area, sub_box] : postColumns(part, blob, *view, profile.height_mm, o))
+                    found.candidates.push_back(measure(sub, sub_area, sub_box));
         }
     }
 }

@@ -1035,9 +1035,15 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     // left side) is at least 10 times as wide as a 100 mm post at its base's distance; a patch
     // of curtain above the carpet at (366, 243) is 29 px wide and 44 px tall, a fifth of the
     // aspect a 100 x 800 mm post has there. Both were accepted before size_ratio counted a cut
-    // part's width as a lower bound and aspect_share existed; the real goal at the right is not
-    // found (its posts are parts of the wall's blobs), so no post is accepted here.
-    EXPECT_TRUE(found->accepted(LandmarkKind::GoalPost).empty());
+    // part's width as a lower bound and aspect_share existed. The real goal's posts at the right
+    // are parts of too-wide parts (curtain, wall), split off as runs of columns solid from the
+    // carpet up for most of a post's height; they are the only posts accepted.
+    const std::vector<Eigen::Vector2d> goal = {{441, 246}, {613, 251}};
+    for (const Eigen::Vector2d &g : goal)
+        EXPECT_TRUE(std::any_of(found->candidates.begin(), found->candidates.end(), [&](const LandmarkCandidate &c) {
+            return c.kind == LandmarkKind::GoalPost && c.accepted && (c.pixel - g).norm() < 10;
+        })) << "the real post at " << g.transpose() << " is not found";
+    EXPECT_EQ(found->accepted(LandmarkKind::GoalPost).size(), goal.size());
     const LandmarkCandidate *wall = nullptr, *patch = nullptr;
     for (const LandmarkCandidate &c : found->candidates) {
         if (c.kind != LandmarkKind::GoalPost)
@@ -1075,13 +1081,13 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
     // The L-corners accepted on all ten frames, listed to be checked by eye when the junction
     // detector changes (the frames hold no hand-labelled Ls; point4's top frame shows one at
     // (111, 252)).
-    // Goal posts accepted on the ten frames: the left post of the goal on point2's top frame and
-    // point4's, checked by eye (their right posts and point1's goal merge with the white
-    // background behind them), and one false one, point4's white pillar at the right edge
+    // Goal posts accepted on the ten frames: point1's two, the left post of the goal on point2's
+    // top frame and point4's, checked by eye (their right posts merge with the white background
+    // behind them and are not split off), and one false one, point4's white pillar at the right edge
     // (613..639 wide, cut by the top and the side: size_ratio at least 2.8, inside the maximum 3;
     // a maximum of 2.5 loses a rendered post at 2.56, robot 1104 frame 2).
     const std::vector<std::pair<std::size_t, Eigen::Vector2d>> real_posts = {
-        {2, {148, 299}}, {6, {269, 240}}, {6, {626, 233}}};
+        {0, {441, 246}}, {0, {613, 251}}, {2, {148, 299}}, {6, {269, 240}}, {6, {626, 233}}};
     int l_accepted = 0, posts_accepted = 0;
     for (std::size_t i = 0; i < seed.size(); ++i) {
         cv::Mat frame_cls;
@@ -1104,7 +1110,15 @@ TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
         }
     }
     std::printf("real frames: %d L-corners, %d goal posts accepted\n", l_accepted, posts_accepted);
-    EXPECT_EQ(posts_accepted, 3);
+    EXPECT_EQ(posts_accepted, 5);
+    for (const Eigen::Vector2d &g : goal)
+        for (const LandmarkCandidate &c : found->candidates)
+            if (c.kind == LandmarkKind::GoalPost && c.accepted && (c.pixel - g).norm() < 10) {
+                std::printf("point1 top post at (%.0f, %.0f):", c.pixel.x(), c.pixel.y());
+                for (const auto &[q, v] : c.measured)
+                    std::printf(" %s %.3g", q.c_str(), v);
+                std::printf("\n");
+            }
     if (const char *dir = std::getenv("HM_OVERLAY_DIR")) {
         cv::Mat overlay = renderClasses(*lut, cls, p1top);
         drawLandmarks(overlay, *found);

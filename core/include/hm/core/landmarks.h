@@ -87,6 +87,9 @@ struct LandmarkOptions {
     /// The crossbar joins a goal's posts into one blob: an opening with a vertical bar of this
     /// share of the blob's height removes it.
     double crossbar_open_share = 0.25;
+    /// A goal-post part too wide for a post (size_ratio above its maximum) is split into runs of
+    /// columns solid from their lowest pixel up for this share of a post's image height there.
+    double post_column_share = 0.8;
     /// L-corners: arm_bend_px is measured over an arm's traced points this far from its first.
     double arm_bend_reach_px = 40.0;
     CornerDetectorOptions corners;
