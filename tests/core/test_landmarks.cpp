@@ -20,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <functional>
 #include <initializer_list>
 #include <cstdio>
 #include <cstdlib>
@@ -810,8 +811,10 @@ namespace {
 // Seeds a table from `frames`, recognises landmarks in the frames at `indices` and expects every
 // expected truth L-corner there to be accepted at its pixel and no accepted L to be false; counts
 // the expected corners in `checked`.
-void expectLCornersFoundAndNoneFalse(const FieldModel &field, const std::vector<TruthFrame> &frames,
-                                     std::initializer_list<std::size_t> indices, int &checked)
+// Seeds a table from the frames (then five clicks on the goal colour when asked), recognises
+// each indexed frame and hands it with its landmarks to check.
+void forRecognisedFrames(const std::vector<TruthFrame> &frames, std::initializer_list<std::size_t> indices,
+                         bool goal_clicks, const std::function<void(const TruthFrame &, const Landmarks &)> &check)
 {
     auto classes = ColourClasses::standard();
     ASSERT_TRUE(classes.ok());
@@ -822,14 +825,25 @@ void expectLCornersFoundAndNoneFalse(const FieldModel &field, const std::vector<
         seed.push_back({f.yuyv, f.nominal_view});
     auto lut = seedLut(*classes, seed);
     ASSERT_TRUE(lut.ok()) << lut.message();
+    LutUndoStack stack;
+    for (int click = 0; goal_clicks && click < 5; ++click)
+        clickGoal(*lut, stack, frames, 16.0, kClickLight);
     cv::Mat cls;
     for (const std::size_t i : indices) {
         const TruthFrame &f = frames[i];
         ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
         auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
         ASSERT_TRUE(found.ok()) << found.message();
+        check(f, *found);
+    }
+}
+
+void expectLCornersFoundAndNoneFalse(const FieldModel &field, const std::vector<TruthFrame> &frames,
+                                     std::initializer_list<std::size_t> indices, int &checked)
+{
+    forRecognisedFrames(frames, indices, false, [&](const TruthFrame &f, const Landmarks &found) {
         const std::vector<TruthCorner> tc = truthCorners(field, f);
-        const auto ac = found->accepted(LandmarkKind::LCorner);
+        const auto ac = found.accepted(LandmarkKind::LCorner);
         for (const TruthCorner &t : tc) {
             if (!t.expected)
                 continue;
@@ -841,7 +855,7 @@ void expectLCornersFoundAndNoneFalse(const FieldModel &field, const std::vector<
         for (const LandmarkCandidate *c : ac)
             EXPECT_TRUE(std::any_of(tc.begin(), tc.end(), [&](const TruthCorner &t) { return cornerMatches(*c, t); }))
                 << f.name << ": false L at " << c->pixel.transpose();
-    }
+    });
 }
 
 } // namespace
@@ -907,26 +921,9 @@ namespace {
 void expectPostsFoundAndNoneFalse(const FieldModel &field, const std::vector<TruthFrame> &frames,
                                   std::initializer_list<std::size_t> indices, int &checked)
 {
-    auto classes = ColourClasses::standard();
-    ASSERT_TRUE(classes.ok());
-    auto profiles = LandmarkProfiles::standard();
-    ASSERT_TRUE(profiles.ok()) << profiles.message();
-    std::vector<SeedFrame> seed;
-    for (const TruthFrame &f : frames)
-        seed.push_back({f.yuyv, f.nominal_view});
-    auto lut = seedLut(*classes, seed);
-    ASSERT_TRUE(lut.ok()) << lut.message();
-    LutUndoStack stack;
-    for (int click = 0; click < 5; ++click)
-        clickGoal(*lut, stack, frames, 16.0, kClickLight);
-    cv::Mat cls;
-    for (const std::size_t i : indices) {
-        const TruthFrame &f = frames[i];
-        ASSERT_TRUE(classifyYuyv(*lut, f.yuyv, Resolution::Full, cls).ok());
-        auto found = recogniseLandmarks(*profiles, *lut, cls, yuyvToBgr(f.yuyv), f.nominal_view);
-        ASSERT_TRUE(found.ok()) << found.message();
+    forRecognisedFrames(frames, indices, true, [&](const TruthFrame &f, const Landmarks &found) {
         const std::vector<TruthPost> tp = truthPosts(field, f);
-        const auto ap = found->accepted(LandmarkKind::GoalPost);
+        const auto ap = found.accepted(LandmarkKind::GoalPost);
         for (const TruthPost &t : tp) {
             if (!t.expected)
                 continue;
@@ -937,7 +934,7 @@ void expectPostsFoundAndNoneFalse(const FieldModel &field, const std::vector<Tru
         for (const LandmarkCandidate *c : ap)
             EXPECT_TRUE(std::any_of(tp.begin(), tp.end(), [&](const TruthPost &t) { return postMatches(*c, t); }))
                 << f.name << ": false post at " << c->pixel.transpose();
-    }
+    });
 }
 
 } // namespace
