@@ -139,8 +139,7 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             for (const LineCrossing &lc : crossings) {
                 if (lc.incidence_rad < kMinIncidenceRad) {
                     // Paint the ray runs along: near the estimate it makes the sample ambiguous.
-                    ambiguous = ambiguous ||
-                                     std::abs(lc.distance_mm - est) < std::max(150.0, 0.15 * est);
+                    ambiguous = ambiguous || std::abs(lc.distance_mm - est) < std::max(150.0, 0.15 * est);
                     continue;
                 }
                 if (!best || std::abs(lc.distance_mm - est) < std::abs(best->distance_mm - est))
@@ -150,9 +149,8 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             // one merged band whose midpoint is neither: ambiguous.
             if (best)
                 for (const LineCrossing &lc : crossings)
-                    ambiguous = ambiguous ||
-                                     (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
-                                                         std::max(150.0, 0.15 * best->distance_mm));
+                    ambiguous = ambiguous || (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
+                                                                 std::max(150.0, 0.15 * best->distance_mm));
             // Other paint touching or close to the line's own (a circle's paint next to a line
             // crossing it, where the ray passes just outside the circle's centre line; a line's
             // end cap; a mark): the detector sees one band.
@@ -166,8 +164,8 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                 ambiguous = !own; // the crossing lies in its own paint; if not, trust nothing
                 if (own)
                     for (const PaintSpan &p : spans)
-                        ambiguous = ambiguous ||
-                                         (&p != own && p.from_mm < own->to_mm + margin && own->from_mm < p.to_mm + margin);
+                        ambiguous = ambiguous || (&p != own && p.from_mm < own->to_mm + margin &&
+                                                  own->from_mm < p.to_mm + margin);
             }
             if (ambiguous) {
                 ++slot.unmatched;
