@@ -47,6 +47,7 @@ QJsonObject candidateJson(const hm::LandmarkCandidate &c)
         k["measured"] = f.measured;
         k["min"] = optionalNumber(f.min);
         k["max"] = optionalNumber(f.max);
+        k["at_least"] = f.at_least; // measured is a lower bound (a part cut by the frame)
         failed.append(k);
     }
     o["failed"] = failed;
