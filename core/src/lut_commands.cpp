@@ -37,18 +37,12 @@ void forCellsNear(const ColourLut &lut, const Yuv &c, double radius_levels, F &&
 }
 
 // A colour under light `gain` times as bright: its RGB (BT.601 full range, as yuyv.h) scaled and
-// clipped at 255, back in YUV.
+// clipped at 255, back in YUV as a frame's pixels are (yuvFromBgr).
 Yuv underLight(const Yuv &c, double gain)
 {
     const double y = c.y, u = c.u - 128.0, v = c.v - 128.0;
-    const auto clip = [](double x) { return std::clamp(x, 0.0, 255.0); };
-    const double r = clip(gain * clip(y + 1.402 * v));
-    const double g = clip(gain * clip(y - 0.344136 * u - 0.714136 * v));
-    const double b = clip(gain * clip(y + 1.772 * u));
-    const auto byte = [&](double x) { return std::uint8_t(std::lround(clip(x))); };
-    return {byte(0.299 * r + 0.587 * g + 0.114 * b),
-            byte(128.0 - 0.168736 * r - 0.331264 * g + 0.5 * b),
-            byte(128.0 + 0.5 * r - 0.418688 * g - 0.081312 * b)};
+    const auto lit = [gain](double x) { return int(std::lround(std::clamp(gain * std::clamp(x, 0.0, 255.0), 0.0, 255.0))); };
+    return yuvFromBgr(lit(y + 1.772 * u), lit(y - 0.344136 * u - 0.714136 * v), lit(y + 1.402 * v));
 }
 
 // Calls f(index) for every cell near c (forCellsNear) and, with a light range, near c as it looks
