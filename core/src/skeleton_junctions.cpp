@@ -412,6 +412,14 @@ Element fitElement(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2
     return e;
 }
 
+// The widths of a junction's lines: none beyond max_line_width, and, since perspective makes a
+// line running away from the camera several times wider than one across the view where they
+// meet, only a loose ratio between them.
+bool lineWidthsPlausible(double w_min, double w_max, double max_line_width)
+{
+    return w_max <= max_line_width && w_max <= 6.0 * std::max(1.5, w_min);
+}
+
 // A junction whose arms on one side are cut off by the image border, short of a fit (wide near
 // lines in the bottom camera: the skeleton of the cut blob has no proper node). It comes from the
 // two arms that are long enough, each fitted in its own frame (fitElement), extrapolated to
@@ -552,8 +560,7 @@ std::optional<DetectedJunction> borderJunction(const cv::Mat &mask, const std::v
     }
     // Widths of lines (perspective allows a loose ratio, as for the other junctions) and no paint
     // around that neither the arms nor the elements' ways on to the border explain.
-    const double w_max = std::max(a0.width, a1.width), w_min = std::min(a0.width, a1.width);
-    if (w_max > max_line_width || w_max > 6.0 * std::max(1.5, w_min))
+    if (!lineWidthsPlausible(std::min(a0.width, a1.width), std::max(a0.width, a1.width), max_line_width))
         return std::nullopt;
     std::vector<Arm> explained = arms;
     for (int k = 0; k < 2; ++k) {
@@ -704,17 +711,16 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
             // of an acute L (up to w / (2 sin(angle / 2)) px): that spur would pass for an arm.
             // One leaving the image is cut off, not a tip.
             const cv::Point &last = p.px.back();
-            const bool at_border = last.x <= 3 || last.y <= 3 || last.x >= mask.cols - 4 ||
-                                   last.y >= mask.rows - 4;
+            const double border_gap = std::min({double(last.x), double(last.y),
+                                                double(mask.cols - 1 - last.x),
+                                                double(mask.rows - 1 - last.y)});
+            const bool at_border = border_gap <= 3.0;
             const double min_reach =
                 r0 + (p.end_node < 0 && !at_border ? std::max(15.0, 3.0 * w)
                                                    : std::max(10.0, 1.5 * w));
             const bool long_enough = a.pts.size() >= 6 && near.size() >= 4 && a.reach >= min_reach;
             // A wide line's skeleton ends (or forks into spurs to the paint's corners) about half
             // a width inside the border that cuts it.
-            const double border_gap = std::min({double(last.x), double(last.y),
-                                                double(mask.cols - 1 - last.x),
-                                                double(mask.rows - 1 - last.y)});
             const bool cut_by_border = border_gap <= std::max(3.0, 0.5 * w + 3.0);
             if ((!long_enough && !cut_by_border) || carpet < int(0.75 * double(a.pts.size()))) {
                 ok = false;
@@ -725,7 +731,6 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
                 // junction comes from the other arms (borderJunction).
                 a.cut = true;
                 a.width = median(p.width);
-                a.dir = (a.all.back() - c).normalized();
                 arms.push_back(std::move(a));
                 continue;
             }
@@ -784,9 +789,7 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
             w_min = std::min(w_min, a.width);
             w_max = std::max(w_max, a.width);
         }
-        // Perspective makes a line running away from the camera several times wider than one
-        // across the view where they meet, so only a loose ratio holds.
-        const bool widths_ok = w_max <= max_line_width && w_max <= 6.0 * std::max(1.5, w_min);
+        const bool widths_ok = lineWidthsPlausible(w_min, w_max, max_line_width);
         // Unexplained paint around the junction: mask pixels in the ring r0..r0 + max(12, 2w)
         // farther than half a width (+2 px) from every arm.
         const double clutter = unexplainedPaint(mask, arms, c, r0, r0 + std::max(12.0, 2.0 * w));
