@@ -552,14 +552,16 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
     }
     for (std::uint64_t seed : seeds) {
         SimTruth t = station ? SimTruth::random(seed, field).putDownAt(*station) : SimTruth::random(seed, field);
-        // What the profile model leaves out, one at a time: HM_STUDY_NO_ROLL=1 / HM_STUDY_NO_TILT=1
-        // render the robot with its cameras' nominal mount roll / tilt.
+        // What the profile model leaves out, one at a time: HM_STUDY_NO_ROLL=1 / HM_STUDY_NO_TILT=1 /
+        // HM_STUDY_NO_YAW=1 render the robot with its cameras' nominal mount roll / tilt / yaw.
         for (CameraId cam : {CameraId::Top, CameraId::Bottom}) {
             CameraMount &m = cam == CameraId::Top ? t.top.mount : t.bottom.mount;
             if (std::getenv("HM_STUDY_NO_ROLL"))
                 m.roll_rad = t.nominal_geometry.mount(cam).roll_rad;
             if (std::getenv("HM_STUDY_NO_TILT"))
                 m.tilt_rad = t.nominal_geometry.mount(cam).tilt_rad;
+            if (std::getenv("HM_STUDY_NO_YAW"))
+                m.yaw_rad = t.nominal_geometry.mount(cam).yaw_rad;
         }
         const fs::path dir = root / std::to_string(seed);
         SimulateOptions o;
