@@ -621,6 +621,10 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                         worst_sample->frame, toString(worst_sample->camera).c_str(),
                         toString(worst_sample->position).c_str(), worst_sample->v_px, worst_sample->element.c_str(),
                         worst_sample->true_mm, worst_sample->adjusted_mm, worst_sample->adjustedErrorPct());
+        if (fit.offset_pitch_rad) // the offset from the sweep alone (used where a set has no offset frames)
+            std::printf("    sweep offset: err %.3f deg, std %.3f deg, z %.1f\n",
+                        radToDeg(*fit.offset_pitch_rad - t.offsetPitchRad()), radToDeg(fit.offset_pitch_std_rad),
+                        (*fit.offset_pitch_rad - t.offsetPitchRad()) / fit.offset_pitch_std_rad);
         std::printf("    placement z: x %.1f y %.1f heading %.1f height %.1f (std %.1f mm, %.1f mm, %.2f deg, %.1f mm)\n",
                     (p.x_mm - t.placement.x_mm) / fit.placement_std.front()[0],
                     (p.y_mm - t.placement.y_mm) / fit.placement_std.front()[1],
