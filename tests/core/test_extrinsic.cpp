@@ -563,6 +563,11 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
             if (std::getenv("HM_STUDY_NO_YAW"))
                 m.yaw_rad = t.nominal_geometry.mount(cam).yaw_rad;
         }
+        if (std::getenv("HM_STUDY_NO_NOISE")) { // no encoder noise and no picture noise: what is left is bias
+            t.encoder_noise_rad = 0.0;
+            t.imaging.noise_sigma = 0.0;
+            t.imaging.carpet_texture = 0.0;
+        }
         const fs::path dir = root / std::to_string(seed);
         SimulateOptions o;
         o.seed = seed;
@@ -656,6 +661,28 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                                 radToDeg(evaluateProfilePolynomial(*prof, q) - (t.pitch_error.errorRad(q) + dtilt)), n, out);
                 }
                 std::printf("\n");
+            }
+        if (std::getenv("HM_STUDY_RESIDUALS")) // per camera, 2 degrees of reading and line: what the data say
+            for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+                const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+                std::map<std::pair<int, std::string>, std::array<double, 3>> by; // n, sum(implied - truth), sum(implied - fit)
+                for (const SweepResidual &r : fit.residuals) {
+                    if (r.camera != cam || r.outlier || r.true_distance_mm <= 0)
+                        continue;
+                    const double fitted = evaluateProfilePolynomial(*prof, r.reading_pitch_rad);
+                    const double H = r.fitted_distance_mm * std::tan(r.alpha_rad + fitted);
+                    const double implied = std::atan2(H, r.true_distance_mm) - r.alpha_rad;
+                    const double truth = t.pitch_error.errorRad(r.reading_pitch_rad) + dtilt;
+                    auto &slot = by[{int(std::floor(radToDeg(r.reading_pitch_rad) / 2.0)), r.element + "@" + std::to_string(r.set)}];
+                    slot[0] += 1;
+                    slot[1] += implied - truth;
+                    slot[2] += implied - fitted;
+                }
+                for (const auto &[key, v] : by)
+                    std::printf("    res %s [%d, %d) %-28s n%2.0f data-truth %+.3f data-fit %+.3f deg\n", toString(cam).c_str(),
+                                2 * key.first, 2 * key.first + 2, key.second.c_str(), v[0], radToDeg(v[1] / v[0]),
+                                radToDeg(v[2] / v[0]));
             }
         if (std::getenv("HM_STUDY_CANDIDATES"))
             for (const ProfileCandidate &c : fit.candidates)
