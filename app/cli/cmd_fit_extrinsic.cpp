@@ -105,6 +105,11 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
                     hm::radToDeg(cal.config.offset->yaw_std_rad));
     std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
                 f.points, f.outliers);
+    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top})
+        if (const auto w = hm::angleProfileWorstStd(f, cam))
+            std::printf("%s pitch correction: known to +- %.3f deg at worst (one standard error, at %.1f deg of "
+                        "head pitch)\n",
+                        hm::toString(cam).c_str(), hm::radToDeg(w->max_std_rad), hm::radToDeg(w->at_reading_rad));
     std::printf("%s\n", f.stop_reason.c_str());
     for (const std::string &w : cal.warnings)
         std::printf("warning: %s\n", w.c_str());
@@ -159,10 +164,18 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     }
     o["cross_validation"] = cands;
     QJsonObject profiles;
+    // The angle correction's largest standard error over the swept range, and where.
+    auto withWorstStd = [&](QJsonObject o, hm::CameraId cam) {
+        if (const auto w = hm::angleProfileWorstStd(f, cam)) {
+            o["std_max_deg"] = hm::radToDeg(w->max_std_rad);
+            o["std_max_at_deg"] = hm::radToDeg(w->at_reading_rad);
+        }
+        return o;
+    };
     if (f.bottom_angle)
-        profiles["bottom_angle_correction"] = profileJson(*f.bottom_angle);
+        profiles["bottom_angle_correction"] = withWorstStd(profileJson(*f.bottom_angle), hm::CameraId::Bottom);
     if (f.top_angle)
-        profiles["top_angle_correction"] = profileJson(*f.top_angle);
+        profiles["top_angle_correction"] = withWorstStd(profileJson(*f.top_angle), hm::CameraId::Top);
     if (f.bottom_polynomial)
         profiles["bottom_polynomial"] = profileJson(*f.bottom_polynomial);
     if (f.top_polynomial)

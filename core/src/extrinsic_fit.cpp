@@ -1466,6 +1466,34 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             angle_degrees[std::size_t(c)] = best_d;
         }
     }
+    // Degrees the held-out frames cannot tell from the chosen one: paired over the frames (each
+    // frame's summed squared residual at both degrees), the mean difference is within two of its
+    // standard errors. Where such profiles differ from the chosen one (the ends of the range)
+    // that spread belongs in the correction's uncertainty (angleProfileStdRad).
+    std::array<std::vector<int>, 2> rival_degrees;
+    if (have_angle)
+        for (int c = 0; c < 2; ++c) {
+            if (!pb.present[std::size_t(c)])
+                continue;
+            const auto &chosen = angle_held[angle_degrees[std::size_t(c)]].sq_by_frame[std::size_t(c)];
+            for (const auto &[d, h] : angle_held) {
+                if (d == angle_degrees[std::size_t(c)])
+                    continue;
+                std::vector<double> delta;
+                for (const auto &[f, v] : h.sq_by_frame[std::size_t(c)])
+                    if (const auto it = chosen.find(f); it != chosen.end())
+                        delta.push_back(v.first - it->second.first);
+                if (delta.size() < 3)
+                    continue;
+                const double mean = std::accumulate(delta.begin(), delta.end(), 0.0) / double(delta.size());
+                double ss = 0.0;
+                for (double x : delta)
+                    ss += (x - mean) * (x - mean);
+                const double se = std::sqrt(ss / double(delta.size() - 1) / double(delta.size()));
+                if (mean <= 2.0 * se)
+                    rival_degrees[std::size_t(c)].push_back(d);
+            }
+        }
     // The polynomial form: the lowest degree whose held-out percent error is within 10 % of the
     // form's best.
     int poly_degree = -1;
@@ -1609,6 +1637,9 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     for (int c = 0; c < 2; ++c) {
         if (!pb.present[std::size_t(c)])
             continue;
+        const Eigen::Index n = fin.profile.degree[std::size_t(c)] + 1;
+        if (profile_cov.rows() >= col + n)
+            fit.angle_profile_covariance[std::size_t(c)] = profile_cov.block(col, col, n, n);
         double ss = 0.0;
         for (const SweepResidual &r : fit.residuals)
             if (!r.outlier && camIndex(r.camera) == c)
@@ -1618,6 +1649,22 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                                pts[std::size_t(c)], outl[std::size_t(c)]);
         (c == 1 ? fit.top_angle : fit.bottom_angle) = p;
         col += fin.profile.degree[std::size_t(c)] + 1;
+    }
+    // The rival degrees' profiles, for the uncertainty.
+    {
+        std::set<int> degrees;
+        for (const auto &v : rival_degrees)
+            degrees.insert(v.begin(), v.end());
+        for (int d : degrees) {
+            const InnerResult r = solveInner(pb, cache, dh, both(d), base.profile);
+            if (!r.profile.valid || r.profile.degree != both(d))
+                continue;
+            for (int c = 0; c < 2; ++c)
+                if (std::find(rival_degrees[std::size_t(c)].begin(), rival_degrees[std::size_t(c)].end(), d) !=
+                    rival_degrees[std::size_t(c)].end())
+                    fit.angle_profile_rivals[std::size_t(c)].push_back(
+                        toConfigProfile(pb, r.profile, c, Mat(), 0, dh, 0.0, 0, 0));
+        }
     }
     // Polynomial (paper) profiles per camera.
     if (poly_degree >= 0) {
@@ -1674,6 +1721,22 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         }
     }
 
+    // Where the correction's standard error exceeds the accuracy a calibration aims at (0.1
+    // degrees), say where: usually an end of the range, where few lines were seen.
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const auto worst = angleProfileWorstStd(fit, cam);
+        if (!worst || worst->max_std_rad <= degToRad(0.1))
+            continue;
+        int near = 0;
+        for (const SweepResidual &r : fit.residuals)
+            near += !r.outlier && r.camera == cam && std::abs(r.reading_pitch_rad - worst->at_reading_rad) <= degToRad(1.0);
+        fit.warnings.push_back(toString(cam) + " camera: the pitch correction is known to +-" +
+                               fmt(radToDeg(worst->max_std_rad), 2) + " deg (one standard error) at " +
+                               fmt(radToDeg(worst->at_reading_rad), 3) + " deg of head pitch, where " +
+                               std::to_string(near) +
+                               " line points lie within a degree; more frames there would pin it");
+    }
+
     std::ostringstream why;
     why << (converged ? "placement search converged" : "placement search hit its iteration limit")
         << " after " << iterations << " iterations from " << starts.size() << " starts ("
@@ -1683,6 +1746,47 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         << folds << " folds";
     fit.stop_reason = why.str();
     return fit;
+}
+
+double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
+{
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[camera == CameraId::Top ? 1 : 0];
+    if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
+        return 0.0;
+    const double t = (reading_rad - profile->centre_rad) / profile->scale_rad;
+    Eigen::VectorXd b(cov.rows());
+    double tp = 1.0;
+    for (Eigen::Index j = 0; j < b.size(); ++j, tp *= t)
+        b(j) = tp;
+    // The noise's part, and the spread of the degrees the held-out frames could not tell apart
+    // (the mean squared difference from the chosen profile over them and it).
+    const auto &rivals = fit.angle_profile_rivals[camera == CameraId::Top ? 1 : 0];
+    double spread = 0.0;
+    const double here = evaluateProfilePolynomial(*profile, reading_rad);
+    for (const PitchProfile &r : rivals) {
+        const double d = evaluateProfilePolynomial(r, reading_rad) - here;
+        spread += d * d;
+    }
+    spread /= double(rivals.size() + 1);
+    return std::sqrt(std::max(0.0, b.dot(cov * b)) + spread);
+}
+
+std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera)
+{
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+    if (!profile || fit.angle_profile_covariance[camera == CameraId::Top ? 1 : 0].rows() == 0)
+        return std::nullopt;
+    ProfileUncertainty worst;
+    const double lo = profile->min_alpha_rad, hi = profile->max_alpha_rad;
+    const int steps = std::max(1, int(std::ceil((hi - lo) / degToRad(0.25))));
+    for (int k = 0; k <= steps; ++k) {
+        const double q = lo + (hi - lo) * k / steps;
+        const double sd = angleProfileStdRad(fit, camera, q);
+        if (sd > worst.max_std_rad)
+            worst = {sd, q};
+    }
+    return worst;
 }
 
 SweepAdvice adviseSweepAt(const FieldModel &field, const HeadGeometry &nominal,

@@ -65,6 +65,18 @@ foreach(key pitch_bias_deg offset_pitch_deg offset_yaw_deg form degree rms_resid
     endif()
 endforeach()
 string(JSON px GET "${last_out}" placement x_mm)
+# Each angle correction's largest standard error over its range: positive, and no larger than a
+# few tenths of a degree for a sweep like this one.
+foreach(cam bottom top)
+    string(JSON sd ERROR_VARIABLE missing GET "${last_out}" profiles ${cam}_angle_correction std_max_deg)
+    string(JSON sd_at ERROR_VARIABLE missing_at GET "${last_out}" profiles ${cam}_angle_correction std_max_at_deg)
+    if(missing OR missing_at OR NOT sd GREATER 0.0 OR sd GREATER 0.5)
+        message(FATAL_ERROR "fit extrinsic --json: ${cam} std_max_deg '${sd}' at '${sd_at}'\n${last_out}")
+    endif()
+    if(sd_at LESS -40.0 OR sd_at GREATER 32.0)
+        message(FATAL_ERROR "fit extrinsic --json: ${cam} std_max_at_deg ${sd_at} outside the head's pitch range")
+    endif()
+endforeach()
 if(XMLLINT)
     run(TRUE ${XMLLINT} --noout --schema ${SOURCE_DIR}/resources/hmanager-config.xsd ${WORK}/config.xml)
 endif()

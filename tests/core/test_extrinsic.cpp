@@ -285,6 +285,36 @@ TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
                     toString(cam).c_str(), radToDeg(diff), radToDeg(se), diff / se);
         EXPECT_LT(std::abs(diff), 4.0 * se) << toString(cam);
         EXPECT_LT(radToDeg(se), 0.1) << toString(cam) << ": honest, not uselessly wide";
+        // Over the whole common range, ends included (where few lines are seen and the
+        // coefficients' correlations matter most), with the full covariance of each fit.
+        const double lo = std::max(a->min_alpha_rad, b->min_alpha_rad);
+        const double hi = std::min(a->max_alpha_rad, b->max_alpha_rad);
+        double worst_z = 0.0, worst_at = lo;
+        for (int k = 0; k <= 20; ++k) {
+            const double qk = lo + (hi - lo) * k / 20.0;
+            const double sa = angleProfileStdRad(s.calibration->fit, cam, qk);
+            const double sb = angleProfileStdRad(again->fit, cam, qk);
+            ASSERT_GT(sa, 0.0) << toString(cam) << " at " << radToDeg(qk);
+            ASSERT_GT(sb, 0.0) << toString(cam) << " at " << radToDeg(qk);
+            const double z = std::abs(evaluateProfilePolynomial(*a, qk) - evaluateProfilePolynomial(*b, qk)) /
+                             std::hypot(sa, sb);
+            if (z > worst_z) {
+                worst_z = z;
+                worst_at = qk;
+            }
+        }
+        const auto wa = angleProfileWorstStd(s.calibration->fit, cam);
+        ASSERT_TRUE(wa.has_value());
+        std::printf("%s: largest difference %.2f combined standard errors (at %.1f deg); largest standard "
+                    "error %.3f deg at %.1f deg\n",
+                    toString(cam).c_str(), worst_z, radToDeg(worst_at), radToDeg(wa->max_std_rad),
+                    radToDeg(wa->at_reading_rad));
+        const int ci = cam == CameraId::Top ? 1 : 0;
+        std::printf("  degrees %d / %d, rivals %zu / %zu, std at worst %.3f / %.3f, values %.3f / %.3f\n", a->degree, b->degree,
+                    s.calibration->fit.angle_profile_rivals[ci].size(), again->fit.angle_profile_rivals[ci].size(),
+                    radToDeg(angleProfileStdRad(s.calibration->fit, cam, worst_at)), radToDeg(angleProfileStdRad(again->fit, cam, worst_at)),
+                    radToDeg(evaluateProfilePolynomial(*a, worst_at)), radToDeg(evaluateProfilePolynomial(*b, worst_at)));
+        EXPECT_LT(worst_z, 4.0) << toString(cam) << " at " << radToDeg(worst_at) << " deg";
     }
 }
 
@@ -589,7 +619,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                                               &lens, ro);
         ASSERT_TRUE(cal.ok()) << cal.message();
         const ExtrinsicFit &fit = cal->fit;
-        double worst[2] = {0, 0}, at[2] = {0, 0};
+        double worst[2] = {0, 0}, at[2] = {0, 0}, worst_z[2] = {0, 0};
         for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
             const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
             ASSERT_TRUE(prof.has_value());
@@ -598,6 +628,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
             for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25)) {
                 const double e = std::abs(evaluateProfilePolynomial(*prof, q) -
                                           (t.pitch_error.errorRad(q) + dtilt));
+                worst_z[c] = std::max(worst_z[c], e / angleProfileStdRad(fit, cam, q));
                 if (e > worst[c]) {
                     worst[c] = e;
                     at[c] = q;
@@ -626,6 +657,15 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                         worst_sample->frame, toString(worst_sample->camera).c_str(),
                         toString(worst_sample->position).c_str(), worst_sample->v_px, worst_sample->element.c_str(),
                         worst_sample->true_mm, worst_sample->adjusted_mm, worst_sample->adjustedErrorPct());
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) { // the profile's reported error
+            const int c = cam == CameraId::Top ? 1 : 0;
+            const auto w = angleProfileWorstStd(fit, cam);
+            std::printf("    %s profile: worst error %.3f deg at %.1f is %.1f of its std %.3f; largest std %.3f deg at %.1f; "
+                        "largest error / std %.1f\n",
+                        toString(cam).c_str(), radToDeg(worst[c]), radToDeg(at[c]),
+                        worst[c] / angleProfileStdRad(fit, cam, at[c]), radToDeg(angleProfileStdRad(fit, cam, at[c])),
+                        w ? radToDeg(w->max_std_rad) : 0.0, w ? radToDeg(w->at_reading_rad) : 0.0, worst_z[c]);
+        }
         if (fit.offset_pitch_rad) // the offset from the sweep alone (used where a set has no offset frames)
             std::printf("    sweep offset: err %.3f deg, std %.3f deg, z %.1f\n",
                         radToDeg(*fit.offset_pitch_rad - t.offsetPitchRad()), radToDeg(fit.offset_pitch_std_rad),

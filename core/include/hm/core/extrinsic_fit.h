@@ -104,6 +104,14 @@ struct ExtrinsicFit {
     /// correction), when both cameras were swept.
     std::optional<double> offset_pitch_rad;
     double offset_pitch_std_rad = 0.0;
+    /// Covariance of each angle-form profile's coefficients (bottom, top; empty for a camera not
+    /// swept or when the system is singular), with the placement's uncertainty; the correction's
+    /// standard error at a reading is angleProfileStdRad.
+    std::array<Eigen::MatrixXd, 2> angle_profile_covariance;
+    /// Per camera, the angle-form profiles at the other degrees whose held-out residuals are not
+    /// significantly worse than the chosen one's (paired over frames, within two standard
+    /// errors): the data cannot tell them apart, and angleProfileStdRad counts their spread.
+    std::array<std::vector<PitchProfile>, 2> angle_profile_rivals;
     std::vector<ProfileCandidate> candidates;
     std::vector<SweepResidual> residuals;
     double rms_residual_mm = 0.0;
@@ -114,6 +122,18 @@ struct ExtrinsicFit {
     std::string stop_reason;
     std::vector<std::string> warnings;
 };
+
+/// Standard error (radians) of the fitted angle correction of `camera` at a head pitch reading:
+/// the noise's part from angle_profile_covariance and the spread of angle_profile_rivals; 0 when
+/// the fit has no covariance for that camera.
+double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
+
+/// Where over its swept range a camera's angle correction is least certain.
+struct ProfileUncertainty {
+    double max_std_rad = 0.0;
+    double at_reading_rad = 0.0;
+};
+std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera);
 
 /// Each swept camera's degree of the chosen profile, for a summary line:
 /// ", bottom degree 3, top degree 2".
