@@ -1732,7 +1732,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             near += !r.outlier && r.camera == cam && std::abs(r.reading_pitch_rad - worst->at_reading_rad) <= degToRad(1.0);
         fit.warnings.push_back(toString(cam) + " camera: the pitch correction is known to +-" +
                                fmt(radToDeg(worst->max_std_rad), 2) + " deg (one standard error) at " +
-                               fmt(radToDeg(worst->at_reading_rad), 3) + " deg of head pitch, where " +
+                               fmt(radToDeg(worst->at_reading_rad), 1) + " deg of head pitch, where " +
                                std::to_string(near) +
                                " line points lie within a degree; more frames there would pin it");
     }

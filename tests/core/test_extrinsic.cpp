@@ -8,6 +8,7 @@
 #include "hm/core/extrinsic_fit.h"
 #include "hm/core/line_scan.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/profile_plot.h"
 #include "hm/core/renderer.h"
 #include "hm/core/simulated_camera_head.h"
 #include "hm/core/simulation.h"
@@ -316,6 +317,31 @@ TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
                     radToDeg(evaluateProfilePolynomial(*a, worst_at)), radToDeg(evaluateProfilePolynomial(*b, worst_at)));
         EXPECT_LT(worst_z, 4.0) << toString(cam) << " at " << radToDeg(worst_at) << " deg";
     }
+}
+
+TEST(ProfilePlot, DrawsTheCorrectionWithItsStandardErrorBand)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const cv::Mat img = plotPitchProfile(s.calibration->fit, cam, 900, 900);
+        ASSERT_EQ(img.rows, 900);
+        // Panel (c), the lowest quarter: the band's pale green.
+        int band = 0;
+        for (int y = 3 * img.rows / 4; y < img.rows; ++y)
+            for (int x = 0; x < img.cols; ++x)
+                band += img.at<cv::Vec3b>(y, x) == cv::Vec3b(190, 230, 190) ? 1 : 0;
+        EXPECT_GT(band, 2000) << toString(cam) << ": no standard-error band";
+    }
+    // Without the uncertainty (a fit made elsewhere), panels (a) and (b) alone.
+    ExtrinsicFit bare = s.calibration->fit;
+    bare.angle_profile_covariance = {};
+    const cv::Mat img = plotPitchProfile(bare, CameraId::Bottom, 900, 900);
+    int band = 0;
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+            band += img.at<cv::Vec3b>(y, x) == cv::Vec3b(190, 230, 190) ? 1 : 0;
+    EXPECT_EQ(band, 0);
 }
 
 TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
