@@ -583,7 +583,9 @@ TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)
 // HM_TEST_DRAW=100 takes another noise draw (here and in every scenario of this file);
 // HM_STUDY_PROFILE=1 prints each camera's profile error and its points per 2 degrees of reading,
 // HM_STUDY_CANDIDATES=1 the held-out errors of every degree and form; HM_STUDY_STATION="x,y,deg"
-// puts every robot down at another station for all its sets.
+// puts every robot down at another station for all its sets; HM_STUDY_NO_NOISE=1 renders without
+// encoder and picture noise, HM_STUDY_NO_TILT / NO_ROLL / NO_YAW without a mount error (below);
+// HM_STUDY_RESIDUALS=1 prints the correction the points imply, by line.
 TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
 {
     std::vector<std::uint64_t> seeds = {1, 2, 3, 4, 6, 7, 8, 9};
@@ -728,7 +730,10 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                 }
                 std::printf("\n");
             }
-        if (std::getenv("HM_STUDY_RESIDUALS")) // per camera, 2 degrees of reading and line: what the data say
+        // HM_STUDY_RESIDUALS=1: per camera, 2 degrees of reading and line, the correction each point
+        // implies. It leaves out the camera centre's motion with the correction, so both columns
+        // carry an offset that grows with the correction (~0.1-0.2 deg): compare lines within a bin.
+        if (std::getenv("HM_STUDY_RESIDUALS"))
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
                 const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
