@@ -1751,17 +1751,13 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
 {
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[camera == CameraId::Top ? 1 : 0];
+    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[std::size_t(camIndex(camera))];
     if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
         return 0.0;
-    const double t = (reading_rad - profile->centre_rad) / profile->scale_rad;
-    Eigen::VectorXd b(cov.rows());
-    double tp = 1.0;
-    for (Eigen::Index j = 0; j < b.size(); ++j, tp *= t)
-        b(j) = tp;
+    const Eigen::VectorXd b = profileBasis(*profile, reading_rad);
     // The noise's part, and the spread of the degrees the held-out frames could not tell apart
     // (the mean squared difference from the chosen profile over them and it).
-    const auto &rivals = fit.angle_profile_rivals[camera == CameraId::Top ? 1 : 0];
+    const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
     double spread = 0.0;
     const double here = evaluateProfilePolynomial(*profile, reading_rad);
     for (const PitchProfile &r : rivals) {
@@ -1775,7 +1771,7 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
 std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera)
 {
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    if (!profile || fit.angle_profile_covariance[camera == CameraId::Top ? 1 : 0].rows() == 0)
+    if (!profile || fit.angle_profile_covariance[std::size_t(camIndex(camera))].rows() == 0)
         return std::nullopt;
     ProfileUncertainty worst;
     const double lo = profile->min_alpha_rad, hi = profile->max_alpha_rad;

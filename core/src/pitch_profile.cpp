@@ -13,14 +13,22 @@ double evaluateProfilePolynomial(const PitchProfile &profile, double x)
     return value;
 }
 
+Eigen::VectorXd profileBasis(const PitchProfile &profile, double x)
+{
+    const double t = (x - profile.centre_rad) / profile.scale_rad;
+    Eigen::VectorXd b(Eigen::Index(profile.coefficients.size()));
+    double tj = 1.0;
+    for (Eigen::Index j = 0; j < b.size(); ++j, tj *= t)
+        b(j) = tj;
+    return b;
+}
+
 double profileStdErrorAt(const PitchProfile &p, double x)
 {
-    const double t = (x - p.centre_rad) / p.scale_rad;
-    double var = 0.0, tj = 1.0;
-    for (double e : p.std_errors) {
-        var += (e * tj) * (e * tj);
-        tj *= t;
-    }
+    const Eigen::VectorXd b = profileBasis(p, x);
+    double var = 0.0;
+    for (std::size_t j = 0; j < p.std_errors.size() && Eigen::Index(j) < b.size(); ++j)
+        var += (p.std_errors[j] * b(Eigen::Index(j))) * (p.std_errors[j] * b(Eigen::Index(j)));
     return std::sqrt(var);
 }
 

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ cv::Mat plotPitchProfile(const ExtrinsicFit &fit, CameraId camera, int width, in
     }
     const int left = 70, right = 20, gap = 70;
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    const bool with_correction = profile && angleProfileWorstStd(fit, camera).has_value();
+    const std::optional<ProfileUncertainty> worst = angleProfileWorstStd(fit, camera);
+    const bool with_correction = profile && worst;
     // Panels (a) and (b), and (c) where the fit has the correction's uncertainty.
     const int room = height - 40 - gap * (with_correction ? 2 : 1) - 50;
     const int top_h = int((with_correction ? 0.5 : 0.62) * room);
@@ -82,14 +84,13 @@ cv::Mat plotPitchProfile(const ExtrinsicFit &fit, CameraId camera, int width, in
         qs.push_back(radToDeg(q));
         sd.push_back(radToDeg(angleProfileStdRad(fit, camera, q)));
     }
-    const ProfileUncertainty worst = *angleProfileWorstStd(fit, camera);
-    const double ylim = std::max(0.12, 1.2 * radToDeg(worst.max_std_rad));
+    const double ylim = std::max(0.12, 1.2 * radToDeg(worst->max_std_rad));
     Axes c{{left, 40 + top_h + gap + bottom_h + gap, width - left - right, bottom_h},
            std::floor(qs.front()), std::ceil(qs.back()), -ylim, ylim};
     char title[160];
     std::snprintf(title, sizeof title,
                   "(c) +-1 standard error of the pitch correction (largest %.3f deg at %.1f deg)",
-                  radToDeg(worst.max_std_rad), radToDeg(worst.at_reading_rad));
+                  radToDeg(worst->max_std_rad), radToDeg(worst->at_reading_rad));
     drawAxes(img, c, title, "head pitch reading (deg)", "deg", c.x1 - c.x0 > 30 ? 5.0 : 2.0,
              plot::niceStep(2.0 * ylim, 4));
     std::vector<cv::Point> band;

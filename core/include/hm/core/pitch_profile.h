@@ -11,6 +11,10 @@ namespace hm {
 /// p(t) = sum c_j t^j with t = (x - centre) / scale.
 double evaluateProfilePolynomial(const PitchProfile &profile, double x);
 
+/// The profile's basis at x: t^0, t^1, ... (one per coefficient), t = (x - centre) / scale, so
+/// that the polynomial is coefficients . basis and its variance basis^T C basis.
+Eigen::VectorXd profileBasis(const PitchProfile &profile, double x);
+
 /// Standard error of the profile polynomial at x from the coefficients' standard errors alone
 /// (their correlation is not stored, so this is an approximation).
 double profileStdErrorAt(const PitchProfile &profile, double x);
