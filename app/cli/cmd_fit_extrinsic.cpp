@@ -97,6 +97,27 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
         std::printf("placement: x %.1f mm, y %.1f mm, heading %.2f deg; camera height offset %.1f mm\n",
                     pl.x_mm, pl.y_mm, hm::radToDeg(pl.heading_rad), f.height_offset_mm);
     }
+    {
+        std::string mount;
+        char buf[96];
+        for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+            const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
+            if (!(f.mount_roll_std_rad[c] > 0.0))
+                continue;
+            std::snprintf(buf, sizeof buf, "%s%s roll %.2f +- %.2f deg", mount.empty() ? "" : ", ",
+                          hm::toString(cam).c_str(), hm::radToDeg(f.mount_roll_rad[c]),
+                          hm::radToDeg(f.mount_roll_std_rad[c]));
+            mount += buf;
+            if (f.mount_yaw_std_rad[c] > 0.0) {
+                std::snprintf(buf, sizeof buf, ", yaw %.2f +- %.2f deg", hm::radToDeg(f.mount_yaw_rad[c]),
+                              hm::radToDeg(f.mount_yaw_std_rad[c]));
+                mount += buf;
+            }
+        }
+        if (!mount.empty())
+            std::printf("camera mounts beyond nominal: %s (the bottom camera's yaw is in the heading)\n",
+                        mount.c_str());
+    }
     if (cal.config.offset)
         std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
                     hm::radToDeg(cal.config.offset->pitch_rad),
@@ -147,6 +168,21 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     o["outliers"] = f.outliers;
     o["height_offset_mm"] = f.height_offset_mm;
     o["height_offset_std_mm"] = f.height_offset_std_mm;
+    {
+        QJsonObject mounts;
+        for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+            const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
+            if (!(f.mount_roll_std_rad[c] > 0.0))
+                continue;
+            QJsonObject m;
+            m["roll_deg"] = hm::radToDeg(f.mount_roll_rad[c]);
+            m["roll_std_deg"] = hm::radToDeg(f.mount_roll_std_rad[c]);
+            m["yaw_deg"] = hm::radToDeg(f.mount_yaw_rad[c]);
+            m["yaw_std_deg"] = hm::radToDeg(f.mount_yaw_std_rad[c]);
+            mounts[qstr(hm::toString(cam))] = m;
+        }
+        o["camera_mounts"] = mounts;
+    }
     o["condition_number"] = f.condition_number;
     o["stop_reason"] = qstr(f.stop_reason);
     QJsonArray cands;

@@ -78,6 +78,7 @@ struct Crossing {
     double half_along_mm; ///< half the paint's extent along the ray
     int element;          ///< index into Problem::elements
     int root;             ///< circles: 0 the near crossing, 1 the far one
+    double d_bearing;     ///< d distance_mm / d ray bearing (mm/rad): lines met obliquely move
 };
 
 /// What a frame contributes to the ray geometry.
@@ -100,6 +101,21 @@ struct Obs {
     // distance. Height and forward shift per radian of pitch, from the nominal chain.
     double dh_dpitch = 0.0;
     double dfoot_dpitch = 0.0;
+    // How the pixel's ray turns when its camera's mount rolls or yaws beyond the nominal, per
+    // radian: ground bearing and depression. A rolled camera's centre column leans, so a row far
+    // from the centre looks sideways (up to 0.4 degrees per degree of roll at the image's top and
+    // bottom); a lateral turn matters where a line is met obliquely (side views, the circle).
+    double bearing_droll = 0.0, bearing_dyaw = 0.0;
+    double depression_droll = 0.0, depression_dyaw = 0.0;
+};
+
+/// What every frame shares beyond the placement: the height offset and the cameras' mount roll
+/// and yaw beyond the nominal, per camera (0 bottom, 1 top). The bottom camera's yaw is carried
+/// by the placement's heading and stays 0; the top's is relative to it.
+struct Pose {
+    double dh = 0.0;
+    std::array<double, 2> roll{0.0, 0.0};
+    std::array<double, 2> yaw{0.0, 0.0};
 };
 
 struct Problem {
@@ -188,7 +204,18 @@ void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
                 continue;
             if (t < kMinCrossingMm || t > kMaxCrossingMm || inc < kMinIncidenceRad)
                 continue;
-            out.push_back({t, 0.5 * pb.line_width_mm / std::sin(inc), int(k), root});
+            // The distance's change with the bearing, by central differences of the unbounded
+            // crossing (the incidence keeps the ray well off tangent).
+            constexpr double kTurn = 1e-4;
+            const Eigen::Vector2d left(d.x() - kTurn * d.y(), d.y() + kTurn * d.x());
+            const Eigen::Vector2d right(d.x() + kTurn * d.y(), d.y() - kTurn * d.x());
+            double tl = 0.0, tr = 0.0, unused = 0.0;
+            const double d_bearing =
+                crossElement(el, root, o, left.normalized(), false, tl, unused) &&
+                        crossElement(el, root, o, right.normalized(), false, tr, unused)
+                    ? (tl - tr) / (2.0 * kTurn)
+                    : 0.0;
+            out.push_back({t, 0.5 * pb.line_width_mm / std::sin(inc), int(k), root, d_bearing});
         }
     }
     std::sort(out.begin(), out.end(),
@@ -276,29 +303,44 @@ Depression depression(double h, double g, double half)
 struct Assoc {
     int k = -1;         ///< crossing index, -1 none
     double r = 0.0;     ///< residual in angle: true depression - predicted
-    double beta = 0.0;  ///< true depression of the associated crossing
+    double beta = 0.0;  ///< true depression of the associated crossing, less the mount's shift
 };
 
-// True depression of a crossing of the observation's frame when the profile predicts
-// `predicted`: the camera moves with the pitch correction, which shifts its height and its foot.
-// The detector reports the midpoint of the paint's two edges in the image; perspective puts that
-// slightly nearer than the image of the centre line (0.03 degrees at 0.6 m), so predict the same
-// midpoint.
-double crossingDepression(const Obs &o, const Crossing &cr, double dh, double predicted)
+// The observation's ray turned by its camera's mount roll and yaw: bearing and depression
+// beyond the nominal chain's.
+double bearingShift(const Obs &o, const Pose &pose)
 {
-    const double corr = predicted - o.a0; // the profile's pitch correction at this frame
-    const double h = o.h + dh + o.dh_dpitch * corr;
-    const double g = cr.distance_mm - o.dfoot_dpitch * corr;
-    return midpointDepression(h, g, cr.half_along_mm);
+    const int c = camIndex(o.camera);
+    return o.bearing_droll * pose.roll[std::size_t(c)] + o.bearing_dyaw * pose.yaw[std::size_t(c)];
 }
 
-Assoc associate(const CrossingCache &cache, const Obs &o, double dh, double predicted)
+double depressionShift(const Obs &o, const Pose &pose)
+{
+    const int c = camIndex(o.camera);
+    return o.depression_droll * pose.roll[std::size_t(c)] + o.depression_dyaw * pose.yaw[std::size_t(c)];
+}
+
+// True depression of a crossing of the observation's frame under the profile's pitch correction
+// `corr`, less the depression the mount's roll and yaw add to the pixel's ray: compared with
+// a0 + corr. The camera moves with the pitch correction, which shifts its height and its foot;
+// the mount turns the ray, which moves an oblique line's crossing along it. The detector reports
+// the midpoint of the paint's two edges in the image; perspective puts that slightly nearer than
+// the image of the centre line (0.03 degrees at 0.6 m), so predict the same midpoint.
+double crossingDepression(const Obs &o, const Crossing &cr, const Pose &pose, double corr)
+{
+    const double h = o.h + pose.dh + o.dh_dpitch * corr;
+    const double g = cr.distance_mm - o.dfoot_dpitch * corr + cr.d_bearing * bearingShift(o, pose);
+    return midpointDepression(h, g, cr.half_along_mm) - depressionShift(o, pose);
+}
+
+Assoc associate(const CrossingCache &cache, const Obs &o, const Pose &pose, double corr)
 {
     Assoc best;
     double best_abs = std::numeric_limits<double>::infinity();
     const auto &cr = cache.per_frame[std::size_t(o.gf)];
+    const double predicted = o.a0 + corr;
     for (std::size_t k = 0; k < cr.size(); ++k) {
-        const double beta = crossingDepression(o, cr[k], dh, predicted);
+        const double beta = crossingDepression(o, cr[k], pose, corr);
         const double r = beta - predicted;
         if (std::abs(r) < best_abs) {
             best_abs = std::abs(r);
@@ -337,6 +379,14 @@ constexpr double kCostScaleRad = degToRad(0.15);
 // What an observation with no line to associate costs, as if 3 degrees off.
 constexpr double kUnassociatedRad = degToRad(3.0);
 
+// A weak prior on the mount's roll and yaw beyond the nominal (zero, 3 degrees): they are seen
+// only through lines met obliquely, and a sweep without any must still solve. As a row of the
+// angle residuals' system, weighted as the residuals' scale over the prior's.
+constexpr double kMountPriorRad = degToRad(3.0);
+constexpr double kMountPriorWeight = kCostScaleRad / kMountPriorRad;
+// Mount roll or yaw beyond this is not a mount error but a failed refinement.
+constexpr double kMaxMountRad = degToRad(6.0);
+
 double cauchy(double r, double scale = kCostScaleRad)
 {
     const double z = r / scale;
@@ -357,13 +407,14 @@ Mat inverseNormal(const Eigen::ColPivHouseholderQR<Mat> &qr, const Vec &norms)
 // of one frame share its encoder reading, so they are not independent): the sandwich
 // bread (sum_c g_c g_c^T) bread, g_c = A_c^T r_c, with the small-sample factor C / (C - 1) for C
 // clusters; bread = (A^T A)^-1. Rows of A that are all zero carry no data and belong to no
-// cluster. Empty with no more than two clusters per column.
+// cluster, nor do rows of cluster -1 (a prior's). Empty with no more than two clusters per
+// column.
 Mat clusteredCovariance(const Mat &A, const Vec &r, const std::vector<int> &cluster_of_row, const Mat &bread)
 {
     const Eigen::Index cols = A.cols();
     std::map<int, Vec> score;
     for (Eigen::Index i = 0; i < A.rows(); ++i) {
-        if (A.row(i).isZero(0.0))
+        if (A.row(i).isZero(0.0) || cluster_of_row[std::size_t(i)] < 0)
             continue;
         Vec &g = score.try_emplace(cluster_of_row[std::size_t(i)], Vec::Zero(cols)).first->second;
         g += A.row(i).transpose() * r(i);
@@ -566,7 +617,7 @@ Profile biasScan(const Problem &pb, const CrossingCache &cache, const std::vecto
 // iteratively reweighted least squares with Cauchy weights whose scale shrinks from a degree (a
 // 5-degree nonlinear servo error is not captured by the starting constant bias) to the final
 // scale. Smooth weights keep the cost continuous for the placement search around it.
-InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh, const Degrees &degree,
+InnerResult solveInner(const Problem &pb, const CrossingCache &cache, const Pose &pose, const Degrees &degree,
                        Profile start, const std::vector<char> *holdout = nullptr,
                        bool want_stats = false)
 {
@@ -585,8 +636,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
         std::vector<int> ks(n, -1);
         for (std::size_t i = 0; i < n; ++i) {
             const Obs &o = pb.obs[i];
-            const double pred = o.a0 + evalProfile(pb, current, camIndex(o.camera), o.q);
-            assoc[i] = associate(cache, o, dh, pred);
+            assoc[i] = associate(cache, o, pose, evalProfile(pb, current, camIndex(o.camera), o.q));
             ks[i] = assoc[i].k;
             if (assoc[i].k >= 0 && !(holdout && (*holdout)[i])) {
                 const double z = assoc[i].r / tau;
@@ -611,8 +661,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
     std::vector<double> rs;
     for (std::size_t i = 0; i < n; ++i) {
         const Obs &o = pb.obs[i];
-        const double pred = o.a0 + evalProfile(pb, current, camIndex(o.camera), o.q);
-        res.assoc[i] = associate(cache, o, dh, pred);
+        res.assoc[i] = associate(cache, o, pose, evalProfile(pb, current, camIndex(o.camera), o.q));
         if (res.assoc[i].k >= 0 && !(holdout && (*holdout)[i]))
             rs.push_back(res.assoc[i].r);
     }
@@ -641,7 +690,7 @@ InnerResult solveInner(const Problem &pb, const CrossingCache &cache, double dh,
 
 struct Estimate {
     std::vector<Placement> placements; ///< per sweep
-    double dh = 0.0;
+    Pose pose;
     Profile profile;
 };
 
@@ -674,25 +723,42 @@ double robustCost(const Problem &pb, const CrossingCache &cache, const std::vect
         const Obs &o = pb.obs[std::size_t(i)];
         const double corr = evalProfile(pb, est.profile, camIndex(o.camera), o.q);
         Assoc &a = assoc[std::size_t(i)];
-        a = associate(cache, o, est.dh, o.a0 + corr);
+        a = associate(cache, o, est.pose, corr);
         cost += cauchy(a.k < 0 ? kUnassociatedRad : a.r, tau);
     }
+    // The mount's prior, as its rows weigh in the linearised system.
+    for (int c = 0; c < 2; ++c)
+        for (double v : {est.pose.roll[std::size_t(c)], est.pose.yaw[std::size_t(c)]})
+            cost += (kMountPriorWeight * v / tau) * (kMountPriorWeight * v / tau);
     return cost;
 }
 
-// Columns of the joint system: per sweep (x, y, heading), the height offset, then each swept
-// camera's profile coefficients.
+// Columns of the joint system: per sweep (x, y, heading), the height offset, each swept
+// camera's mount roll, the top camera's mount yaw when both cameras were swept (the heading
+// carries the bottom's), then each swept camera's profile coefficients.
 struct JointLayout {
     Degrees per{0, 0};                  ///< coefficients per camera
+    std::array<int, 2> roll_col{-1, -1}; ///< per camera, -1 absent
+    std::array<int, 2> yaw_col{-1, -1};  ///< per camera, -1 not estimated
+    int first_coef = 0;                  ///< the profile block's first column
     std::array<int, 2> coef_col{-1, -1}; ///< first coefficient column per camera, -1 absent
     int cols = 0;
+    int mount_cols = 0;                  ///< roll and yaw columns: prior rows below the data
 };
+
 
 JointLayout jointLayout(const Problem &pb, const Profile &profile)
 {
     JointLayout l;
     l.per = {profile.degree[0] + 1, profile.degree[1] + 1};
     l.cols = int(3 * pb.sweeps->size()) + 1;
+    for (int c = 0; c < 2; ++c)
+        if (pb.present[std::size_t(c)])
+            l.roll_col[std::size_t(c)] = l.cols++;
+    if (pb.present[0] && pb.present[1])
+        l.yaw_col[1] = l.cols++;
+    l.first_coef = l.cols;
+    l.mount_cols = l.first_coef - int(3 * pb.sweeps->size()) - 1;
     for (int c = 0; c < 2; ++c)
         if (pb.present[std::size_t(c)]) {
             l.coef_col[std::size_t(c)] = l.cols;
@@ -709,10 +775,12 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile)
 // beyond are left zero. Analytic in the height offset and the profile, central differences of
 // the ray-line distances in the placement.
 void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
-               const std::array<int, 2> &coef_col, const Degrees &per, const CrossingCache &cache,
+               const JointLayout &layout, const CrossingCache &cache,
                const std::vector<Assoc> &assoc, double tau, const std::vector<double> *weight,
                Mat &A, Vec &b)
 {
+    const std::array<int, 2> &coef_col = layout.coef_col;
+    const Degrees &per = layout.per;
     const std::size_t S = pb.sweeps->size();
     A.setZero();
     b.setZero();
@@ -727,8 +795,8 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
         const Element &el = pb.elements[std::size_t(cr.element)];
         const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
         const double corr = evalProfile(pb, est.profile, c, o.q);
-        const double h = o.h + est.dh + o.dh_dpitch * corr;
-        const double g = cr.distance_mm - o.dfoot_dpitch * corr;
+        const double h = o.h + est.pose.dh + o.dh_dpitch * corr;
+        const double g = cr.distance_mm - o.dfoot_dpitch * corr + cr.d_bearing * bearingShift(o, est.pose);
         const Depression dep = depression(h, g, cr.half_along_mm);
         const double z = a.r / tau;
         const double sw = weight ? (*weight)[i] : 1.0 / std::sqrt(1.0 + z * z);
@@ -758,6 +826,12 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
             A(row, Eigen::Index(3 * std::size_t(o.sweep)) + j) = sw * (dep.d_g * dg + dep.d_half * dhalf);
         }
         A(row, Eigen::Index(3 * S)) = sw * dep.d_h;
+        if (layout.roll_col[std::size_t(c)] >= 0)
+            A(row, layout.roll_col[std::size_t(c)]) =
+                sw * (dep.d_g * cr.d_bearing * o.bearing_droll - o.depression_droll);
+        if (layout.yaw_col[std::size_t(c)] >= 0)
+            A(row, layout.yaw_col[std::size_t(c)]) =
+                sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
         const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
         double tp = 1.0;
         for (int j = 0; j < per[std::size_t(c)]; ++j) {
@@ -765,6 +839,20 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
             tp *= t;
         }
         b(row) = -sw * a.r;
+    }
+    // The mount's prior, below the data rows when A has room for it.
+    if (A.rows() >= Eigen::Index(rows.size()) + layout.mount_cols) {
+        Eigen::Index row = Eigen::Index(rows.size());
+        for (int c = 0; c < 2; ++c) {
+            if (layout.roll_col[std::size_t(c)] >= 0) {
+                A(row, layout.roll_col[std::size_t(c)]) = kMountPriorWeight;
+                b(row++) = -kMountPriorWeight * est.pose.roll[std::size_t(c)];
+            }
+            if (layout.yaw_col[std::size_t(c)] >= 0) {
+                A(row, layout.yaw_col[std::size_t(c)]) = kMountPriorWeight;
+                b(row++) = -kMountPriorWeight * est.pose.yaw[std::size_t(c)];
+            }
+        }
     }
 }
 
@@ -794,15 +882,16 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
         const Degrees &per = layout.per;
         const std::array<int, 2> &coef_col = layout.coef_col;
         const int cols = layout.cols;
-        Mat A(Eigen::Index(rows.size()) + cols, cols);
+        // Data rows, the mount's prior rows, the damping rows.
+        const Eigen::Index m = Eigen::Index(rows.size()) + layout.mount_cols;
+        Mat A(m + cols, cols);
         Vec b(A.rows());
         double cost = robustCost(pb, cache, rows, est, tau, assoc);
         double lambda = 1e-4;
         bool done = false;
         for (int it = 0; it < (last ? 40 : 12) && !done; ++it) {
             ++out.iterations;
-            linearise(pb, rows, est, coef_col, per, cache, assoc, tau, nullptr, A, b);
-            const Eigen::Index m = Eigen::Index(rows.size());
+            linearise(pb, rows, est, layout, cache, assoc, tau, nullptr, A, b);
             Vec norms(cols);
             for (Eigen::Index j = 0; j < cols; ++j)
                 norms(j) = std::max(A.col(j).head(m).norm(), 1e-12);
@@ -820,12 +909,21 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
                     trial.placements[s].y_mm += step(Eigen::Index(3 * s + 1));
                     trial.placements[s].heading_rad += step(Eigen::Index(3 * s + 2));
                 }
-                trial.dh += step(Eigen::Index(3 * S));
+                trial.pose.dh += step(Eigen::Index(3 * S));
+                bool mount_ok = true;
+                for (int c = 0; c < 2; ++c) {
+                    if (layout.roll_col[std::size_t(c)] >= 0)
+                        trial.pose.roll[std::size_t(c)] += step(layout.roll_col[std::size_t(c)]);
+                    if (layout.yaw_col[std::size_t(c)] >= 0)
+                        trial.pose.yaw[std::size_t(c)] += step(layout.yaw_col[std::size_t(c)]);
+                    mount_ok = mount_ok && std::abs(trial.pose.roll[std::size_t(c)]) <= kMaxMountRad &&
+                               std::abs(trial.pose.yaw[std::size_t(c)]) <= kMaxMountRad;
+                }
                 for (int c = 0; c < 2; ++c)
                     if (coef_col[std::size_t(c)] >= 0)
                         trial.profile.coef[std::size_t(c)] += step.segment(coef_col[std::size_t(c)], per[std::size_t(c)]);
                 double trial_cost = std::numeric_limits<double>::infinity();
-                if (std::abs(trial.dh) <= 60.0) {
+                if (std::abs(trial.pose.dh) <= 60.0 && mount_ok) {
                     fillCrossings(pb, trial.placements, frames, trial_cache);
                     trial_cost = robustCost(pb, trial_cache, rows, trial, tau, trial_assoc);
                 }
@@ -875,15 +973,14 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
                     const std::vector<char> &inlier)
 {
     const JointLayout layout = jointLayout(pb, est.profile);
-    const Degrees &per = layout.per;
-    const std::array<int, 2> &coef_col = layout.coef_col;
     const int cols = layout.cols;
     std::vector<double> weight(pb.obs.size(), 0.0);
     for (int i : rows)
         weight[std::size_t(i)] = inlier[std::size_t(i)] && assoc[std::size_t(i)].k >= 0 ? 1.0 : 0.0;
-    Mat A(Eigen::Index(rows.size()), cols);
+    // The data rows and the mount's prior rows (in the bread only: the prior is not sampled).
+    Mat A(Eigen::Index(rows.size()) + layout.mount_cols, cols);
     Vec b(A.rows());
-    linearise(pb, rows, est, coef_col, per, cache, assoc, kCostScaleRad, &weight, A, b);
+    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b);
     Vec norms = A.colwise().norm().transpose();
     for (Eigen::Index j = 0; j < cols; ++j)
         if (!(norms(j) > 1e-12))
@@ -895,6 +992,7 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     std::vector<int> frame_of_row;
     for (int i : rows)
         frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
+    frame_of_row.resize(std::size_t(A.rows()), -1);
     return clusteredCovariance(A, b, frame_of_row, inverseNormal(qr, norms));
 }
 
@@ -1151,11 +1249,32 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             const Eigen::Vector2d view_dir(std::cos(fr.reading.yaw_rad), std::sin(fr.reading.yaw_rad));
             const double dz = (cu.z() - cd.z()) / (2 * kStep);
             const double dx = (cu - cd).head<2>().dot(view_dir) / (2 * kStep);
-            for (std::size_t k = 0; k < fr.v_px.size(); ++k)
-                pb.obs.push_back({int(s), int(f), gf, fr.camera, fr.reading.pitch_rad,
-                                  fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad +
-                                      fr.pixel_angle_rad[k],
-                                  fr.camera_height_mm, dz, dx});
+            // The centre column's rays turned by the mount's roll and yaw, by central differences
+            // of the nominal chain.
+            constexpr double kTurn = 1e-4;
+            std::array<Eigen::Matrix3d, 4> turned; // roll +, roll -, yaw +, yaw -
+            for (int j = 0; j < 4; ++j) {
+                HeadGeometry g = nominal;
+                CameraMount &m = fr.camera == CameraId::Top ? g.top : g.bottom;
+                (j < 2 ? m.roll_rad : m.yaw_rad) += j % 2 == 0 ? kTurn : -kTurn;
+                turned[std::size_t(j)] = robotFromCamera(g, fr.camera, fr.reading).linear();
+            }
+            const auto bearing = [](const Eigen::Vector3d &r) { return std::atan2(r.y(), r.x()); };
+            const auto below = [](const Eigen::Vector3d &r) { return std::atan2(-r.z(), r.head<2>().norm()); };
+            for (std::size_t k = 0; k < fr.v_px.size(); ++k) {
+                Obs o{int(s), int(f), gf, fr.camera, fr.reading.pitch_rad,
+                      fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad + fr.pixel_angle_rad[k],
+                      fr.camera_height_mm, dz, dx};
+                const Eigen::Vector3d ray(0.0, std::tan(fr.pixel_angle_rad[k]), 1.0); // optical frame
+                std::array<Eigen::Vector3d, 4> r;
+                for (std::size_t j = 0; j < 4; ++j)
+                    r[j] = turned[j] * ray;
+                o.bearing_droll = (bearing(r[0]) - bearing(r[1])) / (2 * kTurn);
+                o.depression_droll = (below(r[0]) - below(r[1])) / (2 * kTurn);
+                o.bearing_dyaw = (bearing(r[2]) - bearing(r[3])) / (2 * kTurn);
+                o.depression_dyaw = (below(r[2]) - below(r[3])) / (2 * kTurn);
+                pb.obs.push_back(o);
+            }
         }
     }
     const int max_degree = options.degree ? *options.degree : options.max_degree;
@@ -1305,7 +1424,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
     const bool converged = best_fit.converged;
     const std::vector<Placement> placements = best_fit.est.placements;
-    const double dh = best_fit.est.dh;
+    const Pose pose = best_fit.est.pose;
+    const double dh = pose.dh;
     fillCrossings(pb, placements, framesOf(pb, all_rows), cache);
     for (std::size_t s = 0; s < S; ++s) {
         const Placement &n = sweeps[s].nominal_placement;
@@ -1319,7 +1439,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 
     // 3. Cross-validation of degree and form on held-out frames, placement fixed.
     const Profile start = biasScan(pb, cache, all_rows, dh, degToRad(1.5));
-    const InnerResult base = solveInner(pb, cache, dh, both(search_degree), start);
+    const InnerResult base = solveInner(pb, cache, pose, both(search_degree), start);
     const int folds = std::max(2, options.folds);
     std::vector<int> fold_of(pb.obs.size());
     {
@@ -1374,7 +1494,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 if (form == 0) {
                     // The cameras' profiles are independent here (placement and height fixed):
                     // one solve at degree d serves both cameras' candidates.
-                    const InnerResult r = solveInner(pb, cache, dh, both(d), base.profile, &hold);
+                    const InnerResult r = solveInner(pb, cache, pose, both(d), base.profile, &hold);
                     if (!r.profile.valid || r.profile.degree != both(d)) {
                         feasible = false;
                         break;
@@ -1388,7 +1508,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         if (pred <= 0.0)
                             continue;
                         h.pct[std::size_t(c)].push_back(relErr((o.h + dh) / std::tan(pred), trueDist(i, base.assoc[i])));
-                        const double res = crossingDepression(o, cache.per_frame[std::size_t(o.gf)][std::size_t(base.assoc[i].k)], dh, pred) - pred;
+                        const double res = crossingDepression(o, cache.per_frame[std::size_t(o.gf)][std::size_t(base.assoc[i].k)], pose, pred - o.a0) - pred;
                         auto &slot = h.sq_by_frame[std::size_t(c)][o.gf];
                         slot.first += res * res;
                         slot.second += 1;
@@ -1525,7 +1645,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                                         : PitchProfile::Form::Polynomial;
 
     // 4. Final fits of both forms at their chosen degrees.
-    const InnerResult fin = solveInner(pb, cache, dh, angle_degrees, base.profile, nullptr, true);
+    const InnerResult fin = solveInner(pb, cache, pose, angle_degrees, base.profile, nullptr, true);
     if (!fin.profile.valid || fin.profile.degree != angle_degrees)
         return makeError("extrinsic fit: the final profile fit failed (too few inliers: " +
                          std::to_string(fin.inliers) + ")");
@@ -1615,9 +1735,9 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // Angle-correction profiles per camera, their errors with the placement's uncertainty.
-    const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, dh, fin.profile}, cache,
+    const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, pose, fin.profile}, cache,
                                       fin.assoc, fin.inlier);
-    const int joint_first = int(3 * S) + 1; // the profile block's first column
+    const int joint_first = jointLayout(pb, fin.profile).first_coef; // the profile block's first column
     Mat profile_cov;
     if (joint.rows() == joint_first + fin.covariance.rows()) {
         profile_cov = joint.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
@@ -1626,8 +1746,16 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             fit.placement_std.push_back({sd(Eigen::Index(3 * k)), sd(Eigen::Index(3 * k + 1)),
                                          sd(Eigen::Index(3 * k + 2))});
         }
-        fit.height_offset_std_mm = std::sqrt(std::max(0.0, joint(joint_first - 1, joint_first - 1)));
+        const JointLayout layout = jointLayout(pb, fin.profile);
+        const auto sd = [&](int j) { return j >= 0 ? std::sqrt(std::max(0.0, joint(j, j))) : 0.0; };
+        fit.height_offset_std_mm = sd(int(3 * S));
+        for (std::size_t c = 0; c < 2; ++c) {
+            fit.mount_roll_std_rad[c] = sd(layout.roll_col[c]);
+            fit.mount_yaw_std_rad[c] = sd(layout.yaw_col[c]);
+        }
     }
+    fit.mount_roll_rad = pose.roll;
+    fit.mount_yaw_rad = pose.yaw;
     if (profile_cov.rows() != fin.covariance.rows()) {
         profile_cov = fin.covariance;
         fit.warnings.push_back("the profile's standard errors hold the placement fixed (the joint "
@@ -1656,7 +1784,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         for (const auto &v : rival_degrees)
             degrees.insert(v.begin(), v.end());
         for (int d : degrees) {
-            const InnerResult r = solveInner(pb, cache, dh, both(d), base.profile);
+            const InnerResult r = solveInner(pb, cache, pose, both(d), base.profile);
             if (!r.profile.valid || r.profile.degree != both(d))
                 continue;
             for (int c = 0; c < 2; ++c)

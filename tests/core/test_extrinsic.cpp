@@ -31,6 +31,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The truth's mount yaw and roll beyond the nominal chain's.
+double mountYawError(const SimTruth &t, CameraId cam)
+{
+    return t.camera(cam).mount.yaw_rad - t.nominal_geometry.mount(cam).yaw_rad;
+}
+
+double mountRollError(const SimTruth &t, CameraId cam)
+{
+    return t.camera(cam).mount.roll_rad - t.nominal_geometry.mount(cam).roll_rad;
+}
+
 FieldModel spl2012()
 {
     auto f = FieldModel::preset("spl2012");
@@ -176,6 +187,27 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_GT(fit.height_offset_std_mm, 0.05);
     EXPECT_LT(std::abs(fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)),
               4.0 * fit.height_offset_std_mm);
+    // The cameras' mount roll and the top's yaw relative to the bottom's (seen through lines met
+    // obliquely). Over eight random robots the roll came within 2.8 of its standard errors (0.2
+    // deg), the yaw within 0.25 deg (its standard error, 0.03-0.05 deg, is optimistic: the
+    // bottom camera's yaw is taken into the heading, where it turns the view by a constant).
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        EXPECT_GT(radToDeg(fit.mount_roll_std_rad[c]), 0.02) << toString(cam);
+        EXPECT_LT(radToDeg(fit.mount_roll_std_rad[c]), 0.6) << toString(cam);
+        EXPECT_NEAR(fit.mount_roll_rad[c], mountRollError(t, cam), 4.0 * fit.mount_roll_std_rad[c]) << toString(cam);
+    }
+    EXPECT_EQ(fit.mount_yaw_rad[0], 0.0);
+    EXPECT_GT(fit.mount_yaw_std_rad[1], 0.0);
+    EXPECT_NEAR(radToDeg(fit.mount_yaw_rad[1]),
+                radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)), 0.3);
+    std::printf("[ measured ] mount roll bottom %.2f +- %.2f (true %.2f), top %.2f +- %.2f (true %.2f), "
+                "top yaw %.2f +- %.2f (true %.2f) deg\n",
+                radToDeg(fit.mount_roll_rad[0]), radToDeg(fit.mount_roll_std_rad[0]),
+                radToDeg(mountRollError(t, CameraId::Bottom)), radToDeg(fit.mount_roll_rad[1]),
+                radToDeg(fit.mount_roll_std_rad[1]), radToDeg(mountRollError(t, CameraId::Top)),
+                radToDeg(fit.mount_yaw_rad[1]), radToDeg(fit.mount_yaw_std_rad[1]),
+                radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)));
     std::printf("[ measured ] placement %.1f +- %.1f, %.1f +- %.1f mm off; height %.1f +- %.1f mm off\n",
                 p.x_mm - t.placement.x_mm, sd[0], p.y_mm - t.placement.y_mm, sd[1],
                 fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
@@ -621,6 +653,8 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
             if (std::getenv("HM_STUDY_NO_YAW"))
                 m.yaw_rad = t.nominal_geometry.mount(cam).yaw_rad;
         }
+        if (std::getenv("HM_STUDY_NO_TEXTURE")) // the carpet's texture is the same in every frame
+            t.imaging.carpet_texture = 0.0;
         if (std::getenv("HM_STUDY_NO_NOISE")) { // no encoder noise and no picture noise: what is left is bias
             t.encoder_noise_rad = 0.0;
             t.imaging.noise_sigma = 0.0;
@@ -701,16 +735,21 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
         std::printf("    placement z: x %.1f y %.1f heading %.1f height %.1f (std %.1f mm, %.1f mm, %.2f deg, %.1f mm)\n",
                     (p.x_mm - t.placement.x_mm) / fit.placement_std.front()[0],
                     (p.y_mm - t.placement.y_mm) / fit.placement_std.front()[1],
-                    // the fitted heading carries the servo's yaw error and the cameras' mount yaw
-                    (p.heading_rad - t.placement.heading_rad - t.yaw_error_rad -
-                     0.5 * (t.camera(CameraId::Top).mount.yaw_rad - t.nominal_geometry.mount(CameraId::Top).yaw_rad +
-                            t.camera(CameraId::Bottom).mount.yaw_rad -
-                            t.nominal_geometry.mount(CameraId::Bottom).yaw_rad)) /
+                    // the fitted heading carries the servo's yaw error and the bottom camera's mount yaw
+                    (p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - mountYawError(t, CameraId::Bottom)) /
                         fit.placement_std.front()[2],
                     (fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)) /
                         fit.height_offset_std_mm,
                     fit.placement_std.front()[0], fit.placement_std.front()[1],
                     radToDeg(fit.placement_std.front()[2]), fit.height_offset_std_mm);
+        std::printf("    mount: roll bottom %+.2f (true %+.2f +- %.2f), top %+.2f (true %+.2f +- %.2f); "
+                    "top yaw %+.2f (true %+.2f +- %.2f) deg\n",
+                    radToDeg(fit.mount_roll_rad[0]), radToDeg(mountRollError(t, CameraId::Bottom)),
+                    radToDeg(fit.mount_roll_std_rad[0]), radToDeg(fit.mount_roll_rad[1]),
+                    radToDeg(mountRollError(t, CameraId::Top)), radToDeg(fit.mount_roll_std_rad[1]),
+                    radToDeg(fit.mount_yaw_rad[1]),
+                    radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)),
+                    radToDeg(fit.mount_yaw_std_rad[1]));
         if (std::getenv("HM_STUDY_PROFILE"))
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;

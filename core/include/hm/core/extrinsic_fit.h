@@ -92,6 +92,13 @@ struct ExtrinsicFit {
     /// is singular.
     std::vector<std::array<double, 3>> placement_std;
     double height_offset_std_mm = 0.0;
+    /// The cameras' mount roll and yaw beyond the nominal (bottom, top; radians), estimated with
+    /// the profile so that lines met obliquely are not misread: a rolled camera's centre column
+    /// looks sideways away from the image centre. The bottom camera's yaw is in the placement's
+    /// heading (0 here); the top's is relative to it. Standard errors beside them; 0 for a camera
+    /// not swept.
+    std::array<double, 2> mount_roll_rad{0.0, 0.0}, mount_yaw_rad{0.0, 0.0};
+    std::array<double, 2> mount_roll_std_rad{0.0, 0.0}, mount_yaw_std_rad{0.0, 0.0};
     PitchProfile::Form form = PitchProfile::Form::AngleCorrection; ///< chosen by cross-validation
     /// Degree of the chosen bottom profile (else the top's); each camera's own degree is in its
     /// profile: the angle form picks it per camera, the polynomial form one for both.
