@@ -4,6 +4,7 @@
 #include "hm/core/head_aiming.h"
 #include "hm/core/units.h"
 
+#include <array>
 #include <cmath>
 #include <optional>
 
@@ -124,6 +125,31 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         // profile came within 0.1 deg of the truth on 7 of 8 robots in both draws (4 of 8 at 25),
         // the worst placement error fell from 29-47 mm to 4-14 mm (docs/extrinsic.md).
         auto shots = pitchSweepShots(geometry, top_size, bottom_size, 0.0, 0.0, options.pitch_step_rad);
+        // Three times as many straight-ahead frames in the outer fifth of each camera's range,
+        // at a third and two thirds of a step: at the ends a frame shows one or two lines, so its
+        // encoder error is hardly averaged, and a polynomial is least certain there. With the
+        // cameras' mount roll and yaw in the fit, over eight random robots and three noise draws
+        // the profile came within 0.1 deg on both cameras 21 times of 24 (19 at one frame a step,
+        // worst 0.110 deg against 0.184; docs/extrinsic.md), for 227 frames instead of 163.
+        {
+            std::array<double, 2> lo{1e9, 1e9}, hi{-1e9, -1e9};
+            for (const PlannedShot &s : shots) {
+                const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
+                lo[c] = std::min(lo[c], s.command.pitch_rad);
+                hi[c] = std::max(hi[c], s.command.pitch_rad);
+            }
+            for (double frac : {1.0 / 3.0, 2.0 / 3.0}) {
+                auto extra = pitchSweepShots(geometry, top_size, bottom_size, 0.0,
+                                             frac * options.pitch_step_rad, options.pitch_step_rad);
+                for (const PlannedShot &s : extra) {
+                    const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
+                    const double fifth = 0.2 * (hi[c] - lo[c]);
+                    const double q = s.command.pitch_rad;
+                    if (q >= lo[c] && q <= hi[c] && (q < lo[c] + fifth || q > hi[c] - fifth))
+                        shots.push_back(s);
+                }
+            }
+        }
         for (double yaw_deg : {-40.0, 40.0}) {
             const double yaw = degToRad(yaw_deg);
             auto side = pitchSweepShots(geometry, top_size, bottom_size, yaw, 0.0,

@@ -1672,6 +1672,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         r.alpha_rad = o.a0;
         r.outlier = !fin.inlier[i] || a.k < 0;
         if (a.k >= 0) {
+            r.residual_rad = a.r;
             r.true_distance_mm = trueDist(i, a);
             r.element = pb.names[std::size_t(cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)].element)];
         }

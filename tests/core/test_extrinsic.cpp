@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -772,6 +773,31 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
         // HM_STUDY_RESIDUALS=1: per camera, 2 degrees of reading and line, the correction each point
         // implies. It leaves out the camera centre's motion with the correction, so both columns
         // carry an offset that grows with the correction (~0.1-0.2 deg): compare lines within a bin.
+        // HM_STUDY_DUMP=DIR: per robot a CSV of every line point (camera, frame, reading, the
+        // correction it implies under the fit, outlier) and one of the true correction over the
+        // readings, for fitting the profile by other means offline.
+        if (const char *dump = std::getenv("HM_STUDY_DUMP")) {
+            fs::create_directories(dump);
+            std::ofstream pts(fs::path(dump) / (std::to_string(seed) + "-points.csv"));
+            pts << "camera,frame,reading_deg,implied_deg,outlier\n";
+            for (const SweepResidual &r : fit.residuals) {
+                const auto &prof = r.camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+                pts << toString(r.camera) << ',' << r.frame << ',' << radToDeg(r.reading_pitch_rad) << ','
+                    << radToDeg(evaluateProfilePolynomial(*prof, r.reading_pitch_rad) + r.residual_rad) << ','
+                    << int(r.outlier) << '\n';
+            }
+            std::ofstream tru(fs::path(dump) / (std::to_string(seed) + "-truth.csv"));
+            tru << "camera,reading_deg,truth_deg,fit_deg,lo_deg,hi_deg\n";
+            for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+                const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
+                for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25))
+                    tru << toString(cam) << ',' << radToDeg(q) << ','
+                        << radToDeg(t.pitch_error.errorRad(q) + dtilt) << ','
+                        << radToDeg(evaluateProfilePolynomial(*prof, q)) << ',' << radToDeg(prof->min_alpha_rad)
+                        << ',' << radToDeg(prof->max_alpha_rad) << '\n';
+            }
+        }
         if (std::getenv("HM_STUDY_RESIDUALS"))
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;

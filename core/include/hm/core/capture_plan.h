@@ -14,7 +14,8 @@ namespace hm {
 
 /// How finely a plan samples the head.
 struct CapturePlanOptions {
-    /// Pitch step of the pitch sweeps (the straight-ahead sweep; the side sweeps take every
+    /// Pitch step of the pitch sweeps (the straight-ahead sweep, with two more frames a step in
+    /// the outer fifth of each camera's range; the side sweeps take every
     /// second step). 1° is the default the simulator and the tests use; a coarser step trades
     /// profile points for time on a live robot.
     double pitch_step_rad = degToRad(1.0);

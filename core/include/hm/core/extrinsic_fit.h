@@ -81,6 +81,7 @@ struct SweepResidual {
     double fitted_distance_mm = 0.0;
     double raw_distance_mm = 0.0;  ///< nominal kinematics, no profile
     std::string element;           ///< the field line it was associated with
+    double residual_rad = 0.0;     ///< angle residual: the line's true depression minus the fit's
     bool outlier = false;
 };
 
