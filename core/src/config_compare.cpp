@@ -143,6 +143,10 @@ ConfigComparison compareConfigs(const RobotConfig &old_config, const RobotConfig
             compareProfiles(name, *a.pitch_profile, *b.pitch_profile, out);
         if (presence(bool(a.lens), bool(b.lens), name + ".lens"))
             compareLenses(name, *a.lens, *b.lens, out);
+        if (presence(bool(a.mount), bool(b.mount), name + ".mount"))
+            out.values.push_back({name + ".mount.roll", "deg", radToDeg(a.mount->roll_rad),
+                                  radToDeg(b.mount->roll_rad), radToDeg(a.mount->roll_std_rad),
+                                  radToDeg(b.mount->roll_std_rad)});
     }
     if (presence(bool(old_config.lut), bool(new_config.lut), "lut") &&
         old_config.lut->sha256 != new_config.lut->sha256)

@@ -110,6 +110,7 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
         const Intrinsics &in = lens.intrinsics();
         const CameraView raw_view(lens, robotFromCamera(nominal, f.camera, f.head));
         const std::optional<PitchProfile> &profile = config.camera(f.camera).pitch_profile;
+        const std::optional<MountCorrection> &mount = config.camera(f.camera).mount;
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
         opt.expected_width_px = lineWidthOnColumn(raw_view, in.u0, field.lineWidthMm());
@@ -117,7 +118,8 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
         for (const LineCrossingPx &c : scanColumnForLines(*image, in.u0, opt)) {
             const Eigen::Vector2d px(in.u0, c.v_px);
             const GroundPoint raw = raw_view.pixelToGround(px);
-            const GroundPoint adj = profile ? triangulate(nominal, f.camera, f.head, lens, *profile, px) : raw;
+            const GroundPoint adj =
+                profile ? triangulate(nominal, f.camera, f.head, lens, *profile, px, mount ? mount->roll_rad : 0.0) : raw;
             if (!adj.onGround())
                 continue;
             // The true distance of the line this pixel shows: along the adjusted ray's ground

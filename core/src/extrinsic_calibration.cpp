@@ -145,6 +145,14 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         cfg.robot_id = sets.front().robot_id;
     cfg.top.pitch_profile = out.fit.top;
     cfg.bottom.pitch_profile = out.fit.bottom;
+    // Each swept camera's mount roll, where the fit could estimate it (a standard error).
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        if (out.fit.mount_roll_std_rad[c] > 0.0)
+            cfg.camera(cam).mount = MountCorrection{out.fit.mount_roll_rad[c], out.fit.mount_roll_std_rad[c]};
+        else
+            cfg.camera(cam).mount.reset();
+    }
     cfg.calibration_placement = out.fit.placements.front();
     if (out.offset) {
         CameraOffset o;

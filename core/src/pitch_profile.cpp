@@ -46,10 +46,21 @@ Result<double> pixelAngleBelowAxisRad(const CameraModel &lens, const Eigen::Vect
     return std::atan((ideal->y() - in.v0) / in.fy);
 }
 
-CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
-                        const CameraModel &lens, const PitchProfile &profile)
+namespace {
+
+HeadGeometry rolled(const HeadGeometry &nominal, CameraId camera, double mount_roll_rad)
 {
     HeadGeometry g = nominal;
+    (camera == CameraId::Top ? g.top : g.bottom).roll_rad += mount_roll_rad;
+    return g;
+}
+
+} // namespace
+
+CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
+                        const CameraModel &lens, const PitchProfile &profile, double mount_roll_rad)
+{
+    HeadGeometry g = rolled(nominal, camera, mount_roll_rad);
     g.neck_height_mm += profile.height_offset_mm;
     const HeadAngles corrected{reading.yaw_rad, correctedPitchRad(profile, reading.pitch_rad)};
     return CameraView(lens, robotFromCamera(g, camera, corrected));
@@ -57,13 +68,13 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
 
 GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
-                        const Eigen::Vector2d &pixel)
+                        const Eigen::Vector2d &pixel, double mount_roll_rad)
 {
     if (profile.form == PitchProfile::Form::AngleCorrection)
-        return adjustedView(nominal, camera, reading, lens, profile).pixelToGround(pixel);
+        return adjustedView(nominal, camera, reading, lens, profile, mount_roll_rad).pixelToGround(pixel);
 
     // Paper form: distance from the camera's foot point along the pixel's bearing.
-    const CameraView view(lens, robotFromCamera(nominal, camera, reading));
+    const CameraView view(lens, robotFromCamera(rolled(nominal, camera, mount_roll_rad), camera, reading));
     GroundPoint g;
     auto ray = view.rayInRobot(pixel);
     auto angle = pixelAngleBelowAxisRad(lens, pixel);

@@ -415,6 +415,7 @@ std::optional<Error> readCamera(const std::string &source, ElementReader &r,
     HM_XML_TRY(r.noText());
     int lens_line = 0;
     int profile_line = 0;
+    int mount_line = 0;
     for (const XMLElement *c = r.element()->FirstChildElement(); c; c = c->NextSiblingElement()) {
         if (std::strcmp(c->Name(), "lens") == 0) {
             if (lens_line)
@@ -430,6 +431,17 @@ std::optional<Error> readCamera(const std::string &source, ElementReader &r,
             PitchProfile profile;
             HM_XML_TRY(readPitchProfile(source, c, profile));
             camera.pitch_profile = std::move(profile);
+        } else if (std::strcmp(c->Name(), "mount") == 0) {
+            if (mount_line)
+                return repeatedElement(source, c, r, mount_line);
+            mount_line = c->GetLineNum();
+            ElementReader mr(source, c);
+            MountCorrection m;
+            HM_XML_TRY(mr.number("roll_rad", m.roll_rad));
+            HM_XML_TRY(mr.optionalNumber("roll_std_rad", m.roll_std_rad));
+            HM_XML_TRY(requireNonNegative(mr, "roll_std_rad", m.roll_std_rad));
+            HM_XML_TRY(finishLeaf(source, mr));
+            camera.mount = m;
         } else {
             return unknownElement(source, c, r);
         }
@@ -723,7 +735,7 @@ std::string RobotConfig::toXml() const
     // digest or a diff of two files means something.
     for (CameraId id : {CameraId::Top, CameraId::Bottom}) {
         const CameraCalibration &calibration = camera(id);
-        if (!calibration.lens && !calibration.pitch_profile)
+        if (!calibration.lens && !calibration.pitch_profile && !calibration.mount)
             continue;
         XMLElement *e = root->InsertNewChildElement("camera");
         e->SetAttribute("name", hm::toString(id).c_str());
@@ -731,6 +743,11 @@ std::string RobotConfig::toXml() const
             writeLens(e, *calibration.lens);
         if (calibration.pitch_profile)
             writePitchProfile(e, *calibration.pitch_profile);
+        if (calibration.mount) {
+            XMLElement *m = e->InsertNewChildElement("mount");
+            setNumber(m, "roll_rad", calibration.mount->roll_rad);
+            setNumber(m, "roll_std_rad", calibration.mount->roll_std_rad);
+        }
     }
     if (offset) {
         XMLElement *e = root->InsertNewChildElement("offset");

@@ -10,6 +10,7 @@
 #include "hm/core/pitch_profile.h"
 #include "hm/core/profile_plot.h"
 #include "hm/core/renderer.h"
+#include "hm/core/robot_config.h"
 #include "hm/core/simulated_camera_head.h"
 #include "hm/core/simulation.h"
 #include "hm/core/units.h"
@@ -246,6 +247,52 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
     EXPECT_GT(fit.points, 200);
     EXPECT_FALSE(fit.stop_reason.empty());
     EXPECT_FALSE(fit.candidates.empty());
+}
+
+// The mount roll goes into the configuration, and where pixels become ground points it turns
+// them: away from the centre column (where the roll shows most) the ground points of a frame
+// come out nearer the truth with it than without.
+TEST(ExtrinsicFit, TheMountRollInTheConfigurationImprovesOffCentrePixels)
+{
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const RobotConfig &cfg = s.calibration->config;
+    const SimTruth &t = s.truth;
+    const RobotConfig back = *RobotConfig::parse(cfg.toXml(), "test");
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        ASSERT_TRUE(back.camera(cam).mount.has_value()) << toString(cam);
+        EXPECT_EQ(back.camera(cam).mount->roll_rad, cfg.camera(cam).mount->roll_rad);
+        EXPECT_GT(back.camera(cam).mount->roll_std_rad, 0.0);
+        const PitchProfile &prof = *cfg.camera(cam).pitch_profile;
+        const CameraModel lens = t.camera(cam).model();
+        const HeadAngles reading{0.0, 0.5 * (prof.min_alpha_rad + prof.max_alpha_rad)};
+        const CameraView truth_view = t.trueView(cam, reading);
+        double ss_with = 0.0, ss_without = 0.0;
+        int n = 0;
+        for (double u : {40.0, 100.0, 540.0, 600.0})
+            for (double v = 60.0; v <= 420.0; v += 40.0) {
+                const GroundPoint truth_point = truth_view.pixelToGround({u, v});
+                if (!truth_point.onGround() || truth_point.distance_mm > 4000.0)
+                    continue;
+                const GroundPoint with = triangulate(t.nominal_geometry, cam, reading, lens, prof, {u, v},
+                                                     cfg.camera(cam).mount->roll_rad);
+                const GroundPoint without = triangulate(t.nominal_geometry, cam, reading, lens, prof, {u, v});
+                ASSERT_TRUE(with.onGround() && without.onGround());
+                // Relative to the distance, as the evaluation weighs errors.
+                ss_with += (with.robot_xy_mm - truth_point.robot_xy_mm).squaredNorm() /
+                           (truth_point.distance_mm * truth_point.distance_mm);
+                ss_without += (without.robot_xy_mm - truth_point.robot_xy_mm).squaredNorm() /
+                              (truth_point.distance_mm * truth_point.distance_mm);
+                ++n;
+            }
+        ASSERT_GT(n, 10) << toString(cam);
+        const double rms_with = 100.0 * std::sqrt(ss_with / n), rms_without = 100.0 * std::sqrt(ss_without / n);
+        std::printf("[ measured ] %s camera, %d off-centre pixels: ground point error %.2f %% RMS with the mount roll "
+                    "(%.2f deg, truth %.2f), %.2f %% without\n",
+                    toString(cam).c_str(), n, rms_with, radToDeg(cfg.camera(cam).mount->roll_rad),
+                    radToDeg(mountRollError(t, cam)), rms_without);
+        EXPECT_LT(rms_with, rms_without) << toString(cam);
+    }
 }
 
 TEST(ExtrinsicFit, EachCameraGetsTheDegreeItsHeldOutFramesPredictBest)

@@ -164,6 +164,23 @@ TEST(ConfigCompare, ReportsPartsPresentOnOneSideAndFormChanges)
     EXPECT_NE(cmp.notes.front().find("form changed"), std::string::npos);
 }
 
+TEST(ConfigCompare, ComparesTheMountRollWithItsError)
+{
+    RobotConfig a = configWith(38.5, 0.05, 1.0, "2026-01-01T00:00:00Z");
+    RobotConfig b = a;
+    a.top.mount = hm::MountCorrection{hm::degToRad(0.5), hm::degToRad(0.2)};
+    b.top.mount = hm::MountCorrection{hm::degToRad(1.9), hm::degToRad(0.2)};
+    const hm::ConfigComparison cmp = hm::compareConfigs(a, b);
+    const hm::ValueChange *roll = find(cmp, "top.mount.roll");
+    ASSERT_NE(roll, nullptr);
+    EXPECT_EQ(roll->unit, "deg");
+    EXPECT_NEAR(roll->delta(), 1.4, 1e-9);
+    ASSERT_TRUE(roll->zScore());
+    EXPECT_NEAR(*roll->zScore(), 1.4 / std::hypot(0.2, 0.2), 1e-9);
+    b.top.mount.reset();
+    EXPECT_EQ(hm::compareConfigs(a, b).only_old, std::vector<std::string>{"top.mount"});
+}
+
 TEST(ConfigCompare, ComparesLensTermsAndTheirErrors)
 {
     RobotConfig a, b;

@@ -84,6 +84,7 @@ RobotConfig fullConfig()
     angle.points = 812;
     angle.outliers = 7;
     c.bottom.pitch_profile = angle;
+    c.bottom.mount = hm::MountCorrection{-0.012345678901234567, 0.0041};
 
     hm::LensCalibration brown;
     brown.intrinsics = hm::Intrinsics{1280, 960, 1100.5, 1100.25, 639.5, 479.5};
@@ -182,6 +183,11 @@ void expectSameCamera(const hm::CameraCalibration &a, const hm::CameraCalibratio
     ASSERT_EQ(a.pitch_profile.has_value(), b.pitch_profile.has_value());
     if (a.pitch_profile)
         expectSameProfile(*a.pitch_profile, *b.pitch_profile);
+    ASSERT_EQ(a.mount.has_value(), b.mount.has_value());
+    if (a.mount) {
+        expectSameBits(a.mount->roll_rad, b.mount->roll_rad, "mount roll");
+        expectSameBits(a.mount->roll_std_rad, b.mount->roll_std_rad, "mount roll std");
+    }
 }
 
 void expectSameConfig(const RobotConfig &a, const RobotConfig &b)
@@ -363,7 +369,8 @@ TEST(RobotConfig, ToXmlIsDeterministicAndReadable)
     EXPECT_EQ(config.toXml(), xml);
     EXPECT_EQ(fullConfig().toXml(), xml);
     EXPECT_EQ(xml.rfind("<?xml", 0), 0u);
-    EXPECT_NE(xml.find("<hmanager-config version=\"1\" robot=\"nao-5 &quot;Ada&quot; &lt;&amp;&gt;\">"),
+    EXPECT_NE(xml.find("<hmanager-config version=\"" + std::to_string(RobotConfig::kVersion) +
+                       "\" robot=\"nao-5 &quot;Ada&quot; &lt;&amp;&gt;\">"),
               std::string::npos)
         << xml;
     // Top before bottom, whatever was filled in first.
@@ -456,10 +463,10 @@ TEST(RobotConfig, CoefficientsMayComeInAnyOrder)
 
 TEST(RobotConfig, NewerVersionIsRefusedWhole)
 {
-    // The body would be full of errors for version 1; the version alone decides.
+    // The body would be full of errors for version 2; the version alone decides.
     const std::string xml = document("  <camera name=\"left\"><hologram/></camera>\n",
-                                     "version=\"2\" robot=\"nao-5\" colour=\"blue\"");
-    EXPECT_EQ(parseError(xml), "config.xml: version 2 is newer than this hmanager supports (1)");
+                                     "version=\"3\" robot=\"nao-5\" colour=\"blue\"");
+    EXPECT_EQ(parseError(xml), "config.xml: version 3 is newer than this hmanager supports (2)");
 }
 
 TEST(RobotConfig, MissingOrBadVersionAndWrongRootAreRefused)
@@ -678,8 +685,16 @@ TEST(RobotConfig, UnknownElementsAttributesAndTextAreRefused)
               "config.xml:3: unknown element <colour-table> in <hmanager-config>");
     EXPECT_EQ(parseError(document("  <offset pitch_rad=\"0.6\" yaw_rad=\"0\" roll_rad=\"0\"/>\n")),
               "config.xml:3: <offset> has unknown attribute 'roll_rad'");
+    EXPECT_EQ(parseError(document("  <camera name=\"top\"><hologram/></camera>\n")),
+              "config.xml:3: unknown element <hologram> in <camera name='top'>");
+    // Version 2's mount: its roll is required, its standard error not negative, no other attribute.
     EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount/></camera>\n")),
-              "config.xml:3: unknown element <mount> in <camera name='top'>");
+              "config.xml:3: <mount> is missing attribute 'roll_rad'");
+    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" yaw_rad=\"0\"/></camera>\n")),
+              "config.xml:3: <mount> has unknown attribute 'yaw_rad'");
+    EXPECT_NE(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n"))
+                  .find("roll_std_rad"),
+              std::string::npos);
     EXPECT_EQ(parseError(document("  <offset pitch_rad=\"0.6\" yaw_rad=\"0\"><x/></offset>\n")),
               "config.xml:3: unknown element <x> in <offset>");
     EXPECT_EQ(parseError(document("  <camera name=\"top\">fx=560</camera>\n")),
@@ -922,7 +937,8 @@ TEST_F(RobotConfigFileTest, SchemaIsStrict)
         document("  <offset pitch_rad=\"nan\" yaw_rad=\"0\"/>\n"),
         document(kLens + kLens),
         document("  <camera name=\"left\"/>\n"),
-        document("", "version=\"2\" robot=\"nao-5\""),
+        document("", "version=\"3\" robot=\"nao-5\""),
+        document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n"),
         profileDocument("form=\"polynomial\" degree=\"9\" centre_rad=\"0\" scale_rad=\"1\" "
                         "min_alpha_rad=\"0\" max_alpha_rad=\"1\"",
                         kThreeCoefficients),

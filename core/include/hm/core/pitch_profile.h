@@ -27,14 +27,17 @@ double correctedPitchRad(const PitchProfile &profile, double reading_rad);
 Result<double> pixelAngleBelowAxisRad(const CameraModel &lens, const Eigen::Vector2d &pixel);
 
 /// The camera as calibrated: nominal head chain, the profile's corrected pitch and height offset,
-/// and the lens. Only for the AngleCorrection form (it is a pose); see triangulate() for both.
+/// the mount's roll beyond the nominal (MountCorrection) and the lens. Only for the
+/// AngleCorrection form (it is a pose); see triangulate() for both.
 CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
-                        const CameraModel &lens, const PitchProfile &profile);
+                        const CameraModel &lens, const PitchProfile &profile,
+                        double mount_roll_rad = 0.0);
 
 /// Ground point of a pixel with a calibrated profile of either form. For the paper's polynomial
 /// form, the distance from the camera's foot point is P(alpha) along the pixel's bearing.
+/// The mount roll turns the pixel's ray in either form.
 GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
-                        const Eigen::Vector2d &pixel);
+                        const Eigen::Vector2d &pixel, double mount_roll_rad = 0.0);
 
 } // namespace hm

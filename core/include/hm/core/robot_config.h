@@ -56,9 +56,19 @@ struct LensCalibration {
 };
 
 /// Everything calibrated for one camera. Each part is optional: a fit writes what it found.
+/// A camera's mount roll beyond the nominal chain's (about its optical axis), from the
+/// extrinsic fit. It turns the image about its centre: a pixel away from the centre column looks
+/// sideways by up to ~0.4 degrees per degree of roll at the image's edges, and rows change height
+/// towards the sides.
+struct MountCorrection {
+    double roll_rad = 0.0;
+    double roll_std_rad = 0.0;
+};
+
 struct CameraCalibration {
     std::optional<LensCalibration> lens;
     std::optional<PitchProfile> pitch_profile;
+    std::optional<MountCorrection> mount; ///< version 2 on
 };
 
 /// Top/bottom offset (DESIGN §4.4): reached head angles of the top camera minus those of the
@@ -88,7 +98,8 @@ struct FileReference {
 
 /// The robot configuration XML (DESIGN §6), one per robot. See docs/config.md.
 struct RobotConfig {
-    static constexpr int kVersion = 1;
+    /// 2: a camera's mount roll (the `mount` element); version 1 files are read as before.
+    static constexpr int kVersion = 2;
     std::string robot_id;
     CameraCalibration top;
     CameraCalibration bottom;
