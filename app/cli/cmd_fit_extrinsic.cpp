@@ -177,8 +177,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             QJsonObject m;
             m["roll_deg"] = hm::radToDeg(f.mount_roll_rad[c]);
             m["roll_std_deg"] = hm::radToDeg(f.mount_roll_std_rad[c]);
-            m["yaw_deg"] = hm::radToDeg(f.mount_yaw_rad[c]);
-            m["yaw_std_deg"] = hm::radToDeg(f.mount_yaw_std_rad[c]);
+            if (f.mount_yaw_std_rad[c] > 0.0) { // the bottom camera's yaw is in the heading
+                m["yaw_deg"] = hm::radToDeg(f.mount_yaw_rad[c]);
+                m["yaw_std_deg"] = hm::radToDeg(f.mount_yaw_std_rad[c]);
+            }
             mounts[qstr(hm::toString(cam))] = m;
         }
         o["camera_mounts"] = mounts;

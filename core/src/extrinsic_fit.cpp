@@ -746,7 +746,6 @@ struct JointLayout {
     int mount_cols = 0;                  ///< roll and yaw columns: prior rows below the data
 };
 
-
 JointLayout jointLayout(const Problem &pb, const Profile &profile)
 {
     JointLayout l;

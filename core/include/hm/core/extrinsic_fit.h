@@ -149,9 +149,9 @@ std::string profileDegrees(const ExtrinsicFit &fit);
 
 /// Fits the pitch profile jointly with each sweep's placement (DESIGN §4.2–4.3): a coarse grid
 /// over placements around the nominal one, each scored by the best constant pitch bias, then a
-/// simplex refinement of placement and camera height with the profile solved by QR inside; line
-/// association and outlier rejection are redone at every step. Form and degree by
-/// cross-validation on held-out frames.
+/// robust Levenberg–Marquardt over placement, camera height, the cameras' mount roll and yaw and
+/// the profile (QR on the linearised system); line association and outlier rejection are redone
+/// at every step. Form and degree by cross-validation on held-out frames.
 Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                                   const FieldModel &field, const HeadGeometry &nominal,
                                   const ExtrinsicOptions &options = {});
