@@ -63,6 +63,10 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
             worst = std::max(worst, std::abs(hm::evaluateProfilePolynomial(*p, q) -
                                              (t.pitch_error.errorRad(q) + dtilt)));
         o[qstr(hm::toString(cam)) + "_profile_max_error_deg"] = hm::radToDeg(worst);
+        const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
+        if (cal.fit.mount_roll_std_rad[c] > 0.0)
+            o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] = hm::radToDeg(
+                cal.fit.mount_roll_rad[c] - (t.camera(cam).mount.roll_rad - t.nominal_geometry.mount(cam).roll_rad));
     }
     if (cal.config.offset) {
         o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - t.offsetPitchRad());

@@ -145,14 +145,25 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         cfg.robot_id = sets.front().robot_id;
     cfg.top.pitch_profile = out.fit.top;
     cfg.bottom.pitch_profile = out.fit.bottom;
-    // Each swept camera's mount roll, where the fit could estimate it (a standard error).
+    // Each swept camera's mount roll, where the fit could estimate it (a standard error) through
+    // a calibrated lens. With the nominal pinhole the roll and yaw take up the lens's errors (the
+    // principal point is up to 8 px off, so the sampled column is not the centre column): robot 4
+    // of cli_simulate_info came out 2 degrees off in roll, well beyond its standard error.
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const std::size_t c = cam == CameraId::Top ? 1 : 0;
-        if (out.fit.mount_roll_std_rad[c] > 0.0)
+        const bool lens_calibrated = existing && existing->camera(cam).lens;
+        if (out.fit.mount_roll_std_rad[c] > 0.0 && lens_calibrated)
             cfg.camera(cam).mount = MountCorrection{out.fit.mount_roll_rad[c], out.fit.mount_roll_std_rad[c]};
         else
             cfg.camera(cam).mount.reset();
     }
+    if (!(existing && existing->top.lens && existing->bottom.lens))
+        out.warnings.push_back("no lens calibration for " +
+                               std::string(existing && (existing->top.lens || existing->bottom.lens)
+                                               ? (existing->top.lens ? "the bottom camera" : "the top camera")
+                                               : "either camera") +
+                               ": the cameras' mount roll and yaw take up the nominal lens's errors "
+                               "and are not written (fit intrinsic first)");
     cfg.calibration_placement = out.fit.placements.front();
     if (out.offset) {
         CameraOffset o;

@@ -88,6 +88,19 @@ foreach(field bottom:roll_deg bottom:roll_std_deg top:roll_deg top:roll_std_deg 
         message(FATAL_ERROR "fit extrinsic --json: camera_mounts ${field} '${v}'\n${last_out}")
     endif()
 endforeach()
+# On a simulated set the truth check says how far each roll is from the hidden truth. With the
+# nominal lens (no intrinsic calibration here) the roll takes up the lens's errors, so it is
+# reported but not written into the configuration.
+foreach(cam bottom top)
+    string(JSON err ERROR_VARIABLE missing GET "${last_out}" truth_check ${cam}_mount_roll_error_deg)
+    if(missing)
+        message(FATAL_ERROR "fit extrinsic --json: no truth_check ${cam}_mount_roll_error_deg\n${last_out}")
+    endif()
+endforeach()
+file(READ ${WORK}/config.xml config_text)
+if(config_text MATCHES "<mount")
+    message(FATAL_ERROR "a fit with the nominal lens wrote a mount roll:\n${config_text}")
+endif()
 string(JSON sd GET "${last_out}" camera_mounts top yaw_std_deg)
 if(NOT sd GREATER 0.0)
     message(FATAL_ERROR "fit extrinsic --json: camera_mounts top yaw_std_deg ${sd}")

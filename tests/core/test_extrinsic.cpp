@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -258,6 +259,12 @@ TEST(ExtrinsicFit, TheMountRollInTheConfigurationImprovesOffCentrePixels)
     ASSERT_TRUE(s.calibration.has_value()) << s.error;
     const RobotConfig &cfg = s.calibration->config;
     const SimTruth &t = s.truth;
+    // Through the nominal lens the roll takes up the lens's errors: not written, and said so.
+    ASSERT_TRUE(s.nominal_lens.has_value());
+    EXPECT_FALSE(s.nominal_lens->config.bottom.mount.has_value());
+    EXPECT_FALSE(s.nominal_lens->config.top.mount.has_value());
+    EXPECT_TRUE(std::any_of(s.nominal_lens->warnings.begin(), s.nominal_lens->warnings.end(),
+                            [](const std::string &w) { return w.find("mount roll") != std::string::npos; }));
     const RobotConfig back = *RobotConfig::parse(cfg.toXml(), "test");
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         ASSERT_TRUE(back.camera(cam).mount.has_value()) << toString(cam);
