@@ -57,16 +57,14 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         const auto &p = cam == hm::CameraId::Top ? cal.fit.top_angle : cal.fit.bottom_angle;
         if (!p)
             continue;
-        const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
         double worst = 0.0;
         for (double q = p->min_alpha_rad; q <= p->max_alpha_rad; q += hm::degToRad(0.25))
-            worst = std::max(worst, std::abs(hm::evaluateProfilePolynomial(*p, q) -
-                                             (t.pitch_error.errorRad(q) + dtilt)));
+            worst = std::max(worst, std::abs(hm::evaluateProfilePolynomial(*p, q) - t.trueCorrectionRad(cam, q)));
         o[qstr(hm::toString(cam)) + "_profile_max_error_deg"] = hm::radToDeg(worst);
         const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
         if (cal.fit.mount_roll_std_rad[c] > 0.0)
-            o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] = hm::radToDeg(
-                cal.fit.mount_roll_rad[c] - (t.camera(cam).mount.roll_rad - t.nominal_geometry.mount(cam).roll_rad));
+            o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] =
+                hm::radToDeg(cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad);
     }
     if (cal.config.offset) {
         o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - t.offsetPitchRad());

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <string>
+#include <vector>
 
 namespace hm {
 
@@ -149,19 +151,20 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
     // a calibrated lens. With the nominal pinhole the roll and yaw take up the lens's errors (the
     // principal point is up to 8 px off, so the sampled column is not the centre column): robot 4
     // of cli_simulate_info came out 2 degrees off in roll, well beyond its standard error.
+    std::vector<std::string> uncalibrated;
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const std::size_t c = cam == CameraId::Top ? 1 : 0;
         const bool lens_calibrated = existing && existing->camera(cam).lens;
+        if (!lens_calibrated)
+            uncalibrated.push_back("the " + toString(cam) + " camera");
         if (out.fit.mount_roll_std_rad[c] > 0.0 && lens_calibrated)
             cfg.camera(cam).mount = MountCorrection{out.fit.mount_roll_rad[c], out.fit.mount_roll_std_rad[c]};
         else
             cfg.camera(cam).mount.reset();
     }
-    if (!(existing && existing->top.lens && existing->bottom.lens))
+    if (!uncalibrated.empty())
         out.warnings.push_back("no lens calibration for " +
-                               std::string(existing && (existing->top.lens || existing->bottom.lens)
-                                               ? (existing->top.lens ? "the bottom camera" : "the top camera")
-                                               : "either camera") +
+                               (uncalibrated.size() == 2 ? std::string("either camera") : uncalibrated.front()) +
                                ": the cameras' mount roll and yaw take up the nominal lens's errors "
                                "and are not written (fit intrinsic first)");
     cfg.calibration_placement = out.fit.placements.front();

@@ -1737,17 +1737,15 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // Angle-correction profiles per camera, their errors with the placement's uncertainty.
     const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, pose, fin.profile}, cache,
                                       fin.assoc, fin.inlier);
-    const int joint_first = jointLayout(pb, fin.profile).first_coef; // the profile block's first column
+    const JointLayout layout = jointLayout(pb, fin.profile);
+    const int joint_first = layout.first_coef; // the profile block's first column
     Mat profile_cov;
     if (joint.rows() == joint_first + fin.covariance.rows()) {
         profile_cov = joint.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
-        for (std::size_t k = 0; k < S; ++k) {
-            const auto sd = [&](Eigen::Index j) { return std::sqrt(std::max(0.0, joint(j, j))); };
-            fit.placement_std.push_back({sd(Eigen::Index(3 * k)), sd(Eigen::Index(3 * k + 1)),
-                                         sd(Eigen::Index(3 * k + 2))});
-        }
-        const JointLayout layout = jointLayout(pb, fin.profile);
+        // A column's standard error; 0 for an unknown not estimated (column -1).
         const auto sd = [&](int j) { return j >= 0 ? std::sqrt(std::max(0.0, joint(j, j))) : 0.0; };
+        for (std::size_t k = 0; k < S; ++k)
+            fit.placement_std.push_back({sd(int(3 * k)), sd(int(3 * k + 1)), sd(int(3 * k + 2))});
         fit.height_offset_std_mm = sd(int(3 * S));
         for (std::size_t c = 0; c < 2; ++c) {
             fit.mount_roll_std_rad[c] = sd(layout.roll_col[c]);

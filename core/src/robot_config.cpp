@@ -408,6 +408,15 @@ std::optional<Error> readPitchProfile(const std::string &source, const XMLElemen
     return std::nullopt;
 }
 
+std::optional<Error> readMount(const std::string &source, const XMLElement *e, MountCorrection &m)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.number("roll_rad", m.roll_rad));
+    HM_XML_TRY(r.optionalNumber("roll_std_rad", m.roll_std_rad));
+    HM_XML_TRY(requireNonNegative(r, "roll_std_rad", m.roll_std_rad));
+    return finishLeaf(source, r);
+}
+
 std::optional<Error> readCamera(const std::string &source, ElementReader &r,
                                 CameraCalibration &camera)
 {
@@ -435,12 +444,8 @@ std::optional<Error> readCamera(const std::string &source, ElementReader &r,
             if (mount_line)
                 return repeatedElement(source, c, r, mount_line);
             mount_line = c->GetLineNum();
-            ElementReader mr(source, c);
             MountCorrection m;
-            HM_XML_TRY(mr.number("roll_rad", m.roll_rad));
-            HM_XML_TRY(mr.optionalNumber("roll_std_rad", m.roll_std_rad));
-            HM_XML_TRY(requireNonNegative(mr, "roll_std_rad", m.roll_std_rad));
-            HM_XML_TRY(finishLeaf(source, mr));
+            HM_XML_TRY(readMount(source, c, m));
             camera.mount = m;
         } else {
             return unknownElement(source, c, r);

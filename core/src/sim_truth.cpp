@@ -922,6 +922,22 @@ double SimTruth::offsetPitchRad() const
     return bottom.mount.tilt_rad - top.mount.tilt_rad;
 }
 
+CameraMount SimTruth::mountError(CameraId id) const
+{
+    const CameraMount &m = camera(id).mount, &n = nominal_geometry.mount(id);
+    CameraMount e;
+    e.offset_mm = m.offset_mm - n.offset_mm;
+    e.tilt_rad = m.tilt_rad - n.tilt_rad;
+    e.roll_rad = m.roll_rad - n.roll_rad;
+    e.yaw_rad = m.yaw_rad - n.yaw_rad;
+    return e;
+}
+
+double SimTruth::trueCorrectionRad(CameraId id, double reading_rad) const
+{
+    return pitch_error.errorRad(reading_rad) + mountError(id).tilt_rad;
+}
+
 Result<SimTruth> readTruth(const std::string &path)
 {
     tinyxml2::XMLDocument doc;

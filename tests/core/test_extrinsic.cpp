@@ -34,20 +34,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The truth's mount yaw and roll beyond the nominal chain's.
-double mountYawError(const SimTruth &t, CameraId cam)
-{
-    return t.camera(cam).mount.yaw_rad - t.nominal_geometry.mount(cam).yaw_rad;
-}
-
-double mountRollError(const SimTruth &t, CameraId cam)
-{
-    return t.camera(cam).mount.roll_rad - t.nominal_geometry.mount(cam).roll_rad;
-}
-
 // The largest |fitted - true| angle correction of a camera over its swept range (0.25-degree
-// grid), and the reading where it is. The truth's correction is the servo's error plus the
-// camera's mount tilt error.
+// grid), and the reading where it is.
 struct ProfileMiss {
     double error_rad = 0.0;
     double at_rad = 0.0;
@@ -55,10 +43,9 @@ struct ProfileMiss {
 
 ProfileMiss worstProfileError(const PitchProfile &prof, const SimTruth &t, CameraId cam)
 {
-    const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
     ProfileMiss m;
     for (double q = prof.min_alpha_rad; q <= prof.max_alpha_rad; q += degToRad(0.25)) {
-        const double e = std::abs(evaluateProfilePolynomial(prof, q) - (t.pitch_error.errorRad(q) + dtilt));
+        const double e = std::abs(evaluateProfilePolynomial(prof, q) - t.trueCorrectionRad(cam, q));
         if (e > m.error_rad)
             m = {e, q};
     }
@@ -218,19 +205,19 @@ TEST(ExtrinsicFit, RecoversPlacementProfileAndHeightOfARandomRobot)
         const std::size_t c = cam == CameraId::Top ? 1 : 0;
         EXPECT_GT(radToDeg(fit.mount_roll_std_rad[c]), 0.02) << toString(cam);
         EXPECT_LT(radToDeg(fit.mount_roll_std_rad[c]), 0.6) << toString(cam);
-        EXPECT_NEAR(fit.mount_roll_rad[c], mountRollError(t, cam), 4.0 * fit.mount_roll_std_rad[c]) << toString(cam);
+        EXPECT_NEAR(fit.mount_roll_rad[c], t.mountError(cam).roll_rad, 4.0 * fit.mount_roll_std_rad[c]) << toString(cam);
     }
     EXPECT_EQ(fit.mount_yaw_rad[0], 0.0);
     EXPECT_GT(fit.mount_yaw_std_rad[1], 0.0);
     EXPECT_NEAR(radToDeg(fit.mount_yaw_rad[1]),
-                radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)), 0.3);
+                radToDeg(t.mountError(CameraId::Top).yaw_rad - t.mountError(CameraId::Bottom).yaw_rad), 0.3);
     std::printf("[ measured ] mount roll bottom %.2f +- %.2f (true %.2f), top %.2f +- %.2f (true %.2f), "
                 "top yaw %.2f +- %.2f (true %.2f) deg\n",
                 radToDeg(fit.mount_roll_rad[0]), radToDeg(fit.mount_roll_std_rad[0]),
-                radToDeg(mountRollError(t, CameraId::Bottom)), radToDeg(fit.mount_roll_rad[1]),
-                radToDeg(fit.mount_roll_std_rad[1]), radToDeg(mountRollError(t, CameraId::Top)),
+                radToDeg(t.mountError(CameraId::Bottom).roll_rad), radToDeg(fit.mount_roll_rad[1]),
+                radToDeg(fit.mount_roll_std_rad[1]), radToDeg(t.mountError(CameraId::Top).roll_rad),
                 radToDeg(fit.mount_yaw_rad[1]), radToDeg(fit.mount_yaw_std_rad[1]),
-                radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)));
+                radToDeg(t.mountError(CameraId::Top).yaw_rad - t.mountError(CameraId::Bottom).yaw_rad));
     std::printf("[ measured ] placement %.1f +- %.1f, %.1f +- %.1f mm off; height %.1f +- %.1f mm off\n",
                 p.x_mm - t.placement.x_mm, sd[0], p.y_mm - t.placement.y_mm, sd[1],
                 fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm),
@@ -297,7 +284,7 @@ TEST(ExtrinsicFit, TheMountRollInTheConfigurationImprovesOffCentrePixels)
         std::printf("[ measured ] %s camera, %d off-centre pixels: ground point error %.2f %% RMS with the mount roll "
                     "(%.2f deg, truth %.2f), %.2f %% without\n",
                     toString(cam).c_str(), n, rms_with, radToDeg(cfg.camera(cam).mount->roll_rad),
-                    radToDeg(mountRollError(t, cam)), rms_without);
+                    radToDeg(t.mountError(cam).roll_rad), rms_without);
         EXPECT_LT(rms_with, rms_without) << toString(cam);
     }
 }
@@ -795,13 +782,12 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
             const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
             ASSERT_TRUE(prof.has_value());
             const int c = cam == CameraId::Top ? 1 : 0;
-            const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
             const ProfileMiss miss = worstProfileError(*prof, t, cam);
             worst[c] = miss.error_rad;
             at[c] = miss.at_rad;
             for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25))
                 worst_z[c] = std::max(worst_z[c], std::abs(evaluateProfilePolynomial(*prof, q) -
-                                                           (t.pitch_error.errorRad(q) + dtilt)) /
+                                                           t.trueCorrectionRad(cam, q)) /
                                                       angleProfileStdRad(fit, cam, q));
         }
         auto set = ImageSet::read((dir / "validation").string());
@@ -843,7 +829,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                     (p.x_mm - t.placement.x_mm) / fit.placement_std.front()[0],
                     (p.y_mm - t.placement.y_mm) / fit.placement_std.front()[1],
                     // the fitted heading carries the servo's yaw error and the bottom camera's mount yaw
-                    (p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - mountYawError(t, CameraId::Bottom)) /
+                    (p.heading_rad - t.placement.heading_rad - t.yaw_error_rad - t.mountError(CameraId::Bottom).yaw_rad) /
                         fit.placement_std.front()[2],
                     (fit.height_offset_mm - (t.neck_height_mm - t.nominal_geometry.neck_height_mm)) /
                         fit.height_offset_std_mm,
@@ -851,16 +837,15 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                     radToDeg(fit.placement_std.front()[2]), fit.height_offset_std_mm);
         std::printf("    mount: roll bottom %+.2f (true %+.2f +- %.2f), top %+.2f (true %+.2f +- %.2f); "
                     "top yaw %+.2f (true %+.2f +- %.2f) deg\n",
-                    radToDeg(fit.mount_roll_rad[0]), radToDeg(mountRollError(t, CameraId::Bottom)),
+                    radToDeg(fit.mount_roll_rad[0]), radToDeg(t.mountError(CameraId::Bottom).roll_rad),
                     radToDeg(fit.mount_roll_std_rad[0]), radToDeg(fit.mount_roll_rad[1]),
-                    radToDeg(mountRollError(t, CameraId::Top)), radToDeg(fit.mount_roll_std_rad[1]),
+                    radToDeg(t.mountError(CameraId::Top).roll_rad), radToDeg(fit.mount_roll_std_rad[1]),
                     radToDeg(fit.mount_yaw_rad[1]),
-                    radToDeg(mountYawError(t, CameraId::Top) - mountYawError(t, CameraId::Bottom)),
+                    radToDeg(t.mountError(CameraId::Top).yaw_rad - t.mountError(CameraId::Bottom).yaw_rad),
                     radToDeg(fit.mount_yaw_std_rad[1]));
         if (std::getenv("HM_STUDY_PROFILE"))
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
                 std::printf("    %s:", toString(cam).c_str());
                 for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad + 1e-9; q += degToRad(2.0)) {
                     int n = 0, out = 0;
@@ -872,13 +857,10 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                             sr += r.fitted_distance_mm - r.true_distance_mm;
                         }
                     std::printf(" [%.0f: %+.3f n%d o%d]", radToDeg(q),
-                                radToDeg(evaluateProfilePolynomial(*prof, q) - (t.pitch_error.errorRad(q) + dtilt)), n, out);
+                                radToDeg(evaluateProfilePolynomial(*prof, q) - t.trueCorrectionRad(cam, q)), n, out);
                 }
                 std::printf("\n");
             }
-        // HM_STUDY_RESIDUALS=1: per camera, 2 degrees of reading and line, the correction each point
-        // implies. It leaves out the camera centre's motion with the correction, so both columns
-        // carry an offset that grows with the correction (~0.1-0.2 deg): compare lines within a bin.
         // HM_STUDY_DUMP=DIR: per robot a CSV of every line point (camera, frame, reading, the
         // correction it implies under the fit, outlier) and one of the true correction over the
         // readings, for fitting the profile by other means offline.
@@ -896,18 +878,18 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
             tru << "camera,reading_deg,truth_deg,fit_deg,lo_deg,hi_deg\n";
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
                 for (double q = prof->min_alpha_rad; q <= prof->max_alpha_rad; q += degToRad(0.25))
-                    tru << toString(cam) << ',' << radToDeg(q) << ','
-                        << radToDeg(t.pitch_error.errorRad(q) + dtilt) << ','
+                    tru << toString(cam) << ',' << radToDeg(q) << ',' << radToDeg(t.trueCorrectionRad(cam, q)) << ','
                         << radToDeg(evaluateProfilePolynomial(*prof, q)) << ',' << radToDeg(prof->min_alpha_rad)
                         << ',' << radToDeg(prof->max_alpha_rad) << '\n';
             }
         }
+        // HM_STUDY_RESIDUALS=1: per camera, 2 degrees of reading and line, the correction each point
+        // implies. It leaves out the camera centre's motion with the correction, so both columns
+        // carry an offset that grows with the correction (~0.1-0.2 deg): compare lines within a bin.
         if (std::getenv("HM_STUDY_RESIDUALS"))
             for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
                 const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-                const double dtilt = t.camera(cam).mount.tilt_rad - t.nominal_geometry.mount(cam).tilt_rad;
                 std::map<std::pair<int, std::string>, std::array<double, 3>> by; // n, sum(implied - truth), sum(implied - fit)
                 for (const SweepResidual &r : fit.residuals) {
                     if (r.camera != cam || r.outlier || r.true_distance_mm <= 0)
@@ -915,7 +897,7 @@ TEST(ExtrinsicStudy, DISABLED_ProfileAccuracyOverRandomRobots)
                     const double fitted = evaluateProfilePolynomial(*prof, r.reading_pitch_rad);
                     const double H = r.fitted_distance_mm * std::tan(r.alpha_rad + fitted);
                     const double implied = std::atan2(H, r.true_distance_mm) - r.alpha_rad;
-                    const double truth = t.pitch_error.errorRad(r.reading_pitch_rad) + dtilt;
+                    const double truth = t.trueCorrectionRad(cam, r.reading_pitch_rad);
                     auto &slot = by[{int(std::floor(radToDeg(r.reading_pitch_rad) / 2.0)), r.element + "@" + std::to_string(r.set)}];
                     slot[0] += 1;
                     slot[1] += implied - truth;

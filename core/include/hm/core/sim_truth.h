@@ -85,6 +85,11 @@ struct SimTruth {
     CameraView trueView(CameraId camera, const HeadAngles &reading) const;
     /// Top/bottom offset that the closed-loop centring would measure: bottom tilt - top tilt.
     double offsetPitchRad() const;
+    /// A camera's true mount minus the nominal chain's: its tilt, roll and yaw errors (and offset).
+    CameraMount mountError(CameraId camera) const;
+    /// The pitch correction a perfect extrinsic fit finds for a camera at a head pitch reading
+    /// (the angle-correction form): the servo's pitch error there plus the camera's tilt error.
+    double trueCorrectionRad(CameraId camera, double reading_rad) const;
     /// The same robot put down at another nominal placement: the put-down error (nominal to
     /// true, in the robot's own frame) comes along, as it would with the same person placing it.
     SimTruth putDownAt(const Placement &nominal) const;
