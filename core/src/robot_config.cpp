@@ -20,6 +20,7 @@
 #include <memory>
 #include <new>
 #include <sstream>
+#include <utility>
 
 namespace fs = std::filesystem;
 
@@ -408,6 +409,21 @@ std::optional<Error> readPitchProfile(const std::string &source, const XMLElemen
     return std::nullopt;
 }
 
+// A child that may appear at most once, read into `out`: a second one is refused, naming the
+// first one's line (kept in `first_line`).
+template <typename T, typename Read>
+std::optional<Error> readOnce(const std::string &source, const XMLElement *child, const ElementReader &parent,
+                              int &first_line, std::optional<T> &out, Read read)
+{
+    if (first_line)
+        return repeatedElement(source, child, parent, first_line);
+    first_line = child->GetLineNum();
+    T value;
+    HM_XML_TRY(read(source, child, value));
+    out = std::move(value);
+    return std::nullopt;
+}
+
 std::optional<Error> readMount(const std::string &source, const XMLElement *e, MountCorrection &m)
 {
     ElementReader r(source, e);
@@ -427,26 +443,11 @@ std::optional<Error> readCamera(const std::string &source, ElementReader &r,
     int mount_line = 0;
     for (const XMLElement *c = r.element()->FirstChildElement(); c; c = c->NextSiblingElement()) {
         if (std::strcmp(c->Name(), "lens") == 0) {
-            if (lens_line)
-                return repeatedElement(source, c, r, lens_line);
-            lens_line = c->GetLineNum();
-            LensCalibration lens;
-            HM_XML_TRY(readLens(source, c, lens));
-            camera.lens = lens;
+            HM_XML_TRY(readOnce(source, c, r, lens_line, camera.lens, readLens));
         } else if (std::strcmp(c->Name(), "pitch-profile") == 0) {
-            if (profile_line)
-                return repeatedElement(source, c, r, profile_line);
-            profile_line = c->GetLineNum();
-            PitchProfile profile;
-            HM_XML_TRY(readPitchProfile(source, c, profile));
-            camera.pitch_profile = std::move(profile);
+            HM_XML_TRY(readOnce(source, c, r, profile_line, camera.pitch_profile, readPitchProfile));
         } else if (std::strcmp(c->Name(), "mount") == 0) {
-            if (mount_line)
-                return repeatedElement(source, c, r, mount_line);
-            mount_line = c->GetLineNum();
-            MountCorrection m;
-            HM_XML_TRY(readMount(source, c, m));
-            camera.mount = m;
+            HM_XML_TRY(readOnce(source, c, r, mount_line, camera.mount, readMount));
         } else {
             return unknownElement(source, c, r);
         }
