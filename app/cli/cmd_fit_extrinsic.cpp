@@ -12,6 +12,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -53,23 +54,53 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
     if (!truth)
         return o;
     const hm::SimTruth &t = *truth;
+    // The lens each fit saw, and how far it turns the image centre's ray from the true lens: the
+    // profile and the offset take that part up, so it is given beside their errors.
+    std::array<Eigen::Vector2d, 2> lens_error;
+    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+        const hm::Intrinsics &truth_in = t.camera(cam).intrinsics;
+        const auto &cl = cal.config.camera(cam).lens;
+        const hm::CameraModel lens =
+            cl && cl->intrinsics.width == truth_in.width && cl->intrinsics.height == truth_in.height
+                ? hm::CameraModel(cl->intrinsics, cl->distortion)
+                : hm::CameraModel(hm::naoV6NominalIntrinsics(truth_in.width, truth_in.height));
+        lens_error[cam == hm::CameraId::Top] =
+            t.lensAngleErrorRad(cam, lens, {0.5 * truth_in.width, 0.5 * truth_in.height});
+        if (cl)
+            o[qstr(hm::toString(cam)) + "_lens_fy_error_px"] = cl->intrinsics.fy - truth_in.fy;
+    }
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
         const auto &p = cam == hm::CameraId::Top ? cal.fit.top_angle : cal.fit.bottom_angle;
         if (!p)
             continue;
-        double worst = 0.0;
-        for (double q = p->min_alpha_rad; q <= p->max_alpha_rad; q += hm::degToRad(0.25))
-            worst = std::max(worst, std::abs(hm::evaluateProfilePolynomial(*p, q) - t.trueCorrectionRad(cam, q)));
-        o[qstr(hm::toString(cam)) + "_profile_max_error_deg"] = hm::radToDeg(worst);
+        const double lens_pitch = lens_error[cam == hm::CameraId::Top].y();
+        double worst = 0.0, worst_ray = 0.0;
+        for (double q = p->min_alpha_rad; q <= p->max_alpha_rad; q += hm::degToRad(0.25)) {
+            const double e = hm::evaluateProfilePolynomial(*p, q) - t.trueCorrectionRad(cam, q);
+            worst = std::max(worst, std::abs(e));
+            worst_ray = std::max(worst_ray, std::abs(e + lens_pitch));
+        }
+        const QString name = qstr(hm::toString(cam));
+        o[name + "_profile_max_error_deg"] = hm::radToDeg(worst);
+        // The image centre's ray, lens and profile together, against the true one.
+        o[name + "_centre_ray_max_error_deg"] = hm::radToDeg(worst_ray);
+        o[name + "_lens_centre_pitch_error_deg"] = hm::radToDeg(lens_pitch);
         const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
         if (cal.fit.mount_roll_std_rad[c] > 0.0)
             o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] =
                 hm::radToDeg(cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad);
     }
     if (cal.config.offset) {
-        o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - t.offsetPitchRad());
-        o["offset_yaw_error_deg"] =
-            hm::radToDeg(cal.config.offset->yaw_rad - (t.bottom.mount.yaw_rad - t.top.mount.yaw_rad));
+        const double true_pitch = t.offsetPitchRad();
+        const double true_yaw = t.bottom.mount.yaw_rad - t.top.mount.yaw_rad;
+        o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - true_pitch);
+        o["offset_yaw_error_deg"] = hm::radToDeg(cal.config.offset->yaw_rad - true_yaw);
+        // What a perfect centring loop measures through these lenses: each camera's tilt comes
+        // out less its lens's pitch error at the centre, its yaw plus its lens's yaw error.
+        o["offset_pitch_error_through_lens_deg"] = hm::radToDeg(
+            cal.config.offset->pitch_rad - (true_pitch - lens_error[0].y() + lens_error[1].y()));
+        o["offset_yaw_error_through_lens_deg"] = hm::radToDeg(
+            cal.config.offset->yaw_rad - (true_yaw + lens_error[0].x() - lens_error[1].x()));
     }
     const hm::Placement &pl = cal.fit.placements.front();
     o["placement_error_mm"] = std::hypot(pl.x_mm - t.placement.x_mm, pl.y_mm - t.placement.y_mm);

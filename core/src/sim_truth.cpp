@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <set>
 #include <system_error>
@@ -936,6 +937,19 @@ CameraMount SimTruth::mountError(CameraId id) const
 double SimTruth::trueCorrectionRad(CameraId id, double reading_rad) const
 {
     return pitch_error.errorRad(reading_rad) + mountError(id).tilt_rad;
+}
+
+Eigen::Vector2d SimTruth::lensAngleErrorRad(CameraId id, const CameraModel &lens,
+                                            const Eigen::Vector2d &pixel) const
+{
+    const auto angles = [&pixel](const CameraModel &m) -> Eigen::Vector2d {
+        auto ideal = m.undistort(pixel);
+        if (!ideal)
+            return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+        const Intrinsics &in = m.intrinsics();
+        return {std::atan((ideal->x() - in.u0) / in.fx), std::atan((ideal->y() - in.v0) / in.fy)};
+    };
+    return angles(lens) - angles(camera(id).model());
 }
 
 Result<SimTruth> readTruth(const std::string &path)

@@ -91,10 +91,14 @@ endforeach()
 # On a simulated set the truth check says how far each roll is from the hidden truth. With the
 # nominal lens (no intrinsic calibration here) the roll takes up the lens's errors, so it is
 # reported but not written into the configuration.
-foreach(cam bottom top)
-    string(JSON err ERROR_VARIABLE missing GET "${last_out}" truth_check ${cam}_mount_roll_error_deg)
+# Beside each profile's error, the image centre's ray error (lens and profile together) and the
+# lens's own part of it; beside the offset's, what a perfect loop would find through the lenses.
+foreach(key bottom_mount_roll_error_deg top_mount_roll_error_deg bottom_centre_ray_max_error_deg
+        top_centre_ray_max_error_deg bottom_lens_centre_pitch_error_deg top_lens_centre_pitch_error_deg
+        offset_pitch_error_through_lens_deg offset_yaw_error_through_lens_deg)
+    string(JSON err ERROR_VARIABLE missing GET "${last_out}" truth_check ${key})
     if(missing)
-        message(FATAL_ERROR "fit extrinsic --json: no truth_check ${cam}_mount_roll_error_deg\n${last_out}")
+        message(FATAL_ERROR "fit extrinsic --json: no truth_check ${key}\n${last_out}")
     endif()
 endforeach()
 file(READ ${WORK}/config.xml config_text)

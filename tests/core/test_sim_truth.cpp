@@ -385,6 +385,31 @@ TEST(SimTruth, TrueGeometryAndView)
     }
 }
 
+TEST(SimTruth, LensAngleErrorIsTheRayTurnOfAWrongLens)
+{
+    const SimTruth t = SimTruth::random(12, field());
+    for (CameraId id : {CameraId::Top, CameraId::Bottom}) {
+        const CameraTruth &c = t.camera(id);
+        const Eigen::Vector2d centre(0.5 * c.intrinsics.width, 0.5 * c.intrinsics.height);
+        // The true lens itself: no error anywhere.
+        for (const Eigen::Vector2d &px : {centre, Eigen::Vector2d(40.0, 30.0), Eigen::Vector2d(600.0, 450.0)})
+            EXPECT_NEAR(t.lensAngleErrorRad(id, c.model(), px).norm(), 0.0, 1e-12);
+        // A principal point 2 px low and 1 px right: every ray near the centre is read about
+        // 2 / fy above and 1 / fx left of where it is.
+        Intrinsics shifted = c.intrinsics;
+        shifted.v0 += 2.0;
+        shifted.u0 += 1.0;
+        const Eigen::Vector2d e = t.lensAngleErrorRad(id, CameraModel(shifted, c.distortion), centre);
+        EXPECT_NEAR(e.y(), -2.0 / c.intrinsics.fy, 0.05 * 2.0 / c.intrinsics.fy);
+        EXPECT_NEAR(e.x(), -1.0 / c.intrinsics.fx, 0.05 * 1.0 / c.intrinsics.fx);
+        // A longer fy reads rows below the centre as nearer the axis.
+        Intrinsics longer = c.intrinsics;
+        longer.fy *= 1.01;
+        const Eigen::Vector2d low(c.intrinsics.u0, c.intrinsics.v0 + 150.0);
+        EXPECT_LT(t.lensAngleErrorRad(id, CameraModel(longer, c.distortion), low).y(), -0.5 * 0.01 * 150.0 / c.intrinsics.fy);
+    }
+}
+
 TEST(TruthFile, RoundTripIsExact)
 {
     TempDir dir;

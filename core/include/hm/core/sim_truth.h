@@ -90,6 +90,12 @@ struct SimTruth {
     /// The pitch correction a perfect extrinsic fit finds for a camera at a head pitch reading
     /// (the angle-correction form): the servo's pitch error there plus the camera's tilt error.
     double trueCorrectionRad(CameraId camera, double reading_rad) const;
+    /// How far a lens model puts a pixel's ray from where the camera's true lens does: the
+    /// model's angle right of and below the optical axis minus the truth's (rad). A principal
+    /// point 1 px off turns the rays by about 1/f; a pitch profile fitted through that lens takes
+    /// up the vertical part, and a top/bottom offset measured through it both cameras' parts.
+    Eigen::Vector2d lensAngleErrorRad(CameraId camera, const CameraModel &lens,
+                                      const Eigen::Vector2d &pixel) const;
     /// The same robot put down at another nominal placement: the put-down error (nominal to
     /// true, in the robot's own frame) comes along, as it would with the same person placing it.
     SimTruth putDownAt(const Placement &nominal) const;
