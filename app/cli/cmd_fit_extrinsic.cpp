@@ -74,17 +74,22 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         if (!p)
             continue;
         const double lens_pitch = lens_error[cam == hm::CameraId::Top].y();
-        double worst = 0.0, worst_ray = 0.0;
+        double worst = 0.0, worst_ray = 0.0, worst_z = 0.0;
         for (double q = p->min_alpha_rad; q <= p->max_alpha_rad; q += hm::degToRad(0.25)) {
             const double e = hm::evaluateProfilePolynomial(*p, q) - t.trueCorrectionRad(cam, q);
             worst = std::max(worst, std::abs(e));
             worst_ray = std::max(worst_ray, std::abs(e + lens_pitch));
+            const double sd = hm::angleProfileStdRad(cal.fit, cam, q);
+            if (sd > 0.0)
+                worst_z = std::max(worst_z, std::abs(e) / sd);
         }
         const QString name = qstr(hm::toString(cam));
         o[name + "_profile_max_error_deg"] = hm::radToDeg(worst);
         // The image centre's ray, lens and profile together, against the true one.
         o[name + "_centre_ray_max_error_deg"] = hm::radToDeg(worst_ray);
         o[name + "_lens_centre_pitch_error_deg"] = hm::radToDeg(lens_pitch);
+        // The largest error in standard errors over the range: honest errors keep it near 2-3.
+        o[name + "_profile_max_z"] = worst_z;
         const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
         if (cal.fit.mount_roll_std_rad[c] > 0.0)
             o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] =
@@ -95,6 +100,10 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         const double true_yaw = t.bottom.mount.yaw_rad - t.top.mount.yaw_rad;
         o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - true_pitch);
         o["offset_yaw_error_deg"] = hm::radToDeg(cal.config.offset->yaw_rad - true_yaw);
+        if (cal.config.offset->pitch_std_rad > 0.0)
+            o["offset_pitch_z"] = (cal.config.offset->pitch_rad - true_pitch) / cal.config.offset->pitch_std_rad;
+        if (cal.config.offset->yaw_std_rad > 0.0)
+            o["offset_yaw_z"] = (cal.config.offset->yaw_rad - true_yaw) / cal.config.offset->yaw_std_rad;
         // What a perfect centring loop measures through these lenses: each camera's tilt comes
         // out less its lens's pitch error at the centre, its yaw plus its lens's yaw error.
         o["offset_pitch_error_through_lens_deg"] = hm::radToDeg(
@@ -160,10 +169,14 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
     std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
                 f.points, f.outliers);
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top})
-        if (const auto w = hm::angleProfileWorstStd(f, cam))
+        if (const auto w = hm::angleProfileWorstStd(f, cam)) {
             std::printf("%s pitch correction: known to +- %.3f deg at worst (one standard error, at %.1f deg of "
-                        "head pitch)\n",
+                        "head pitch)",
                         hm::toString(cam).c_str(), hm::radToDeg(w->max_std_rad), hm::radToDeg(w->at_reading_rad));
+            if (const auto l = hm::angleProfileLensWorstStd(f, cam); l && l->max_std_rad > 0.0)
+                std::printf("; the lens's part up to +- %.3f deg", hm::radToDeg(l->max_std_rad));
+            std::printf("\n");
+        }
     std::printf("%s\n", f.stop_reason.c_str());
     for (const std::string &w : cal.warnings)
         std::printf("warning: %s\n", w.c_str());
@@ -240,6 +253,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
         if (const auto w = hm::angleProfileWorstStd(f, cam)) {
             o["std_max_deg"] = hm::radToDeg(w->max_std_rad);
             o["std_max_at_deg"] = hm::radToDeg(w->at_reading_rad);
+        }
+        if (const auto l = hm::angleProfileLensWorstStd(f, cam)) {
+            // What the lens's fy and v0 errors alone put in (0 for a lens taken as exact).
+            o["lens_std_max_deg"] = hm::radToDeg(l->max_std_rad);
         }
         return o;
     };

@@ -5,6 +5,7 @@
 #include "hm/core/pitch_profile.h"
 #include "hm/core/units.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -15,13 +16,19 @@ namespace hm {
 
 namespace {
 
+// The calibrated lens of a camera for frames of this size, if the configuration has one.
+const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera, int width, int height)
+{
+    if (!config)
+        return nullptr;
+    const std::optional<LensCalibration> &l = config->camera(camera).lens;
+    return l && l->intrinsics.width == width && l->intrinsics.height == height ? &*l : nullptr;
+}
+
 CameraModel lensOf(const RobotConfig *config, CameraId camera, int width, int height)
 {
-    if (config) {
-        const CameraCalibration &c = config->camera(camera);
-        if (c.lens && c.lens->intrinsics.width == width && c.lens->intrinsics.height == height)
-            return CameraModel(c.lens->intrinsics, c.lens->distortion);
-    }
+    if (const LensCalibration *l = calibratedLens(config, camera, width, height))
+        return CameraModel(l->intrinsics, l->distortion);
     return CameraModel(naoV6NominalIntrinsics(width, height));
 }
 
@@ -76,6 +83,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
 
     ExtrinsicCalibration out;
     std::vector<SweepMeasurement> sweeps;
+    // The calibrated lenses' fy and v0 errors reach the fit's standard errors.
+    ExtrinsicOptions fit_options = options.fit;
     for (const ImageSet &s : sets) {
         bool has_sweep = false;
         int w = 640, h = 480;
@@ -89,6 +98,9 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             continue;
         const SweepLenses lenses{lensOf(existing, CameraId::Top, w, h),
                                  lensOf(existing, CameraId::Bottom, w, h)};
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+            if (const LensCalibration *l = calibratedLens(existing, cam, w, h))
+                fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3]};
         auto m = measurePitchSweep(s, lenses, nominal, [&](int done, int total) {
             if (options.progress)
                 options.progress("measuring " + s.dir, done, total);
@@ -104,7 +116,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         return makeError("fit extrinsic: none of the sets has pitch-sweep frames");
     if (options.progress)
         options.progress("fitting profile and placement", 0, 1);
-    auto fit = fitExtrinsic(sweeps, *field, nominal, options.fit);
+    auto fit = fitExtrinsic(sweeps, *field, nominal, fit_options);
     if (!fit)
         return fit.error();
     out.fit = std::move(*fit);
@@ -113,6 +125,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
 
     // Top/bottom offset from offset frames, with the refined placement of a sweep taken at the
     // same spot (else the offset set's own nominal placement).
+    std::array<double, 2> lens_offset_var{0.0, 0.0}; // pitch, yaw (rad^2)
     for (const ImageSet &s : sets) {
         auto spot = placementOf(s, Purpose::Offset);
         if (!spot)
@@ -125,6 +138,13 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             }
         OffsetModel model;
         model.nominal = nominal;
+        // The offset is measured through both lenses: each principal point's error turns that
+        // camera's view of the mark by about its error over the focal length.
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+            if (const LensCalibration *l = calibratedLens(existing, cam, w, h)) {
+                lens_offset_var[0] += std::pow(l->intrinsics_std[3] / l->intrinsics.fy, 2);
+                lens_offset_var[1] += std::pow(l->intrinsics_std[2] / l->intrinsics.fx, 2);
+            }
         model.top_lens = lensOf(existing, CameraId::Top, w, h);
         model.bottom_lens = lensOf(existing, CameraId::Bottom, w, h);
         model.bottom_profile = out.fit.bottom_angle;
@@ -172,8 +192,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         CameraOffset o;
         o.pitch_rad = out.offset->pitch_rad;
         o.yaw_rad = out.offset->yaw_rad;
-        o.pitch_std_rad = out.offset->pitch_std_rad;
-        o.yaw_std_rad = out.offset->yaw_std_rad;
+        o.pitch_std_rad = std::sqrt(std::pow(out.offset->pitch_std_rad, 2) + lens_offset_var[0]);
+        o.yaw_std_rad = std::sqrt(std::pow(out.offset->yaw_std_rad, 2) + lens_offset_var[1]);
         o.samples = int(out.offset->samples.size());
         cfg.offset = o;
     } else if (out.fit.offset_pitch_rad) {

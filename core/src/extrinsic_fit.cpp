@@ -48,6 +48,8 @@ constexpr double kAdviceMinMm = 500.0;
 constexpr double kAdviceMaxMm = 3500.0;
 // Width of painted lines in every SPL field file; measurePitchSweep gets no field.
 constexpr double kSplLineWidthMm = 50.0;
+// Step of the central differences for a row's angle change with the lens's fy and v0 (px).
+constexpr double kLensStepPx = 0.05;
 
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
@@ -107,6 +109,8 @@ struct Obs {
     // bottom); a lateral turn matters where a line is met obliquely (side views, the circle).
     double bearing_droll = 0.0, bearing_dyaw = 0.0;
     double depression_droll = 0.0, depression_dyaw = 0.0;
+    // How the pixel's angle (so the observed depression) changes per pixel of the lens's fy and v0.
+    double depression_dfy = 0.0, depression_dv0 = 0.0;
 };
 
 /// What every frame shares beyond the placement: the height offset and the cameras' mount roll
@@ -132,6 +136,7 @@ struct Problem {
     std::array<double, 2> scale{1, 1};
     std::array<bool, 2> present{false, false};
     std::array<double, 2> q_min{0, 0}, q_max{0, 0};
+    std::array<std::array<double, 2>, 2> lens_std{}; ///< per camera: fy and v0 standard errors, px
 };
 
 int camIndex(CameraId c)
@@ -969,7 +974,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
 // singular or has too few frames.
 Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
                     const CrossingCache &cache, const std::vector<Assoc> &assoc,
-                    const std::vector<char> &inlier)
+                    const std::vector<char> &inlier, Mat *lens_part = nullptr)
 {
     const JointLayout layout = jointLayout(pb, est.profile);
     const int cols = layout.cols;
@@ -992,7 +997,31 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     for (int i : rows)
         frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
     frame_of_row.resize(std::size_t(A.rows()), -1);
-    return clusteredCovariance(A, b, frame_of_row, inverseNormal(qr, norms));
+    const Mat bread = inverseNormal(qr, norms);
+    Mat cov = clusteredCovariance(A, b, frame_of_row, bread);
+    if (cov.rows() != cols)
+        return cov;
+    Mat lens = Mat::Zero(cols, cols);
+    // The lens is taken as given, but its fy and v0 are known only to their standard errors:
+    // each, moved by its error, moves every observed depression of its camera and so the
+    // solution, by bread A^T (the observations' shift). Those moves, independent, add.
+    for (int c = 0; c < 2; ++c)
+        for (int j = 0; j < 2; ++j) {
+            const double sd = pb.lens_std[std::size_t(c)][std::size_t(j)];
+            if (!(sd > 0.0))
+                continue;
+            Vec shift = Vec::Zero(A.rows());
+            for (std::size_t r = 0; r < rows.size(); ++r) {
+                const Obs &o = pb.obs[std::size_t(rows[r])];
+                if (camIndex(o.camera) == c && weight[std::size_t(rows[r])] > 0.0)
+                    shift(Eigen::Index(r)) = sd * (j == 0 ? o.depression_dfy : o.depression_dv0);
+            }
+            const Vec move = bread * (A.transpose() * shift);
+            lens += move * move.transpose();
+        }
+    if (lens_part)
+        *lens_part = lens;
+    return cov + lens;
 }
 
 PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const Mat &cov,
@@ -1144,6 +1173,14 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
             return;
         }
         const CameraView view(lens, robotFromCamera(nominal, info.camera, info.head));
+        // The same lens with fy, then v0, a little larger and smaller: each row's angle change
+        // per pixel of either.
+        std::array<CameraModel, 4> moved; // fy +, fy -, v0 +, v0 -
+        for (int j = 0; j < 4; ++j) {
+            Intrinsics m = in;
+            (j < 2 ? m.fy : m.v0) += j % 2 == 0 ? kLensStepPx : -kLensStepPx;
+            moved[std::size_t(j)] = CameraModel(m, lens.distortion());
+        }
         LineScanOptions opt;
         opt.width_tolerance = 3.5;
         // The SPL line width, only as a loose expectation (a factor 3.5 either way is accepted).
@@ -1157,11 +1194,22 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
         // The distorted image's centre column u0 is the ideal centre column: the radial models
         // move a pixel along its radius, so u = u0 stays u0.
         for (const LineCrossingPx &c : scanColumnForLines(*image, in.u0, opt)) {
-            auto angle = pixelAngleBelowAxisRad(lens, {in.u0, c.v_px});
-            if (!angle)
+            const Eigen::Vector2d px(in.u0, c.v_px);
+            auto angle = pixelAngleBelowAxisRad(lens, px);
+            std::array<double, 4> a{};
+            bool ok = bool(angle);
+            for (std::size_t j = 0; j < 4 && ok; ++j) {
+                auto m = pixelAngleBelowAxisRad(moved[j], px);
+                ok = bool(m);
+                if (ok)
+                    a[j] = *m;
+            }
+            if (!ok)
                 continue;
             sf.v_px.push_back(c.v_px);
             sf.pixel_angle_rad.push_back(*angle);
+            sf.pixel_angle_dfy.push_back((a[0] - a[1]) / (2 * kLensStepPx));
+            sf.pixel_angle_dv0.push_back((a[2] - a[3]) / (2 * kLensStepPx));
         }
         const int n = ++done;
         if (progress) {
@@ -1213,6 +1261,12 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     pb.q_min = {1e9, 1e9};
     pb.q_max = {-1e9, -1e9};
     pb.line_width_mm = field.lineWidthMm();
+    for (const auto &cam : options.lens_std_px)
+        for (double sd : cam)
+            if (!(sd >= 0.0) || !std::isfinite(sd))
+                return makeError("extrinsic fit: a lens standard error of " + fmt(sd) +
+                                 " px is not a non-negative number");
+    pb.lens_std = options.lens_std_px;
     for (const FieldLine &l : field.lines()) {
         Element e;
         e.a = l.a;
@@ -1272,6 +1326,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 o.depression_droll = (below(r[0]) - below(r[1])) / (2 * kTurn);
                 o.bearing_dyaw = (bearing(r[2]) - bearing(r[3])) / (2 * kTurn);
                 o.depression_dyaw = (below(r[2]) - below(r[3])) / (2 * kTurn);
+                if (k < fr.pixel_angle_dfy.size() && k < fr.pixel_angle_dv0.size()) {
+                    o.depression_dfy = fr.pixel_angle_dfy[k];
+                    o.depression_dv0 = fr.pixel_angle_dv0[k];
+                }
                 pb.obs.push_back(o);
             }
         }
@@ -1735,13 +1793,15 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // Angle-correction profiles per camera, their errors with the placement's uncertainty.
+    Mat joint_lens;
     const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, pose, fin.profile}, cache,
-                                      fin.assoc, fin.inlier);
+                                      fin.assoc, fin.inlier, &joint_lens);
     const JointLayout layout = jointLayout(pb, fin.profile);
     const int joint_first = layout.first_coef; // the profile block's first column
-    Mat profile_cov;
+    Mat profile_cov, profile_lens_cov;
     if (joint.rows() == joint_first + fin.covariance.rows()) {
         profile_cov = joint.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
+        profile_lens_cov = joint_lens.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
         // A column's standard error; 0 for an unknown not estimated (column -1).
         const auto sd = [&](int j) { return j >= 0 ? std::sqrt(std::max(0.0, joint(j, j))) : 0.0; };
         for (std::size_t k = 0; k < S; ++k)
@@ -1766,6 +1826,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         const Eigen::Index n = fin.profile.degree[std::size_t(c)] + 1;
         if (profile_cov.rows() >= col + n)
             fit.angle_profile_covariance[std::size_t(c)] = profile_cov.block(col, col, n, n);
+        if (profile_lens_cov.rows() >= col + n)
+            fit.angle_profile_lens_covariance[std::size_t(c)] = profile_lens_cov.block(col, col, n, n);
         double ss = 0.0;
         for (const SweepResidual &r : fit.residuals)
             if (!r.outlier && camIndex(r.camera) == c)
@@ -1848,9 +1910,20 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // Where the correction's standard error exceeds the accuracy a calibration aims at (0.1
-    // degrees), say where: usually an end of the range, where few lines were seen.
+    // degrees), say where and why: the sweep's own part usually at an end of the range, where
+    // few lines were seen; the lens's part wherever its fy and v0 errors reach.
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
-        const auto worst = angleProfileWorstStd(fit, cam);
+        const int c = camIndex(cam);
+        if (const auto lens = angleProfileLensWorstStd(fit, cam); lens && lens->max_std_rad > degToRad(0.1))
+            fit.warnings.push_back(toString(cam) + " camera: the lens's fy and v0 errors (+-" +
+                                   fmt(pb.lens_std[std::size_t(c)][0], 2) + " / +-" +
+                                   fmt(pb.lens_std[std::size_t(c)][1], 2) + " px) alone put +-" +
+                                   fmt(radToDeg(lens->max_std_rad), 2) +
+                                   " deg into the pitch correction (at " +
+                                   fmt(radToDeg(lens->at_reading_rad), 1) +
+                                   " deg of head pitch); more views or landmarks in the lens "
+                                   "calibration would pin it");
+        const auto worst = angleProfileSweepWorstStd(fit, cam);
         if (!worst || worst->max_std_rad <= degToRad(0.1))
             continue;
         int near = 0;
@@ -1894,7 +1967,21 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
     return std::sqrt(std::max(0.0, b.dot(cov * b)) + spread);
 }
 
-std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera)
+double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
+{
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+    const Eigen::MatrixXd &cov = fit.angle_profile_lens_covariance[std::size_t(camIndex(camera))];
+    if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
+        return 0.0;
+    const Eigen::VectorXd b = profileBasis(*profile, reading_rad);
+    return std::sqrt(std::max(0.0, b.dot(cov * b)));
+}
+
+namespace {
+
+// The largest of a standard error over a camera's swept range, in 0.25-degree steps.
+std::optional<ProfileUncertainty> worstOverRange(const ExtrinsicFit &fit, CameraId camera,
+                                                 const std::function<double(double)> &std_at)
 {
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
     if (!profile || fit.angle_profile_covariance[std::size_t(camIndex(camera))].rows() == 0)
@@ -1904,11 +1991,31 @@ std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, 
     const int steps = std::max(1, int(std::ceil((hi - lo) / degToRad(0.25))));
     for (int k = 0; k <= steps; ++k) {
         const double q = lo + (hi - lo) * k / steps;
-        const double sd = angleProfileStdRad(fit, camera, q);
+        const double sd = std_at(q);
         if (sd > worst.max_std_rad)
             worst = {sd, q};
     }
     return worst;
+}
+
+} // namespace
+
+std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera)
+{
+    return worstOverRange(fit, camera, [&](double q) { return angleProfileStdRad(fit, camera, q); });
+}
+
+std::optional<ProfileUncertainty> angleProfileLensWorstStd(const ExtrinsicFit &fit, CameraId camera)
+{
+    return worstOverRange(fit, camera, [&](double q) { return angleProfileLensStdRad(fit, camera, q); });
+}
+
+std::optional<ProfileUncertainty> angleProfileSweepWorstStd(const ExtrinsicFit &fit, CameraId camera)
+{
+    return worstOverRange(fit, camera, [&](double q) {
+        const double all = angleProfileStdRad(fit, camera, q), lens = angleProfileLensStdRad(fit, camera, q);
+        return std::sqrt(std::max(0.0, all * all - lens * lens));
+    });
 }
 
 SweepAdvice adviseSweepAt(const FieldModel &field, const HeadGeometry &nominal,

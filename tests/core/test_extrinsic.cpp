@@ -408,6 +408,52 @@ TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
     }
 }
 
+TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
+{
+    // The same sets through the same lenses, once exact and once known only to 2 px in fy and
+    // 1 px in v0 (what an L-corner sweep gives). The estimates stay; the standard errors grow by
+    // what those errors move the result by: a principal point 1 px off turns every ray by 1 / fy,
+    // which the profile takes up, and the offset frames see both cameras' shifts.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    RobotConfig known = trueLenses(s.truth);
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+        known.camera(cam).lens->intrinsics_std = {0.5, 2.0, 0.5, 1.0};
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    auto cal = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()},
+                                          &known, ro);
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    const ExtrinsicFit &exact = s.calibration->fit, &fuzzy = cal->fit;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const auto &a = cam == CameraId::Top ? exact.top_angle : exact.bottom_angle;
+        const auto &b = cam == CameraId::Top ? fuzzy.top_angle : fuzzy.bottom_angle;
+        ASSERT_TRUE(a && b);
+        EXPECT_EQ(a->coefficients, b->coefficients) << toString(cam) << ": the estimate is the same";
+        const double fy = s.truth.camera(cam).intrinsics.fy;
+        for (double f : {0.1, 0.5, 0.9}) {
+            const double q = a->min_alpha_rad + f * (a->max_alpha_rad - a->min_alpha_rad);
+            const double s0 = angleProfileStdRad(exact, cam, q), s1 = angleProfileStdRad(fuzzy, cam, q);
+            const double added = std::sqrt(std::max(0.0, s1 * s1 - s0 * s0));
+            std::printf("%s at %.1f deg: standard error %.3f -> %.3f deg (the lens adds %.3f; 1 px / fy is %.3f)\n",
+                        toString(cam).c_str(), radToDeg(q), radToDeg(s0), radToDeg(s1), radToDeg(added),
+                        radToDeg(1.0 / fy));
+            // v0's pixel alone is about 1 / fy everywhere. fy's 2 px add most at the range's ends,
+            // where the lines are seen on one side of the image only and the placement and
+            // height trade against the scale of the rows (measured up to 1.1 / fy).
+            EXPECT_GT(added, 0.85 / fy) << toString(cam) << " at " << radToDeg(q);
+            EXPECT_LT(added, 2.5 / fy) << toString(cam) << " at " << radToDeg(q);
+        }
+    }
+    ASSERT_TRUE(s.calibration->config.offset && cal->config.offset);
+    const CameraOffset &o0 = *s.calibration->config.offset, &o1 = *cal->config.offset;
+    EXPECT_EQ(o0.pitch_rad, o1.pitch_rad);
+    const double lens_part = std::hypot(1.0 / s.truth.bottom.intrinsics.fy, 1.0 / s.truth.top.intrinsics.fy);
+    EXPECT_NEAR(o1.pitch_std_rad, std::hypot(o0.pitch_std_rad, lens_part), 1e-9);
+    EXPECT_NEAR(o1.yaw_std_rad,
+                std::hypot(o0.yaw_std_rad, 0.5 / s.truth.bottom.intrinsics.fx, 0.5 / s.truth.top.intrinsics.fx), 1e-9);
+}
+
 TEST(ProfilePlot, DrawsTheCorrectionWithItsStandardErrorBand)
 {
     Scenario &s = scenario();

@@ -24,6 +24,9 @@ struct SweepFrame {
     Eigen::Vector2d foot_robot_mm = Eigen::Vector2d::Zero(); ///< camera centre on the ground
     std::vector<double> v_px;            ///< detected (distorted) rows
     std::vector<double> pixel_angle_rad; ///< each row's angle below the optical axis
+    /// Each row's angle change per pixel of the lens's fy and of its v0 (rad / px): how the
+    /// lens's own uncertainty reaches the fit (ExtrinsicOptions::lens_std_px).
+    std::vector<double> pixel_angle_dfy, pixel_angle_dv0;
 };
 
 /// The measurement of one pitch sweep (one robot placement).
@@ -57,6 +60,12 @@ struct ExtrinsicOptions {
     int folds = 5;                      ///< cross-validation folds (by frame)
     std::optional<int> degree;          ///< force a degree instead of cross-validating
     std::optional<PitchProfile::Form> form; ///< force a form
+    /// Standard errors of each camera's lens fy and v0 (px; [bottom, top][fy, v0]), from its
+    /// calibration. The fit takes the lens as given; what these errors would move it by is added
+    /// to the covariance of everything it estimates (a principal point 1 px off turns every ray
+    /// by 1 / f, which the profile takes up). 0: the lens is exact (the nominal lens's errors
+    /// are not known).
+    std::array<std::array<double, 2>, 2> lens_std_px{};
 };
 
 /// One row of the cross-validation table.
@@ -113,9 +122,12 @@ struct ExtrinsicFit {
     std::optional<double> offset_pitch_rad;
     double offset_pitch_std_rad = 0.0;
     /// Covariance of each angle-form profile's coefficients (bottom, top; empty for a camera not
-    /// swept or when the system is singular), with the placement's uncertainty; the correction's
-    /// standard error at a reading is angleProfileStdRad.
+    /// swept or when the system is singular), with the placement's and the lens's uncertainty; the
+    /// correction's standard error at a reading is angleProfileStdRad.
     std::array<Eigen::MatrixXd, 2> angle_profile_covariance;
+    /// The part of it the lens's fy and v0 errors make (ExtrinsicOptions::lens_std_px; zero-sized
+    /// or zero for a lens taken as exact).
+    std::array<Eigen::MatrixXd, 2> angle_profile_lens_covariance;
     /// Per camera, the angle-form profiles at the other degrees whose held-out residuals are not
     /// significantly worse than the chosen one's (paired over frames, within two standard
     /// errors): the data cannot tell them apart, and angleProfileStdRad counts their spread.
@@ -132,9 +144,12 @@ struct ExtrinsicFit {
 };
 
 /// Standard error (radians) of the fitted angle correction of `camera` at a head pitch reading:
-/// the noise's part from angle_profile_covariance and the spread of angle_profile_rivals; 0 when
-/// the fit has no covariance for that camera.
+/// the noise's and the lens's part from angle_profile_covariance and the spread of
+/// angle_profile_rivals; 0 when the fit has no covariance for that camera.
 double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
+/// The lens's part of it alone (angle_profile_lens_covariance): what the lens's fy and v0 errors
+/// move the correction by.
+double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
 
 /// Where over its swept range a camera's angle correction is least certain.
 struct ProfileUncertainty {
@@ -142,6 +157,9 @@ struct ProfileUncertainty {
     double at_reading_rad = 0.0;
 };
 std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera);
+/// The same for the lens's part alone, and for the rest (the sweep's noise and rival degrees).
+std::optional<ProfileUncertainty> angleProfileLensWorstStd(const ExtrinsicFit &fit, CameraId camera);
+std::optional<ProfileUncertainty> angleProfileSweepWorstStd(const ExtrinsicFit &fit, CameraId camera);
 
 /// Each swept camera's degree of the chosen profile, for a summary line:
 /// ", bottom degree 3, top degree 2".
