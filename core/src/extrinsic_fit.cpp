@@ -1024,6 +1024,23 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     return cov + lens;
 }
 
+// A covariance's upper triangle row by row, with the diagonal exactly the standard errors'
+// squares (PitchProfile::covariance).
+std::vector<double> upperTriangle(const Mat &cov)
+{
+    std::vector<double> out;
+    for (Eigen::Index i = 0; i < cov.rows(); ++i)
+        for (Eigen::Index j = i; j < cov.cols(); ++j) {
+            if (i == j) {
+                const double sd = std::sqrt(std::max(0.0, cov(i, i)));
+                out.push_back(sd * sd);
+            } else {
+                out.push_back(0.5 * (cov(i, j) + cov(j, i)));
+            }
+        }
+    return out;
+}
+
 PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const Mat &cov,
                              int col_offset, double dh, double rms_mm, int points, int outliers)
 {
@@ -1035,9 +1052,11 @@ PitchProfile toConfigProfile(const Problem &pb, const Profile &p, int cam, const
     const Vec &c = p.coef[std::size_t(cam)];
     out.coefficients.assign(c.data(), c.data() + c.size());
     out.std_errors.resize(out.coefficients.size(), 0.0);
-    if (cov.rows() >= col_offset + c.size())
+    if (cov.rows() >= col_offset + c.size()) {
         for (Eigen::Index j = 0; j < c.size(); ++j)
             out.std_errors[std::size_t(j)] = std::sqrt(std::max(0.0, cov(col_offset + j, col_offset + j)));
+        out.covariance = upperTriangle(cov.block(col_offset, col_offset, c.size(), c.size()));
+    }
     out.min_alpha_rad = pb.q_min[std::size_t(cam)];
     out.max_alpha_rad = pb.q_max[std::size_t(cam)];
     out.height_offset_mm = dh;
@@ -1098,6 +1117,7 @@ PolyFit fitPolynomialForm(const std::vector<double> &alpha, const std::vector<do
     out.profile.coefficients.assign(x.data(), x.data() + x.size());
     for (int j = 0; j < per; ++j)
         out.profile.std_errors.push_back(std::sqrt(std::max(0.0, cov(j, j))));
+    out.profile.covariance = upperTriangle(cov);
     out.profile.min_alpha_rad = amin;
     out.profile.max_alpha_rad = amax;
     out.ok = true;

@@ -26,6 +26,15 @@ Eigen::VectorXd profileBasis(const PitchProfile &profile, double x)
 double profileStdErrorAt(const PitchProfile &p, double x)
 {
     const Eigen::VectorXd b = profileBasis(p, x);
+    const std::size_t n = std::size_t(b.size());
+    if (p.covariance.size() == n * (n + 1) / 2) {
+        double var = 0.0;
+        std::size_t k = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i; j < n; ++j, ++k)
+                var += (i == j ? 1.0 : 2.0) * p.covariance[k] * b(Eigen::Index(i)) * b(Eigen::Index(j));
+        return std::sqrt(std::max(0.0, var));
+    }
     double var = 0.0;
     for (std::size_t j = 0; j < p.std_errors.size() && Eigen::Index(j) < b.size(); ++j)
         var += (p.std_errors[j] * b(Eigen::Index(j))) * (p.std_errors[j] * b(Eigen::Index(j)));

@@ -202,6 +202,17 @@ Error unknownElement(const std::string &source, const XMLElement *child,
                      "> in " + parent.describe());
 }
 
+// An element a later version added, in a file of an earlier one.
+std::optional<Error> requireVersion(const std::string &source, const XMLElement *child,
+                                    const ElementReader &parent, int file_version, int since)
+{
+    if (file_version >= since)
+        return std::nullopt;
+    return makeError(lineOf(source, child->GetLineNum()) + "<" + child->Name() + "> in " +
+                     parent.describe() + " needs version " + std::to_string(since) +
+                     " (the file says " + std::to_string(file_version) + ")");
+}
+
 Error repeatedElement(const std::string &source, const XMLElement *child,
                       const ElementReader &parent, int first_line)
 {
@@ -320,7 +331,57 @@ std::optional<Error> readLens(const std::string &source, const XMLElement *e,
     return readDistortion(source, distortion, lens);
 }
 
-std::optional<Error> readPitchProfile(const std::string &source, const XMLElement *e,
+// <covariance values="..."/>: the coefficients' covariance, its upper triangle row by row. It
+// must be one: the right count, a non-negative diagonal that agrees with the standard errors,
+// and no correlation beyond 1.
+std::optional<Error> readProfileCovariance(const std::string &source, const XMLElement *e,
+                                           PitchProfile &p)
+{
+    ElementReader r(source, e);
+    std::string text;
+    HM_XML_TRY(r.text("values", text));
+    HM_XML_TRY(finishLeaf(source, r));
+    std::vector<double> v;
+    std::istringstream in(text);
+    std::string word;
+    while (in >> word) {
+        double x = 0.0;
+        if (!xml::parseDouble(word.c_str(), x))
+            return r.attributeError("values", "'" + word + "' (value " + std::to_string(v.size() + 1) +
+                                                  ") is not a finite number");
+        v.push_back(x);
+    }
+    const std::size_t n = p.coefficients.size();
+    if (v.size() != n * (n + 1) / 2)
+        return r.attributeError("values", "has " + std::to_string(v.size()) + " values; degree " +
+                                              std::to_string(p.degree) + " needs " +
+                                              std::to_string(n * (n + 1) / 2) +
+                                              " (the upper triangle, row by row)");
+    std::vector<double> diag(n, 0.0);
+    for (std::size_t i = 0, k = 0; i < n; ++i) {
+        diag[i] = v[k];
+        k += n - i;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (diag[i] < 0.0)
+            return r.attributeError("values", "the variance of coefficient " + std::to_string(i) +
+                                                  " is negative (" + formatDouble(diag[i]) + ")");
+        if (!p.std_errors.empty() &&
+            std::abs(std::sqrt(diag[i]) - p.std_errors[i]) > 1e-9 * std::max(1e-300, p.std_errors[i]) + 1e-300)
+            return r.attributeError("values", "the variance of coefficient " + std::to_string(i) + " (" +
+                                                  formatDouble(diag[i]) + ") disagrees with its std_error " +
+                                                  formatDouble(p.std_errors[i]));
+    }
+    for (std::size_t i = 0, k = 0; i < n; ++i)
+        for (std::size_t j = i; j < n; ++j, ++k)
+            if (j > i && std::abs(v[k]) > (1.0 + 1e-9) * std::sqrt(diag[i] * diag[j]))
+                return r.attributeError("values", "coefficients " + std::to_string(i) + " and " +
+                                                      std::to_string(j) + " correlate beyond 1");
+    p.covariance = std::move(v);
+    return std::nullopt;
+}
+
+std::optional<Error> readPitchProfile(const std::string &source, int version, const XMLElement *e,
                                       PitchProfile &p)
 {
     ElementReader r(source, e);
@@ -374,7 +435,15 @@ std::optional<Error> readPitchProfile(const std::string &source, const XMLElemen
     p.coefficients.assign(count, 0.0);
     std::vector<double> std_errors(count, 0.0);
     std::size_t with_std = 0;
+    const XMLElement *covariance = nullptr;
     for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        if (std::strcmp(c->Name(), "covariance") == 0) {
+            HM_XML_TRY(requireVersion(source, c, r, version, 3));
+            if (covariance)
+                return repeatedElement(source, c, r, covariance->GetLineNum());
+            covariance = c;
+            continue;
+        }
         if (std::strcmp(c->Name(), "coefficient") != 0)
             return unknownElement(source, c, r);
         ElementReader cr(source, c);
@@ -406,6 +475,9 @@ std::optional<Error> readPitchProfile(const std::string &source, const XMLElemen
         p.std_errors = std::move(std_errors);
     else
         p.std_errors.clear();
+    p.covariance.clear();
+    if (covariance)
+        return readProfileCovariance(source, covariance, p);
     return std::nullopt;
 }
 
@@ -433,7 +505,7 @@ std::optional<Error> readMount(const std::string &source, const XMLElement *e, M
     return finishLeaf(source, r);
 }
 
-std::optional<Error> readCamera(const std::string &source, ElementReader &r,
+std::optional<Error> readCamera(const std::string &source, int version, ElementReader &r,
                                 CameraCalibration &camera)
 {
     HM_XML_TRY(r.finishAttributes());
@@ -445,8 +517,12 @@ std::optional<Error> readCamera(const std::string &source, ElementReader &r,
         if (std::strcmp(c->Name(), "lens") == 0) {
             HM_XML_TRY(readOnce(source, c, r, lens_line, camera.lens, readLens));
         } else if (std::strcmp(c->Name(), "pitch-profile") == 0) {
-            HM_XML_TRY(readOnce(source, c, r, profile_line, camera.pitch_profile, readPitchProfile));
+            HM_XML_TRY(readOnce(source, c, r, profile_line, camera.pitch_profile,
+                                [version](const std::string &s, const XMLElement *e, PitchProfile &p) {
+                                    return readPitchProfile(s, version, e, p);
+                                }));
         } else if (std::strcmp(c->Name(), "mount") == 0) {
+            HM_XML_TRY(requireVersion(source, c, r, version, 2));
             HM_XML_TRY(readOnce(source, c, r, mount_line, camera.mount, readMount));
         } else {
             return unknownElement(source, c, r);
@@ -539,7 +615,7 @@ std::optional<Error> readProvenance(const std::string &source, const XMLElement 
     return std::nullopt;
 }
 
-std::optional<Error> readDocument(const std::string &source, ElementReader &root,
+std::optional<Error> readDocument(const std::string &source, int version, ElementReader &root,
                                   RobotConfig &config)
 {
     HM_XML_TRY(root.nonEmptyText("robot", config.robot_id));
@@ -567,7 +643,7 @@ std::optional<Error> readDocument(const std::string &source, ElementReader &root
                 return cr.attributeError("name", "unknown camera '" + camera_name +
                                                      "' (expected top or bottom)");
             HM_XML_TRY(once("camera " + camera_name, c));
-            HM_XML_TRY(readCamera(source, cr, config.camera(*id)));
+            HM_XML_TRY(readCamera(source, version, cr, config.camera(*id)));
         } else if (name == "offset") {
             HM_XML_TRY(once(name, c));
             CameraOffset offset;
@@ -651,6 +727,12 @@ void writePitchProfile(XMLElement *camera, const PitchProfile &p)
         if (i < p.std_errors.size())
             setNumber(c, "std_error", p.std_errors[i]);
     }
+    if (!p.covariance.empty()) {
+        std::string values;
+        for (double v : p.covariance)
+            values += (values.empty() ? "" : " ") + formatDouble(v);
+        e->InsertNewChildElement("covariance")->SetAttribute("values", values.c_str());
+    }
 }
 
 void writeFileReference(XMLElement *root, const char *name, const FileReference &f)
@@ -722,7 +804,7 @@ Result<RobotConfig> RobotConfig::parse(const std::string &xml, const std::string
                          ")");
 
     RobotConfig config;
-    if (std::optional<Error> error = readDocument(source_name, reader, config))
+    if (std::optional<Error> error = readDocument(source_name, version, reader, config))
         return std::move(*error);
     return config;
 }

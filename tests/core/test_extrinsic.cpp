@@ -408,6 +408,43 @@ TEST(ExtrinsicFit, ProfileStandardErrorsMatchTheSpreadBetweenTwoNoiseDraws)
     }
 }
 
+TEST(ExtrinsicFit, TheConfigurationKeepsTheProfilesCovariance)
+{
+    // The configuration's profile carries the coefficients' covariance, so that a later reader
+    // (refit --against, history) gets the fit's own error at every angle, not the standard
+    // errors' overstatement at the range's ends, where the coefficients correlate most.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const fs::path file = s.dir / "covariance-check.xml";
+    ASSERT_TRUE(s.calibration->config.write(file.string()).ok());
+    auto back = RobotConfig::read(file.string());
+    ASSERT_TRUE(back.ok()) << back.message();
+    double most = 0.0;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const auto &p = back->camera(cam).pitch_profile;
+        ASSERT_TRUE(p.has_value());
+        const std::size_t n = p->coefficients.size();
+        ASSERT_EQ(p->covariance.size(), n * (n + 1) / 2) << toString(cam);
+        const Eigen::MatrixXd &cov = s.calibration->fit.angle_profile_covariance[cam == CameraId::Top ? 1 : 0];
+        ASSERT_EQ(std::size_t(cov.rows()), n);
+        double worst_ratio = 0.0;
+        for (double f : {0.0, 0.5, 1.0}) {
+            const double q = p->min_alpha_rad + f * (p->max_alpha_rad - p->min_alpha_rad);
+            const Eigen::VectorXd b = profileBasis(*p, q);
+            const double expected = std::sqrt(b.dot(cov * b));
+            EXPECT_NEAR(profileStdErrorAt(*p, q), expected, 1e-6 * expected) << toString(cam) << " at " << f;
+            PitchProfile diagonal = *p;
+            diagonal.covariance.clear();
+            worst_ratio = std::max(worst_ratio, profileStdErrorAt(diagonal, q) / expected);
+        }
+        std::printf("%s: the standard errors alone overstate the profile's error up to %.1fx\n",
+                    toString(cam).c_str(), worst_ratio);
+        EXPECT_GT(worst_ratio, 1.2) << toString(cam) << ": the correlations matter";
+        most = std::max(most, worst_ratio);
+    }
+    EXPECT_GT(most, 2.0) << "measured 3.1x (bottom) and 1.6x (top)";
+}
+
 TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
 {
     // The same sets through the same lenses, once exact and once known only to 2 px in fy and

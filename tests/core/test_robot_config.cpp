@@ -1,6 +1,7 @@
 #include "hm/core/robot_config.h"
 
 #include "hm/core/imageset.h"
+#include "hm/core/pitch_profile.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -78,6 +79,8 @@ RobotConfig fullConfig()
     angle.scale_rad = 0.3;
     angle.coefficients = {0.0123, -0.0045, 0.1 + 0.2, -1.0 / 3.0};
     angle.std_errors = {1e-4, 2e-4, 3e-4, 4e-4};
+    // Upper triangle row by row; the diagonal the standard errors' squares.
+    angle.covariance = {1e-8, 1e-8, -1.5e-8, 2e-9, 4e-8, 3e-9, -6e-8, 9e-8, 1e-9, 1.6e-7};
     angle.min_alpha_rad = 0.1;
     angle.max_alpha_rad = 1.2;
     angle.rms_residual_mm = 12.5;
@@ -268,10 +271,12 @@ const std::string kLens = lines({
 
 /// A pitch profile on line 4 (inside a bottom camera on line 3) with the given attributes and
 /// coefficient lines (from line 5 on).
-std::string profileDocument(const std::string &attributes, const std::string &coefficients)
+std::string profileDocument(const std::string &attributes, const std::string &coefficients,
+                            const std::string &root_attributes = "version=\"1\" robot=\"nao-5\"")
 {
     return document("  <camera name=\"bottom\">\n    <pitch-profile " + attributes + ">\n" +
-                    coefficients + "    </pitch-profile>\n  </camera>\n");
+                        coefficients + "    </pitch-profile>\n  </camera>\n",
+                    root_attributes);
 }
 
 const std::string kProfileAttributes = "form=\"angle-correction\" degree=\"2\" centre_rad=\"0.6\" "
@@ -463,10 +468,10 @@ TEST(RobotConfig, CoefficientsMayComeInAnyOrder)
 
 TEST(RobotConfig, NewerVersionIsRefusedWhole)
 {
-    // The body would be full of errors for version 2; the version alone decides.
+    // The body would be full of errors for version 3; the version alone decides.
     const std::string xml = document("  <camera name=\"left\"><hologram/></camera>\n",
-                                     "version=\"3\" robot=\"nao-5\" colour=\"blue\"");
-    EXPECT_EQ(parseError(xml), "config.xml: version 3 is newer than this hmanager supports (2)");
+                                     "version=\"4\" robot=\"nao-5\" colour=\"blue\"");
+    EXPECT_EQ(parseError(xml), "config.xml: version 4 is newer than this hmanager supports (3)");
 }
 
 TEST(RobotConfig, MissingOrBadVersionAndWrongRootAreRefused)
@@ -565,6 +570,53 @@ TEST(RobotConfig, StdErrorsOnAllCoefficientsOrNone)
     });
     EXPECT_EQ(parseError(profileDocument(kProfileAttributes, negative)),
               "config.xml:6: <coefficient> std_error -0.001 is negative");
+}
+
+TEST(RobotConfig, TheProfileCovarianceIsChecked)
+{
+    const std::string v3 = "version=\"3\" robot=\"nao-5\"";
+    auto withCovariance = [&](const std::string &values) {
+        return parseError(profileDocument(kProfileAttributes,
+                                          kThreeCoefficients + "      <covariance values=\"" + values + "\"/>\n", v3));
+    };
+    // Degree 2: six values, the diagonal 1e-6, 1e-6, 4e-6 from the std_errors.
+    EXPECT_EQ(withCovariance("1e-6 -5e-7 1e-7 1e-6 2e-7 4e-6"), "");
+    EXPECT_EQ(withCovariance("1e-6 -5e-7 1e-7 1e-6 2e-7"),
+              "config.xml:8: <covariance> has 5 values; degree 2 needs 6 (the upper triangle, row by row)");
+    EXPECT_EQ(withCovariance("1e-6 -5e-7 x 1e-6 2e-7 4e-6"),
+              "config.xml:8: <covariance> 'x' (value 3) is not a finite number");
+    EXPECT_EQ(withCovariance("1e-6 -5e-7 1e-7 -1e-6 2e-7 4e-6"),
+              "config.xml:8: <covariance> the variance of coefficient 1 is negative (-1e-06)");
+    EXPECT_EQ(withCovariance("1e-6 -5e-7 1e-7 2e-6 2e-7 4e-6"),
+              "config.xml:8: <covariance> the variance of coefficient 1 (2e-06) disagrees with its "
+              "std_error 0.001");
+    EXPECT_EQ(withCovariance("1e-6 -2e-6 1e-7 1e-6 2e-7 4e-6"),
+              "config.xml:8: <covariance> coefficients 0 and 1 correlate beyond 1");
+    const std::string twice = kThreeCoefficients +
+                              "      <covariance values=\"1e-6 0 0 1e-6 0 4e-6\"/>\n"
+                              "      <covariance values=\"1e-6 0 0 1e-6 0 4e-6\"/>\n";
+    EXPECT_EQ(parseError(profileDocument(kProfileAttributes, twice, v3)),
+              "config.xml:9: <covariance> appears more than once in <pitch-profile> (first on line 8)");
+    // Version 3's: not in an older file.
+    EXPECT_EQ(parseError(profileDocument(kProfileAttributes, twice, "version=\"2\" robot=\"nao-5\"")),
+              "config.xml:8: <covariance> in <pitch-profile> needs version 3 (the file says 2)");
+}
+
+TEST(PitchProfileError, TheCovarianceCountsTheCoefficientsCorrelation)
+{
+    // Two coefficients known to 0.1 each and correlated -0.9: their sum, the profile at t = 1,
+    // is known far better than the standard errors alone say, their difference (t = -1) worse.
+    PitchProfile p;
+    p.degree = 1;
+    p.centre_rad = 0.0;
+    p.scale_rad = 1.0;
+    p.coefficients = {0.0, 0.0};
+    p.std_errors = {0.1, 0.1};
+    EXPECT_NEAR(hm::profileStdErrorAt(p, 1.0), std::sqrt(0.02), 1e-12);
+    p.covariance = {0.01, -0.009, 0.01};
+    EXPECT_NEAR(hm::profileStdErrorAt(p, 1.0), std::sqrt(0.02 - 0.018), 1e-12);
+    EXPECT_NEAR(hm::profileStdErrorAt(p, -1.0), std::sqrt(0.02 + 0.018), 1e-12);
+    EXPECT_NEAR(hm::profileStdErrorAt(p, 0.0), 0.1, 1e-12);
 }
 
 TEST(RobotConfig, OtherPitchProfileValuesAreChecked)
@@ -687,14 +739,18 @@ TEST(RobotConfig, UnknownElementsAttributesAndTextAreRefused)
               "config.xml:3: <offset> has unknown attribute 'roll_rad'");
     EXPECT_EQ(parseError(document("  <camera name=\"top\"><hologram/></camera>\n")),
               "config.xml:3: unknown element <hologram> in <camera name='top'>");
-    // Version 2's mount: its roll is required, its standard error not negative, no other attribute.
-    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount/></camera>\n")),
+    // Version 2's mount: its roll is required, its standard error not negative, no other attribute;
+    // and not in a version-1 file.
+    const std::string v2 = "version=\"2\" robot=\"nao-5\"";
+    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount/></camera>\n", v2)),
               "config.xml:3: <mount> is missing attribute 'roll_rad'");
-    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" yaw_rad=\"0\"/></camera>\n")),
+    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" yaw_rad=\"0\"/></camera>\n", v2)),
               "config.xml:3: <mount> has unknown attribute 'yaw_rad'");
-    EXPECT_NE(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n"))
+    EXPECT_NE(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n", v2))
                   .find("roll_std_rad"),
               std::string::npos);
+    EXPECT_EQ(parseError(document("  <camera name=\"top\"><mount roll_rad=\"0.01\"/></camera>\n")),
+              "config.xml:3: <mount> in <camera name='top'> needs version 2 (the file says 1)");
     EXPECT_EQ(parseError(document("  <offset pitch_rad=\"0.6\" yaw_rad=\"0\"><x/></offset>\n")),
               "config.xml:3: unknown element <x> in <offset>");
     EXPECT_EQ(parseError(document("  <camera name=\"top\">fx=560</camera>\n")),
@@ -937,8 +993,12 @@ TEST_F(RobotConfigFileTest, SchemaIsStrict)
         document("  <offset pitch_rad=\"nan\" yaw_rad=\"0\"/>\n"),
         document(kLens + kLens),
         document("  <camera name=\"left\"/>\n"),
-        document("", "version=\"3\" robot=\"nao-5\""),
-        document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n"),
+        document("", "version=\"4\" robot=\"nao-5\""),
+        document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n",
+                 "version=\"2\" robot=\"nao-5\""),
+        profileDocument(kProfileAttributes,
+                        kThreeCoefficients + "      <covariance values=\"1e-6 0 nan 1e-6 0 4e-6\"/>\n",
+                        "version=\"3\" robot=\"nao-5\""),
         profileDocument("form=\"polynomial\" degree=\"9\" centre_rad=\"0\" scale_rad=\"1\" "
                         "min_alpha_rad=\"0\" max_alpha_rad=\"1\"",
                         kThreeCoefficients),

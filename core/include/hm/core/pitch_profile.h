@@ -15,8 +15,9 @@ double evaluateProfilePolynomial(const PitchProfile &profile, double x);
 /// that the polynomial is coefficients . basis and its variance basis^T C basis.
 Eigen::VectorXd profileBasis(const PitchProfile &profile, double x);
 
-/// Standard error of the profile polynomial at x from the coefficients' standard errors alone
-/// (their correlation is not stored, so this is an approximation).
+/// Standard error of the profile polynomial at x: from the coefficients' covariance when the
+/// profile holds it, else from their standard errors alone (an approximation that leaves out
+/// their correlation).
 double profileStdErrorAt(const PitchProfile &profile, double x);
 
 /// The head pitch the camera really has for a sensor reading (AngleCorrection form).

@@ -33,6 +33,10 @@ struct PitchProfile {
     double scale_rad = 1.0;
     std::vector<double> coefficients; ///< c0..c_degree (mm for Polynomial, rad for AngleCorrection)
     std::vector<double> std_errors;   ///< one per coefficient, same units
+    /// The coefficients' covariance, its upper triangle row by row ((degree + 1)(degree + 2) / 2
+    /// values, the units squared), or empty: the coefficients are correlated, strongly at the
+    /// range's ends, where the standard errors alone overstate the profile's error several-fold.
+    std::vector<double> covariance;
     double min_alpha_rad = 0.0; ///< valid range of the argument (reading or alpha) the fit saw
     double max_alpha_rad = 0.0;
     double height_offset_mm = 0.0; ///< AngleCorrection: true minus kinematic camera height
@@ -98,8 +102,9 @@ struct FileReference {
 
 /// The robot configuration XML (DESIGN §6), one per robot. See docs/config.md.
 struct RobotConfig {
-    /// 2: a camera's mount roll (the `mount` element); version 1 files are read as before.
-    static constexpr int kVersion = 2;
+    /// 2: a camera's mount roll (the `mount` element); 3: a pitch profile's `covariance`. Older
+    /// files are read as before, and an element newer than its file's version is refused.
+    static constexpr int kVersion = 3;
     std::string robot_id;
     CameraCalibration top;
     CameraCalibration bottom;
