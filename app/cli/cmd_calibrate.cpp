@@ -15,6 +15,7 @@
 #include "hm/core/extrinsic_calibration.h"
 #include "hm/core/extrinsic_fit.h"
 #include "hm/core/imageset.h"
+#include "hm/core/pitch_profile.h"
 #include "hm/core/radial_sweep.h"
 #include "hm/core/units.h"
 #include "hm/net/link_camera_head.h"
@@ -161,17 +162,6 @@ hm::Status captureShots(hm::net::LinkCameraHead &head, std::vector<hm::PlannedSh
     }
     progress.finish();
     return {};
-}
-
-hm::CameraModel lensFor(const std::optional<hm::RobotConfig> &config, hm::CameraId camera,
-                        int width, int height)
-{
-    if (config) {
-        const auto &lens = config->camera(camera).lens;
-        if (lens && lens->intrinsics.width == width && lens->intrinsics.height == height)
-            return hm::CameraModel(lens->intrinsics, lens->distortion);
-    }
-    return hm::CameraModel(hm::naoV6NominalIntrinsics(width, height));
 }
 
 } // namespace
@@ -330,8 +320,8 @@ int runCalibrate(const QStringList &args)
     recorder.setPurpose(hm::Purpose::Offset);
     hm::OffsetModel loop_model;
     loop_model.nominal = geometry;
-    loop_model.top_lens = lensFor(existing, hm::CameraId::Top, size[0].width, size[0].height);
-    loop_model.bottom_lens = lensFor(existing, hm::CameraId::Bottom, size[1].width, size[1].height);
+    loop_model.top_lens = hm::configuredLens(existing ? &*existing : nullptr, hm::CameraId::Top, size[0].width, size[0].height);
+    loop_model.bottom_lens = hm::configuredLens(existing ? &*existing : nullptr, hm::CameraId::Bottom, size[1].width, size[1].height);
     loop_model.placement = *nominal;
     std::optional<hm::OffsetResult> live_offset;
     const auto mark = hm::offsetTargetMark(*field, *nominal);

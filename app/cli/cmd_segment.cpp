@@ -1,11 +1,14 @@
-// hmanager-cli segment FRAME --lut TABLE [--profiles P.xml] --out OVERLAY.png [--json]: classes,
-// blobs and recognised landmarks of a frame.
+// hmanager-cli segment FRAME --lut TABLE [--profiles P.xml [--camera C --head-pitch DEG
+// [--head-yaw DEG] [--config CONFIG.xml]]] --out OVERLAY.png [--json]: classes, blobs and
+// recognised landmarks of a frame.
 #include "cli_common.h"
 
 #include "hm/core/blobs.h"
 #include "hm/core/landmarks.h"
 #include "hm/core/lut.h"
 #include "hm/core/lut_seed.h"
+#include "hm/core/pitch_profile.h"
+#include "hm/core/robot_config.h"
 #include "hm/core/segmentation.h"
 #include "hm/core/units.h"
 
@@ -74,9 +77,12 @@ int runSegment(const QStringList &args)
     const QCommandLineOption camera("camera", "Camera of the frame (top or bottom), for the horizon.", "CAMERA");
     const QCommandLineOption head_yaw("head-yaw", "Head yaw of the frame (degrees).", "DEG");
     const QCommandLineOption head_pitch("head-pitch", "Head pitch of the frame (degrees).", "DEG");
+    const QCommandLineOption config_opt("config", "The robot's configuration: the horizon from its calibrated "
+                                                  "lens, pitch profile and mount roll (default: the nominal "
+                                                  "Nao V6 head and lens).", "CONFIG.xml");
     const QCommandLineOption min_area("min-area", "Smallest blob drawn and listed (pixels).", "N", "30");
     const QCommandLineOption json("json", "Print classes, blobs and landmarks as one JSON object.");
-    parser.addOptions({lut_opt, out, profiles, camera, head_yaw, head_pitch, min_area, json});
+    parser.addOptions({lut_opt, out, profiles, camera, head_yaw, head_pitch, config_opt, min_area, json});
     int exit = kOk;
     if (!parseCommand(parser, args, "segment", "Segment a frame with a colour table.", exit))
         return exit;
@@ -85,9 +91,10 @@ int runSegment(const QStringList &args)
         return usage("segment", "expected one frame");
     if (!parser.isSet(lut_opt) || !parser.isSet(out))
         return usage("segment", "--lut TABLE and --out OVERLAY.png are required");
-    const bool any_head = parser.isSet(camera) || parser.isSet(head_yaw) || parser.isSet(head_pitch);
+    const bool any_head = parser.isSet(camera) || parser.isSet(head_yaw) || parser.isSet(head_pitch) ||
+                          parser.isSet(config_opt);
     if (any_head && !parser.isSet(profiles))
-        return usage("segment", "--camera, --head-yaw and --head-pitch need --profiles");
+        return usage("segment", "--camera, --head-yaw, --head-pitch and --config need --profiles");
     std::optional<hm::FrameInfo> head_info;
     if (any_head) {
         if (!parser.isSet(camera) || !parser.isSet(head_pitch))
@@ -104,6 +111,13 @@ int runSegment(const QStringList &args)
         if (!pitch_ok || !yaw_ok)
             return usage("segment", "--head-yaw and --head-pitch must be numbers (degrees)");
         head_info = info;
+    }
+    std::optional<hm::RobotConfig> config;
+    if (parser.isSet(config_opt)) {
+        auto c = hm::RobotConfig::read(str(parser.value(config_opt)));
+        if (!c)
+            return fail("segment", qstr(c.message()));
+        config = std::move(*c);
     }
     std::optional<hm::LandmarkProfiles> landmark_profiles;
     if (parser.isSet(profiles)) {
@@ -129,12 +143,14 @@ int runSegment(const QStringList &args)
     finder.find(classes, min_area_px);
     std::optional<hm::Landmarks> landmarks;
     if (landmark_profiles) {
-        // The horizon from the head angles and the nominal Nao V6 head and lens at the frame's size.
+        // The horizon from the head angles and the camera as calibrated, else the nominal Nao V6
+        // head and lens, at the frame's size.
         std::optional<hm::CameraView> view;
         if (head_info) {
             head_info->width = bgr.cols;
             head_info->height = bgr.rows;
-            view = hm::nominalView(*head_info);
+            view = config ? hm::calibratedView(*config, head_info->camera, head_info->head, bgr.cols, bgr.rows)
+                          : hm::nominalView(*head_info);
         }
         auto found = hm::recogniseLandmarks(*landmark_profiles, *lut, classes, bgr, view);
         if (!found)
@@ -183,6 +199,8 @@ int runSegment(const QStringList &args)
                 lm.append(candidateJson(c));
         o["landmarks"] = lm;
         o["horizon"] = landmarks && landmarks->horizon ? QJsonValue(true) : QJsonValue(false);
+        if (landmarks && landmarks->horizon) // its row at the image's centre column
+            o["horizon_row_px"] = landmarks->horizon->vAt(0.5 * bgr.cols);
         printJson(o);
     } else {
         std::printf("%s: %zu blobs of at least %d px, overlay %s\n", qPrintable(pos.at(0)),

@@ -31,15 +31,6 @@ const double kMinIncidenceRad = std::atan(kBearingToleranceRad / kMaxTruthShiftF
 constexpr double kMergeGapMinMm = 100.0;
 constexpr double kMergeGapFraction = 0.05;
 
-CameraModel lensFor(const RobotConfig &config, CameraId camera, const FrameInfo &frame)
-{
-    const CameraCalibration &cal = config.camera(camera);
-    if (cal.lens && cal.lens->intrinsics.width == frame.width &&
-        cal.lens->intrinsics.height == frame.height)
-        return CameraModel(cal.lens->intrinsics, cal.lens->distortion);
-    return CameraModel(naoV6NominalIntrinsics(frame.width, frame.height));
-}
-
 } // namespace
 
 std::string toString(ImagePosition position)
@@ -106,7 +97,7 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             slot.error = image.message();
             return;
         }
-        const CameraModel lens = lensFor(config, f.camera, f);
+        const CameraModel lens = configuredLens(&config, f.camera, f.width, f.height);
         const Intrinsics &in = lens.intrinsics();
         const CameraView raw_view(lens, robotFromCamera(nominal, f.camera, f.head));
         const std::optional<PitchProfile> &profile = config.camera(f.camera).pitch_profile;

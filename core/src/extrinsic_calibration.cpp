@@ -25,13 +25,6 @@ const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera
     return l && l->intrinsics.width == width && l->intrinsics.height == height ? &*l : nullptr;
 }
 
-CameraModel lensOf(const RobotConfig *config, CameraId camera, int width, int height)
-{
-    if (const LensCalibration *l = calibratedLens(config, camera, width, height))
-        return CameraModel(l->intrinsics, l->distortion);
-    return CameraModel(naoV6NominalIntrinsics(width, height));
-}
-
 bool samePlace(const Placement &a, const Placement &b)
 {
     return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) < 1.0 &&
@@ -96,8 +89,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             }
         if (!has_sweep)
             continue;
-        const SweepLenses lenses{lensOf(existing, CameraId::Top, w, h),
-                                 lensOf(existing, CameraId::Bottom, w, h)};
+        const SweepLenses lenses{configuredLens(existing, CameraId::Top, w, h),
+                                 configuredLens(existing, CameraId::Bottom, w, h)};
         for (CameraId cam : {CameraId::Bottom, CameraId::Top})
             if (const LensCalibration *l = calibratedLens(existing, cam, w, h))
                 fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3]};
@@ -145,8 +138,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
                 lens_offset_var[0] += std::pow(l->intrinsics_std[3] / l->intrinsics.fy, 2);
                 lens_offset_var[1] += std::pow(l->intrinsics_std[2] / l->intrinsics.fx, 2);
             }
-        model.top_lens = lensOf(existing, CameraId::Top, w, h);
-        model.bottom_lens = lensOf(existing, CameraId::Bottom, w, h);
+        model.top_lens = configuredLens(existing, CameraId::Top, w, h);
+        model.bottom_lens = configuredLens(existing, CameraId::Bottom, w, h);
         model.bottom_profile = out.fit.bottom_angle;
         model.placement = *spot;
         for (std::size_t k = 0; k < sweeps.size(); ++k)

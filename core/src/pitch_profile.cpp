@@ -75,6 +75,27 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
     return CameraView(lens, robotFromCamera(g, camera, corrected));
 }
 
+CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height)
+{
+    if (config) {
+        const std::optional<LensCalibration> &l = config->camera(camera).lens;
+        if (l && l->intrinsics.width == width && l->intrinsics.height == height)
+            return CameraModel(l->intrinsics, l->distortion);
+    }
+    return CameraModel(naoV6NominalIntrinsics(width, height));
+}
+
+CameraView calibratedView(const RobotConfig &config, CameraId camera, const HeadAngles &reading,
+                          int width, int height, const HeadGeometry &nominal)
+{
+    const CameraCalibration &cal = config.camera(camera);
+    const CameraModel lens = configuredLens(&config, camera, width, height);
+    const double roll = cal.mount ? cal.mount->roll_rad : 0.0;
+    if (cal.pitch_profile && cal.pitch_profile->form == PitchProfile::Form::AngleCorrection)
+        return adjustedView(nominal, camera, reading, lens, *cal.pitch_profile, roll);
+    return CameraView(lens, robotFromCamera(rolled(nominal, camera, roll), camera, reading));
+}
+
 GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
                         const Eigen::Vector2d &pixel, double mount_roll_rad)

@@ -103,6 +103,26 @@ string(JSON horizon GET "${last_out}" horizon)
 if(NOT horizon)
     message(FATAL_ERROR "--camera/--head-pitch given, but no horizon")
 endif()
+string(JSON row_nominal GET "${last_out}" horizon_row_px)
+# With a configuration the horizon comes from the camera as calibrated: a top camera whose pitch
+# correction is +0.05 rad looks 2.9 degrees further down, so the horizon, near the image's top
+# edge here (23 degrees above the axis), sits about fy * 0.05 / cos^2(23 deg) = 33 px higher.
+file(WRITE "${WORK}/calibrated.xml" "<?xml version=\"1.0\"?>\n<hmanager-config version=\"3\" robot=\"sim-7\">\n  <camera name=\"top\">\n    <pitch-profile form=\"angle-correction\" degree=\"0\" centre_rad=\"0\" scale_rad=\"1\" min_alpha_rad=\"-0.6\" max_alpha_rad=\"0.5\">\n      <coefficient index=\"0\" value=\"0.05\"/>\n    </pitch-profile>\n  </camera>\n</hmanager-config>\n")
+run(TRUE ${CLI} segment ${frame} --lut ${WORK}/t.hmlut --profiles ${profiles}
+    --out ${WORK}/landmarks-config.png --camera top --head-pitch 20 --head-yaw -30
+    --config ${WORK}/calibrated.xml --json)
+string(JSON row_calibrated GET "${last_out}" horizon_row_px)
+if(row_calibrated GREATER_EQUAL row_nominal)
+    message(FATAL_ERROR "the calibrated horizon (row ${row_calibrated}) is not above the nominal one (row ${row_nominal})")
+endif()
+string(REGEX REPLACE "\\..*" "" nominal_int "${row_nominal}")
+string(REGEX REPLACE "\\..*" "" calibrated_int "${row_calibrated}")
+math(EXPR shift "${nominal_int} - ${calibrated_int}")
+if(shift LESS 26 OR shift GREATER 40)
+    message(FATAL_ERROR "the calibrated horizon moved by ${shift} px, expected about 33")
+endif()
+run(FALSE ${CLI} segment ${frame} --lut ${WORK}/t.hmlut --profiles ${profiles} --out ${WORK}/x.png
+    --camera top --head-pitch 20 --config ${WORK}/missing.xml)
 run(TRUE ${CLI} segment ${frame} --lut ${WORK}/t.hmlut --profiles ${profiles} --out ${WORK}/t.png)
 if(NOT last_out MATCHES "field-border +accepted")
     message(FATAL_ERROR "the text output does not list the accepted border:\n${last_out}")

@@ -34,6 +34,17 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
                         const CameraModel &lens, const PitchProfile &profile,
                         double mount_roll_rad = 0.0);
 
+/// The lens a configuration calibrated for a camera at this image size, else the nominal Nao V6
+/// pinhole (config may be null).
+CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height);
+
+/// The camera as a configuration calibrated it, at a head reading: its lens, its angle-correction
+/// profile (pitch and height) and its mount roll, each where the configuration holds it (a
+/// polynomial-form profile is not a pose: the reading is taken as it is).
+CameraView calibratedView(const RobotConfig &config, CameraId camera, const HeadAngles &reading,
+                          int width, int height,
+                          const HeadGeometry &nominal = HeadGeometry::naoNominal());
+
 /// Ground point of a pixel with a calibrated profile of either form. For the paper's polynomial
 /// form, the distance from the camera's foot point is P(alpha) along the pixel's bearing.
 /// The mount roll turns the pixel's ray in either form.
