@@ -1967,13 +1967,29 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     return fit;
 }
 
-double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
+namespace {
+
+// b(q)^T C b(q) for a camera's angle-correction profile and a covariance of its coefficients;
+// nothing when the fit has no profile or no such covariance for that camera.
+std::optional<double> coefficientVariance(const ExtrinsicFit &fit, CameraId camera,
+                                          const Eigen::MatrixXd &cov, double reading_rad)
 {
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[std::size_t(camIndex(camera))];
     if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
-        return 0.0;
+        return std::nullopt;
     const Eigen::VectorXd b = profileBasis(*profile, reading_rad);
+    return std::max(0.0, b.dot(cov * b));
+}
+
+} // namespace
+
+double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
+{
+    const auto var = coefficientVariance(
+        fit, camera, fit.angle_profile_covariance[std::size_t(camIndex(camera))], reading_rad);
+    if (!var)
+        return 0.0;
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
     // The noise's part, and the spread of the degrees the held-out frames could not tell apart
     // (the mean squared difference from the chosen profile over them and it).
     const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
@@ -1984,17 +2000,14 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
         spread += d * d;
     }
     spread /= double(rivals.size() + 1);
-    return std::sqrt(std::max(0.0, b.dot(cov * b)) + spread);
+    return std::sqrt(*var + spread);
 }
 
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
 {
-    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    const Eigen::MatrixXd &cov = fit.angle_profile_lens_covariance[std::size_t(camIndex(camera))];
-    if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
-        return 0.0;
-    const Eigen::VectorXd b = profileBasis(*profile, reading_rad);
-    return std::sqrt(std::max(0.0, b.dot(cov * b)));
+    const auto var = coefficientVariance(
+        fit, camera, fit.angle_profile_lens_covariance[std::size_t(camIndex(camera))], reading_rad);
+    return var ? std::sqrt(*var) : 0.0;
 }
 
 namespace {
