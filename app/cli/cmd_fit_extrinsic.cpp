@@ -94,6 +94,14 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         if (cal.fit.mount_roll_std_rad[c] > 0.0)
             o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] =
                 hm::radToDeg(cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad);
+        if (cal.fit.mount_yaw_std_rad[c] > 0.0) { // the top camera's, relative to the bottom's
+            const double truth_yaw = t.mountError(cam).yaw_rad - t.mountError(hm::CameraId::Bottom).yaw_rad;
+            o[name + "_mount_yaw_error_deg"] = hm::radToDeg(cal.fit.mount_yaw_rad[c] - truth_yaw);
+            o[name + "_mount_yaw_z"] = (cal.fit.mount_yaw_rad[c] - truth_yaw) / cal.fit.mount_yaw_std_rad[c];
+        }
+        if (cal.fit.mount_roll_std_rad[c] > 0.0)
+            o[name + "_mount_roll_z"] =
+                (cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad) / cal.fit.mount_roll_std_rad[c];
     }
     if (cal.config.offset) {
         const double true_pitch = t.offsetPitchRad();

@@ -95,7 +95,8 @@ endforeach()
 # lens's own part of it; beside the offset's, what a perfect loop would find through the lenses.
 foreach(key bottom_mount_roll_error_deg top_mount_roll_error_deg bottom_centre_ray_max_error_deg
         top_centre_ray_max_error_deg bottom_lens_centre_pitch_error_deg top_lens_centre_pitch_error_deg
-        offset_pitch_error_through_lens_deg offset_yaw_error_through_lens_deg)
+        offset_pitch_error_through_lens_deg offset_yaw_error_through_lens_deg top_mount_yaw_error_deg
+        bottom_mount_roll_z top_mount_roll_z top_mount_yaw_z bottom_profile_max_z top_profile_max_z)
     string(JSON err ERROR_VARIABLE missing GET "${last_out}" truth_check ${key})
     if(missing)
         message(FATAL_ERROR "fit extrinsic --json: no truth_check ${key}\n${last_out}")
