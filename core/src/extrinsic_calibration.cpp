@@ -93,7 +93,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
                                  configuredLens(existing, CameraId::Bottom, w, h)};
         for (CameraId cam : {CameraId::Bottom, CameraId::Top})
             if (const LensCalibration *l = calibratedLens(existing, cam, w, h))
-                fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3]};
+                fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3],
+                                                                 l->intrinsics_std[2]};
         auto m = measurePitchSweep(s, lenses, nominal, [&](int done, int total) {
             if (options.progress)
                 options.progress("measuring " + s.dir, done, total);

@@ -109,8 +109,10 @@ struct Obs {
     // bottom); a lateral turn matters where a line is met obliquely (side views, the circle).
     double bearing_droll = 0.0, bearing_dyaw = 0.0;
     double depression_droll = 0.0, depression_dyaw = 0.0;
-    // How the pixel's angle (so the observed depression) changes per pixel of the lens's fy and v0.
+    // How the pixel's angle (so the observed depression) changes per pixel of the lens's fy and v0,
+    // and the ray's bearing and depression per pixel of its u0.
     double depression_dfy = 0.0, depression_dv0 = 0.0;
+    double bearing_du0 = 0.0, depression_du0 = 0.0;
 };
 
 /// What every frame shares beyond the placement: the height offset and the cameras' mount roll
@@ -136,7 +138,7 @@ struct Problem {
     std::array<double, 2> scale{1, 1};
     std::array<bool, 2> present{false, false};
     std::array<double, 2> q_min{0, 0}, q_max{0, 0};
-    std::array<std::array<double, 2>, 2> lens_std{}; ///< per camera: fy and v0 standard errors, px
+    std::array<std::array<double, 3>, 2> lens_std{}; ///< per camera: fy, v0, u0 standard errors, px
 };
 
 int camIndex(CameraId c)
@@ -781,13 +783,15 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile)
 void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
                const JointLayout &layout, const CrossingCache &cache,
                const std::vector<Assoc> &assoc, double tau, const std::vector<double> *weight,
-               Mat &A, Vec &b)
+               Mat &A, Vec &b, Mat *lens_cols = nullptr)
 {
     const std::array<int, 2> &coef_col = layout.coef_col;
     const Degrees &per = layout.per;
     const std::size_t S = pb.sweeps->size();
     A.setZero();
     b.setZero();
+    if (lens_cols)
+        *lens_cols = Mat::Zero(A.rows(), 6);
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const std::size_t i = std::size_t(rows[r]);
         const Obs &o = pb.obs[i];
@@ -836,6 +840,12 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
         if (layout.yaw_col[std::size_t(c)] >= 0)
             A(row, layout.yaw_col[std::size_t(c)]) =
                 sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
+        if (lens_cols) {
+            // The residual's change per pixel of the camera's lens fy, v0 and u0, as columns.
+            (*lens_cols)(row, 3 * c) = -sw * o.depression_dfy;
+            (*lens_cols)(row, 3 * c + 1) = -sw * o.depression_dv0;
+            (*lens_cols)(row, 3 * c + 2) = sw * (dep.d_g * cr.d_bearing * o.bearing_du0 - o.depression_du0);
+        }
         const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
         double tp = 1.0;
         for (int j = 0; j < per[std::size_t(c)]; ++j) {
@@ -984,7 +994,8 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     // The data rows and the mount's prior rows (in the bread only: the prior is not sampled).
     Mat A(Eigen::Index(rows.size()) + layout.mount_cols, cols);
     Vec b(A.rows());
-    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b);
+    Mat lens_cols;
+    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &lens_cols);
     Vec norms = A.colwise().norm().transpose();
     for (Eigen::Index j = 0; j < cols; ++j)
         if (!(norms(j) > 1e-12))
@@ -1002,21 +1013,16 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     if (cov.rows() != cols)
         return cov;
     Mat lens = Mat::Zero(cols, cols);
-    // The lens is taken as given, but its fy and v0 are known only to their standard errors:
-    // each, moved by its error, moves every observed depression of its camera and so the
-    // solution, by bread A^T (the observations' shift). Those moves, independent, add.
+    // The lens is taken as given, but its fy, v0 and u0 are known only to their standard
+    // errors: each, moved by its error, moves its camera's observations (the depressions; for
+    // u0 the rays' bearing, where lines are met obliquely) and so the solution, by bread A^T
+    // (the residuals' shift). Those moves, independent, add.
     for (int c = 0; c < 2; ++c)
-        for (int j = 0; j < 2; ++j) {
+        for (int j = 0; j < 3; ++j) {
             const double sd = pb.lens_std[std::size_t(c)][std::size_t(j)];
             if (!(sd > 0.0))
                 continue;
-            Vec shift = Vec::Zero(A.rows());
-            for (std::size_t r = 0; r < rows.size(); ++r) {
-                const Obs &o = pb.obs[std::size_t(rows[r])];
-                if (camIndex(o.camera) == c && weight[std::size_t(rows[r])] > 0.0)
-                    shift(Eigen::Index(r)) = sd * (j == 0 ? o.depression_dfy : o.depression_dv0);
-            }
-            const Vec move = bread * (A.transpose() * shift);
+            const Vec move = bread * (A.transpose() * (sd * lens_cols.col(3 * c + j)));
             lens += move * move.transpose();
         }
     if (lens_part)
@@ -1195,10 +1201,10 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
         const CameraView view(lens, robotFromCamera(nominal, info.camera, info.head));
         // The same lens with fy, then v0, a little larger and smaller: each row's angle change
         // per pixel of either.
-        std::array<CameraModel, 4> moved; // fy +, fy -, v0 +, v0 -
-        for (int j = 0; j < 4; ++j) {
+        std::array<CameraModel, 6> moved; // fy +, fy -, v0 +, v0 -, u0 +, u0 -
+        for (int j = 0; j < 6; ++j) {
             Intrinsics m = in;
-            (j < 2 ? m.fy : m.v0) += j % 2 == 0 ? kLensStepPx : -kLensStepPx;
+            (j < 2 ? m.fy : j < 4 ? m.v0 : m.u0) += j % 2 == 0 ? kLensStepPx : -kLensStepPx;
             moved[std::size_t(j)] = CameraModel(m, lens.distortion());
         }
         LineScanOptions opt;
@@ -1224,12 +1230,24 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
                 if (ok)
                     a[j] = *m;
             }
+            // u0: the same pixel through the lens with its centre moved, in the robot frame.
+            std::array<Eigen::Vector3d, 2> ray;
+            for (std::size_t j = 0; j < 2 && ok; ++j) {
+                auto rj = CameraView(moved[4 + j], view.robotFromCamera()).rayInRobot(px);
+                ok = bool(rj);
+                if (ok)
+                    ray[j] = *rj;
+            }
             if (!ok)
                 continue;
+            const auto bearing = [](const Eigen::Vector3d &r) { return std::atan2(r.y(), r.x()); };
+            const auto below = [](const Eigen::Vector3d &r) { return std::atan2(-r.z(), r.head<2>().norm()); };
             sf.v_px.push_back(c.v_px);
             sf.pixel_angle_rad.push_back(*angle);
             sf.pixel_angle_dfy.push_back((a[0] - a[1]) / (2 * kLensStepPx));
             sf.pixel_angle_dv0.push_back((a[2] - a[3]) / (2 * kLensStepPx));
+            sf.ray_bearing_du0.push_back((bearing(ray[0]) - bearing(ray[1])) / (2 * kLensStepPx));
+            sf.ray_depression_du0.push_back((below(ray[0]) - below(ray[1])) / (2 * kLensStepPx));
         }
         const int n = ++done;
         if (progress) {
@@ -1346,9 +1364,12 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 o.depression_droll = (below(r[0]) - below(r[1])) / (2 * kTurn);
                 o.bearing_dyaw = (bearing(r[2]) - bearing(r[3])) / (2 * kTurn);
                 o.depression_dyaw = (below(r[2]) - below(r[3])) / (2 * kTurn);
-                if (k < fr.pixel_angle_dfy.size() && k < fr.pixel_angle_dv0.size()) {
+                if (k < fr.pixel_angle_dfy.size() && k < fr.pixel_angle_dv0.size() &&
+                    k < fr.ray_bearing_du0.size() && k < fr.ray_depression_du0.size()) {
                     o.depression_dfy = fr.pixel_angle_dfy[k];
                     o.depression_dv0 = fr.pixel_angle_dv0[k];
+                    o.bearing_du0 = fr.ray_bearing_du0[k];
+                    o.depression_du0 = fr.ray_depression_du0[k];
                 }
                 pb.obs.push_back(o);
             }
@@ -1935,9 +1956,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const int c = camIndex(cam);
         if (const auto lens = angleProfileLensWorstStd(fit, cam); lens && lens->max_std_rad > degToRad(0.1))
-            fit.warnings.push_back(toString(cam) + " camera: the lens's fy and v0 errors (+-" +
-                                   fmt(pb.lens_std[std::size_t(c)][0], 2) + " / +-" +
-                                   fmt(pb.lens_std[std::size_t(c)][1], 2) + " px) alone put +-" +
+            fit.warnings.push_back(toString(cam) + " camera: the lens's errors (fy +-" +
+                                   fmt(pb.lens_std[std::size_t(c)][0], 2) + ", v0 +-" +
+                                   fmt(pb.lens_std[std::size_t(c)][1], 2) + ", u0 +-" +
+                                   fmt(pb.lens_std[std::size_t(c)][2], 2) + " px) alone put +-" +
                                    fmt(radToDeg(lens->max_std_rad), 2) +
                                    " deg into the pitch correction (at " +
                                    fmt(radToDeg(lens->at_reading_rad), 1) +

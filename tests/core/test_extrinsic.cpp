@@ -482,6 +482,17 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
             EXPECT_LT(added, 2.5 / fy) << toString(cam) << " at " << radToDeg(q);
         }
     }
+    // u0's half pixel in each camera samples a column 0.5 / fx sideways: the top camera's yaw
+    // relative to the bottom's (whose yaw the heading carries) takes up both.
+    EXPECT_EQ(exact.mount_yaw_rad[1], fuzzy.mount_yaw_rad[1]);
+    const double yaw_added = std::sqrt(std::max(0.0, std::pow(fuzzy.mount_yaw_std_rad[1], 2) -
+                                                         std::pow(exact.mount_yaw_std_rad[1], 2)));
+    const double u0_part = std::hypot(0.5 / s.truth.top.intrinsics.fx, 0.5 / s.truth.bottom.intrinsics.fx);
+    std::printf("top mount yaw: standard error %.3f -> %.3f deg (the lens adds %.3f; both u0 errors over fx %.3f)\n",
+                radToDeg(exact.mount_yaw_std_rad[1]), radToDeg(fuzzy.mount_yaw_std_rad[1]), radToDeg(yaw_added),
+                radToDeg(u0_part));
+    EXPECT_GT(yaw_added, 0.5 * u0_part);
+    EXPECT_LT(yaw_added, 2.0 * u0_part);
     ASSERT_TRUE(s.calibration->config.offset && cal->config.offset);
     const CameraOffset &o0 = *s.calibration->config.offset, &o1 = *cal->config.offset;
     EXPECT_EQ(o0.pitch_rad, o1.pitch_rad);

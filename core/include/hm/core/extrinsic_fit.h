@@ -24,9 +24,11 @@ struct SweepFrame {
     Eigen::Vector2d foot_robot_mm = Eigen::Vector2d::Zero(); ///< camera centre on the ground
     std::vector<double> v_px;            ///< detected (distorted) rows
     std::vector<double> pixel_angle_rad; ///< each row's angle below the optical axis
-    /// Each row's angle change per pixel of the lens's fy and of its v0 (rad / px): how the
-    /// lens's own uncertainty reaches the fit (ExtrinsicOptions::lens_std_px).
+    /// Each row's angle change per pixel of the lens's fy and of its v0 (rad / px), and its ray's
+    /// bearing and depression change per pixel of u0 (the scanned column is then not the centre
+    /// column): how the lens's own uncertainty reaches the fit (ExtrinsicOptions::lens_std_px).
     std::vector<double> pixel_angle_dfy, pixel_angle_dv0;
+    std::vector<double> ray_bearing_du0, ray_depression_du0;
 };
 
 /// The measurement of one pitch sweep (one robot placement).
@@ -60,12 +62,12 @@ struct ExtrinsicOptions {
     int folds = 5;                      ///< cross-validation folds (by frame)
     std::optional<int> degree;          ///< force a degree instead of cross-validating
     std::optional<PitchProfile::Form> form; ///< force a form
-    /// Standard errors of each camera's lens fy and v0 (px; [bottom, top][fy, v0]), from its
-    /// calibration. The fit takes the lens as given; what these errors would move it by is added
-    /// to the covariance of everything it estimates (a principal point 1 px off turns every ray
-    /// by 1 / f, which the profile takes up). 0: the lens is exact (the nominal lens's errors
-    /// are not known).
-    std::array<std::array<double, 2>, 2> lens_std_px{};
+    /// Standard errors of each camera's lens fy, v0 and u0 (px; [bottom, top][fy, v0, u0]), from
+    /// its calibration. The fit takes the lens as given; what these errors would move it by is
+    /// added to the covariance of everything it estimates (a principal point 1 px off turns every
+    /// ray by 1 / f: v0's the profile takes up, u0's the mount yaw and the heading). 0: the lens
+    /// is exact (the nominal lens's errors are not known).
+    std::array<std::array<double, 3>, 2> lens_std_px{};
 };
 
 /// One row of the cross-validation table.
@@ -125,7 +127,7 @@ struct ExtrinsicFit {
     /// swept or when the system is singular), with the placement's and the lens's uncertainty; the
     /// correction's standard error at a reading is angleProfileStdRad.
     std::array<Eigen::MatrixXd, 2> angle_profile_covariance;
-    /// The part of it the lens's fy and v0 errors make (ExtrinsicOptions::lens_std_px; zero-sized
+    /// The part of it the lens's fy, v0 and u0 errors make (ExtrinsicOptions::lens_std_px; zero-sized
     /// or zero for a lens taken as exact).
     std::array<Eigen::MatrixXd, 2> angle_profile_lens_covariance;
     /// Per camera, the angle-form profiles at the other degrees whose held-out residuals are not
