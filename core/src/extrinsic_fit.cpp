@@ -1031,17 +1031,22 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
 }
 
 // A covariance's upper triangle row by row, with the diagonal exactly the standard errors'
-// squares (PitchProfile::covariance).
+// squares and no correlation beyond 1, as the configuration's reader demands
+// (PitchProfile::covariance): rounding must not make a fit's own output unreadable.
 std::vector<double> upperTriangle(const Mat &cov)
 {
     std::vector<double> out;
+    const auto variance = [&](Eigen::Index i) {
+        const double sd = std::sqrt(std::max(0.0, cov(i, i)));
+        return sd * sd;
+    };
     for (Eigen::Index i = 0; i < cov.rows(); ++i)
         for (Eigen::Index j = i; j < cov.cols(); ++j) {
             if (i == j) {
-                const double sd = std::sqrt(std::max(0.0, cov(i, i)));
-                out.push_back(sd * sd);
+                out.push_back(variance(i));
             } else {
-                out.push_back(0.5 * (cov(i, j) + cov(j, i)));
+                const double bound = std::sqrt(variance(i) * variance(j));
+                out.push_back(std::clamp(0.5 * (cov(i, j) + cov(j, i)), -bound, bound));
             }
         }
     return out;
