@@ -59,15 +59,11 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
     std::array<Eigen::Vector2d, 2> lens_error;
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
         const hm::Intrinsics &truth_in = t.camera(cam).intrinsics;
-        const auto &cl = cal.config.camera(cam).lens;
-        const hm::CameraModel lens =
-            cl && cl->intrinsics.width == truth_in.width && cl->intrinsics.height == truth_in.height
-                ? hm::CameraModel(cl->intrinsics, cl->distortion)
-                : hm::CameraModel(hm::naoV6NominalIntrinsics(truth_in.width, truth_in.height));
+        const hm::CameraModel lens = hm::configuredLens(&cal.config, cam, truth_in.width, truth_in.height);
         lens_error[cam == hm::CameraId::Top] =
             t.lensAngleErrorRad(cam, lens, {0.5 * truth_in.width, 0.5 * truth_in.height});
-        if (cl)
-            o[qstr(hm::toString(cam)) + "_lens_fy_error_px"] = cl->intrinsics.fy - truth_in.fy;
+        if (cal.config.camera(cam).lens)
+            o[qstr(hm::toString(cam)) + "_lens_fy_error_px"] = cal.config.camera(cam).lens->intrinsics.fy - truth_in.fy;
     }
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
         const auto &p = cam == hm::CameraId::Top ? cal.fit.top_angle : cal.fit.bottom_angle;
@@ -91,17 +87,16 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         // The largest error in standard errors over the range: honest errors keep it near 2-3.
         o[name + "_profile_max_z"] = worst_z;
         const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
-        if (cal.fit.mount_roll_std_rad[c] > 0.0)
-            o[qstr(hm::toString(cam)) + "_mount_roll_error_deg"] =
-                hm::radToDeg(cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad);
+        if (cal.fit.mount_roll_std_rad[c] > 0.0) {
+            const double roll_error = cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad;
+            o[name + "_mount_roll_error_deg"] = hm::radToDeg(roll_error);
+            o[name + "_mount_roll_z"] = roll_error / cal.fit.mount_roll_std_rad[c];
+        }
         if (cal.fit.mount_yaw_std_rad[c] > 0.0) { // the top camera's, relative to the bottom's
             const double truth_yaw = t.mountError(cam).yaw_rad - t.mountError(hm::CameraId::Bottom).yaw_rad;
             o[name + "_mount_yaw_error_deg"] = hm::radToDeg(cal.fit.mount_yaw_rad[c] - truth_yaw);
             o[name + "_mount_yaw_z"] = (cal.fit.mount_yaw_rad[c] - truth_yaw) / cal.fit.mount_yaw_std_rad[c];
         }
-        if (cal.fit.mount_roll_std_rad[c] > 0.0)
-            o[name + "_mount_roll_z"] =
-                (cal.fit.mount_roll_rad[c] - t.mountError(cam).roll_rad) / cal.fit.mount_roll_std_rad[c];
     }
     if (cal.config.offset) {
         const double true_pitch = t.offsetPitchRad();
@@ -263,7 +258,7 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             o["std_max_at_deg"] = hm::radToDeg(w->at_reading_rad);
         }
         if (const auto l = hm::angleProfileLensWorstStd(f, cam)) {
-            // What the lens's fy and v0 errors alone put in (0 for a lens taken as exact).
+            // What the lens's fy, v0 and u0 errors alone put in (0 for a lens taken as exact).
             o["lens_std_max_deg"] = hm::radToDeg(l->max_std_rad);
         }
         return o;

@@ -16,15 +16,6 @@ namespace hm {
 
 namespace {
 
-// The calibrated lens of a camera for frames of this size, if the configuration has one.
-const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera, int width, int height)
-{
-    if (!config)
-        return nullptr;
-    const std::optional<LensCalibration> &l = config->camera(camera).lens;
-    return l && l->intrinsics.width == width && l->intrinsics.height == height ? &*l : nullptr;
-}
-
 bool samePlace(const Placement &a, const Placement &b)
 {
     return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm) < 1.0 &&
@@ -76,7 +67,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
 
     ExtrinsicCalibration out;
     std::vector<SweepMeasurement> sweeps;
-    // The calibrated lenses' fy and v0 errors reach the fit's standard errors.
+    // The calibrated lenses' fy, v0 and u0 errors reach the fit's standard errors.
     ExtrinsicOptions fit_options = options.fit;
     for (const ImageSet &s : sets) {
         bool has_sweep = false;

@@ -48,11 +48,22 @@ constexpr double kAdviceMinMm = 500.0;
 constexpr double kAdviceMaxMm = 3500.0;
 // Width of painted lines in every SPL field file; measurePitchSweep gets no field.
 constexpr double kSplLineWidthMm = 50.0;
-// Step of the central differences for a row's angle change with the lens's fy and v0 (px).
+// Step of the central differences for a row's angle change with the lens's fy, v0 and u0 (px).
 constexpr double kLensStepPx = 0.05;
 
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
+
+// A robot-frame ray's ground bearing (positive to the left) and its depression below the horizon.
+double rayBearing(const Eigen::Vector3d &r)
+{
+    return std::atan2(r.y(), r.x());
+}
+
+double rayDepression(const Eigen::Vector3d &r)
+{
+    return std::atan2(-r.z(), r.head<2>().norm());
+}
 
 std::string fmt(double v, int digits = 3)
 {
@@ -1245,14 +1256,12 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
             }
             if (!ok)
                 continue;
-            const auto bearing = [](const Eigen::Vector3d &r) { return std::atan2(r.y(), r.x()); };
-            const auto below = [](const Eigen::Vector3d &r) { return std::atan2(-r.z(), r.head<2>().norm()); };
             sf.v_px.push_back(c.v_px);
             sf.pixel_angle_rad.push_back(*angle);
             sf.pixel_angle_dfy.push_back((a[0] - a[1]) / (2 * kLensStepPx));
             sf.pixel_angle_dv0.push_back((a[2] - a[3]) / (2 * kLensStepPx));
-            sf.ray_bearing_du0.push_back((bearing(ray[0]) - bearing(ray[1])) / (2 * kLensStepPx));
-            sf.ray_depression_du0.push_back((below(ray[0]) - below(ray[1])) / (2 * kLensStepPx));
+            sf.ray_bearing_du0.push_back((rayBearing(ray[0]) - rayBearing(ray[1])) / (2 * kLensStepPx));
+            sf.ray_depression_du0.push_back((rayDepression(ray[0]) - rayDepression(ray[1])) / (2 * kLensStepPx));
         }
         const int n = ++done;
         if (progress) {
@@ -1355,8 +1364,6 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 (j < 2 ? m.roll_rad : m.yaw_rad) += j % 2 == 0 ? kTurn : -kTurn;
                 turned[std::size_t(j)] = robotFromCamera(g, fr.camera, fr.reading).linear();
             }
-            const auto bearing = [](const Eigen::Vector3d &r) { return std::atan2(r.y(), r.x()); };
-            const auto below = [](const Eigen::Vector3d &r) { return std::atan2(-r.z(), r.head<2>().norm()); };
             for (std::size_t k = 0; k < fr.v_px.size(); ++k) {
                 Obs o{int(s), int(f), gf, fr.camera, fr.reading.pitch_rad,
                       fr.reading.pitch_rad + nominal.mount(fr.camera).tilt_rad + fr.pixel_angle_rad[k],
@@ -1365,10 +1372,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 std::array<Eigen::Vector3d, 4> r;
                 for (std::size_t j = 0; j < 4; ++j)
                     r[j] = turned[j] * ray;
-                o.bearing_droll = (bearing(r[0]) - bearing(r[1])) / (2 * kTurn);
-                o.depression_droll = (below(r[0]) - below(r[1])) / (2 * kTurn);
-                o.bearing_dyaw = (bearing(r[2]) - bearing(r[3])) / (2 * kTurn);
-                o.depression_dyaw = (below(r[2]) - below(r[3])) / (2 * kTurn);
+                o.bearing_droll = (rayBearing(r[0]) - rayBearing(r[1])) / (2 * kTurn);
+                o.depression_droll = (rayDepression(r[0]) - rayDepression(r[1])) / (2 * kTurn);
+                o.bearing_dyaw = (rayBearing(r[2]) - rayBearing(r[3])) / (2 * kTurn);
+                o.depression_dyaw = (rayDepression(r[2]) - rayDepression(r[3])) / (2 * kTurn);
                 if (k < fr.pixel_angle_dfy.size() && k < fr.pixel_angle_dv0.size() &&
                     k < fr.ray_bearing_du0.size() && k < fr.ray_depression_du0.size()) {
                     o.depression_dfy = fr.pixel_angle_dfy[k];
@@ -1957,7 +1964,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 
     // Where the correction's standard error exceeds the accuracy a calibration aims at (0.1
     // degrees), say where and why: the sweep's own part usually at an end of the range, where
-    // few lines were seen; the lens's part wherever its fy and v0 errors reach.
+    // few lines were seen; the lens's part wherever its fy, v0 and u0 errors reach.
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const int c = camIndex(cam);
         if (const auto lens = angleProfileLensWorstStd(fit, cam); lens && lens->max_std_rad > degToRad(0.1))

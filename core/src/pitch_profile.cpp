@@ -75,13 +75,18 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
     return CameraView(lens, robotFromCamera(g, camera, corrected));
 }
 
+const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera, int width, int height)
+{
+    if (!config)
+        return nullptr;
+    const std::optional<LensCalibration> &l = config->camera(camera).lens;
+    return l && l->intrinsics.width == width && l->intrinsics.height == height ? &*l : nullptr;
+}
+
 CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height)
 {
-    if (config) {
-        const std::optional<LensCalibration> &l = config->camera(camera).lens;
-        if (l && l->intrinsics.width == width && l->intrinsics.height == height)
-            return CameraModel(l->intrinsics, l->distortion);
-    }
+    if (const LensCalibration *l = calibratedLens(config, camera, width, height))
+        return CameraModel(l->intrinsics, l->distortion);
     return CameraModel(naoV6NominalIntrinsics(width, height));
 }
 

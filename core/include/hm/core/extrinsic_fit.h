@@ -149,8 +149,8 @@ struct ExtrinsicFit {
 /// the noise's and the lens's part from angle_profile_covariance and the spread of
 /// angle_profile_rivals; 0 when the fit has no covariance for that camera.
 double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
-/// The lens's part of it alone (angle_profile_lens_covariance): what the lens's fy and v0 errors
-/// move the correction by.
+/// The lens's part of it alone (angle_profile_lens_covariance): what the lens's fy, v0 and u0
+/// errors move the correction by.
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
 
 /// Where over its swept range a camera's angle correction is least certain.

@@ -34,6 +34,10 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
                         const CameraModel &lens, const PitchProfile &profile,
                         double mount_roll_rad = 0.0);
 
+/// The lens calibration a configuration holds for a camera at this image size, or null (config
+/// may be null).
+const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera, int width, int height);
+
 /// The lens a configuration calibrated for a camera at this image size, else the nominal Nao V6
 /// pinhole (config may be null).
 CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height);
