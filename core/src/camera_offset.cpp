@@ -147,6 +147,25 @@ std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const P
     return best;
 }
 
+std::optional<std::array<HeadAngles, 2>> meanReadings(const OffsetResult &offset)
+{
+    std::array<HeadAngles, 2> mean{};
+    std::array<int, 2> n{0, 0};
+    for (const OffsetSample &s : offset.samples) {
+        const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
+        mean[c].yaw_rad += s.reading.yaw_rad;
+        mean[c].pitch_rad += s.reading.pitch_rad;
+        ++n[c];
+    }
+    if (n[0] == 0 || n[1] == 0)
+        return std::nullopt;
+    for (std::size_t c = 0; c < 2; ++c) {
+        mean[c].yaw_rad /= n[c];
+        mean[c].pitch_rad /= n[c];
+    }
+    return mean;
+}
+
 OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadAngles &reading,
                           const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy)
 {

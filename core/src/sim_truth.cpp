@@ -923,6 +923,26 @@ double SimTruth::offsetPitchRad() const
     return bottom.mount.tilt_rad - top.mount.tilt_rad;
 }
 
+double SimTruth::offsetYawRad(const HeadAngles &bottom_reading, const HeadAngles &top_reading) const
+{
+    // The optical axis's bearing through the true mount, less through the nominal mount, at the
+    // true joint angles (the servo's yaw error is common to both cameras).
+    const auto turn = [this](CameraId cam, const HeadAngles &reading) {
+        HeadGeometry nominal_mount = trueGeometry();
+        CameraMount &m = cam == CameraId::Top ? nominal_mount.top : nominal_mount.bottom;
+        const CameraMount &n = nominal_geometry.mount(cam);
+        m.tilt_rad = n.tilt_rad;
+        m.roll_rad = n.roll_rad;
+        m.yaw_rad = n.yaw_rad;
+        const HeadAngles a = trueAngles(reading);
+        const Eigen::Vector3d axis(0.0, 0.0, 1.0); // optical frame
+        const Eigen::Vector3d t = robotFromCamera(trueGeometry(), cam, a).linear() * axis;
+        const Eigen::Vector3d u = robotFromCamera(nominal_mount, cam, a).linear() * axis;
+        return std::remainder(std::atan2(t.y(), t.x()) - std::atan2(u.y(), u.x()), 2.0 * kPi);
+    };
+    return turn(CameraId::Bottom, bottom_reading) - turn(CameraId::Top, top_reading);
+}
+
 CameraMount SimTruth::mountError(CameraId id) const
 {
     const CameraMount &m = camera(id).mount, &n = nominal_geometry.mount(id);

@@ -573,8 +573,11 @@ TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
     ASSERT_TRUE(s.calibration->offset.has_value());
     const SimTruth &t = s.truth;
     EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(t.offsetPitchRad()), 0.1);
-    EXPECT_NEAR(radToDeg(s.calibration->offset->yaw_rad),
-                radToDeg(t.bottom.mount.yaw_rad - t.top.mount.yaw_rad), 0.15);
+    // The yaw a perfect loop reaches at the frames' poses (each mount's yaw turned by the head's
+    // pitch there), at the frames' mean readings per camera.
+    const auto mean = meanReadings(*s.calibration->offset);
+    ASSERT_TRUE(mean.has_value());
+    EXPECT_NEAR(radToDeg(s.calibration->offset->yaw_rad), radToDeg(t.offsetYawRad((*mean)[0], (*mean)[1])), 0.1);
     ASSERT_TRUE(s.calibration->config.offset.has_value());
 }
 
@@ -594,6 +597,9 @@ TEST(ExtrinsicFit, ClosedLoopCentringMeasuresTheOffset)
     auto r = centreAndMeasureOffset(robot, field, model, *target);
     ASSERT_TRUE(r.ok()) << r.message();
     EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
+    const auto mean = meanReadings(*r);
+    ASSERT_TRUE(mean.has_value());
+    EXPECT_NEAR(radToDeg(r->yaw_rad), radToDeg(s.truth.offsetYawRad((*mean)[0], (*mean)[1])), 0.1);
     EXPECT_GE(r->loop_iterations_bottom, 1);
     EXPECT_LE(r->loop_iterations_bottom, 12);
 }

@@ -410,6 +410,29 @@ TEST(SimTruth, LensAngleErrorIsTheRayTurnOfAWrongLens)
     }
 }
 
+TEST(SimTruth, OffsetYawIsTheMountsTurnOfTheBearingAtTheLoopsPose)
+{
+    SimTruth t = SimTruth::nominal(field());
+    const HeadAngles bottom{0.0, degToRad(-28.0)}, top{0.0, degToRad(11.0)};
+    // Nominal mounts: both cameras look where the nominal chain says.
+    EXPECT_NEAR(t.offsetYawRad(bottom, top), 0.0, 1e-12);
+    // The bottom camera yawed 1 deg in its mount: about the head's vertical, so with the head
+    // pitched its optical axis's bearing turns by cos(tilt) / cos(tilt + pitch) of it, not by 1.
+    const double yaw = degToRad(1.0);
+    t.bottom.mount.yaw_rad += yaw;
+    const double tilt = t.bottom.mount.tilt_rad;
+    const double factor = std::cos(tilt) / std::cos(tilt + bottom.pitch_rad);
+    EXPECT_NEAR(t.offsetYawRad(bottom, top), factor * yaw, 0.01 * yaw);
+    EXPECT_LT(factor, 0.85); // far from the mounts' yaw difference at this pose
+    // The top camera yawed the same: the top camera, tilted little, turns by nearly all of it.
+    t.top.mount.yaw_rad += yaw;
+    const double top_factor = std::cos(t.top.mount.tilt_rad) / std::cos(t.top.mount.tilt_rad + top.pitch_rad);
+    EXPECT_NEAR(t.offsetYawRad(bottom, top), (factor - top_factor) * yaw, 0.01 * yaw);
+    // A servo yaw error turns both cameras alike and cancels.
+    t.yaw_error_rad = degToRad(0.8);
+    EXPECT_NEAR(t.offsetYawRad(bottom, top), (factor - top_factor) * yaw, 0.01 * yaw);
+}
+
 TEST(TruthFile, RoundTripIsExact)
 {
     TempDir dir;

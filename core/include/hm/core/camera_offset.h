@@ -9,6 +9,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -73,6 +74,10 @@ struct OffsetResult {
     int loop_iterations_bottom = 0;
     std::vector<std::string> warnings;
 };
+
+/// The mean head reading of each camera's samples (bottom, top), where the offset was measured:
+/// the yaw a mount's error adds depends on the head's pitch there. None without both cameras.
+std::optional<std::array<HeadAngles, 2>> meanReadings(const OffsetResult &offset);
 
 /// Measures one view of a known field point: its geometric direction from the camera versus the
 /// direction the nominal model reads from the pixel.

@@ -85,6 +85,13 @@ struct SimTruth {
     CameraView trueView(CameraId camera, const HeadAngles &reading) const;
     /// Top/bottom offset that the closed-loop centring would measure: bottom tilt - top tilt.
     double offsetPitchRad() const;
+    /// Top/bottom yaw offset that a perfect centring loop measures with the cameras at these head
+    /// readings: how far each camera's mount turns its optical axis's ground bearing from the
+    /// nominal chain's, bottom minus top. A mount's yaw is about the head's vertical axis, so once
+    /// the head pitches it turns the axis's bearing by about cos(tilt) / cos(tilt + pitch) of
+    /// itself (0.78 for the bottom camera at a reading of -28 deg): the difference of the mounts'
+    /// yaws only where both factors are near 1.
+    double offsetYawRad(const HeadAngles &bottom_reading, const HeadAngles &top_reading) const;
     /// A camera's true mount minus the nominal chain's: its tilt, roll and yaw errors (and offset).
     CameraMount mountError(CameraId camera) const;
     /// The pitch correction a perfect extrinsic fit finds for a camera at a head pitch reading
