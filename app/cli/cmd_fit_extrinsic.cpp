@@ -182,6 +182,8 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
                         hm::toString(cam).c_str(), hm::radToDeg(w->max_std_rad), hm::radToDeg(w->at_reading_rad));
             if (const auto l = hm::angleProfileLensWorstStd(f, cam); l && l->max_std_rad > 0.0)
                 std::printf("; the lens's part up to +- %.3f deg", hm::radToDeg(l->max_std_rad));
+            if (const auto m = hm::angleProfileMountWorstStd(f, cam); m && m->max_std_rad > 0.0)
+                std::printf("; the mounts' up to +- %.3f deg", hm::radToDeg(m->max_std_rad));
             std::printf("\n");
         }
     std::printf("%s\n", f.stop_reason.c_str());
@@ -264,6 +266,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
         if (const auto l = hm::angleProfileLensWorstStd(f, cam)) {
             // What the lens's fy, v0 and u0 errors alone put in (0 for a lens taken as exact).
             o["lens_std_max_deg"] = hm::radToDeg(l->max_std_rad);
+        }
+        if (const auto m = hm::angleProfileMountWorstStd(f, cam)) {
+            // What the mounts' tilt and the bottom camera's yaw, which the model leaves out, put in.
+            o["mount_std_max_deg"] = hm::radToDeg(m->max_std_rad);
         }
         return o;
     };

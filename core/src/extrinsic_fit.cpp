@@ -784,6 +784,15 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile)
     return l;
 }
 
+// Columns of the unknowns the fit takes as given but knows only to a standard error (linearise's
+// `lens_cols`): each camera's lens fy, v0, u0 (px), then each camera's mount tilt and the bottom
+// camera's mount yaw (rad).
+constexpr int kTiltConsider = 6;
+constexpr int kBottomYawConsider = 8;
+constexpr int kConsiderCols = 9;
+// What a Nao's camera mounts are known to, 1 sigma, beyond the nominal: their tilt and yaw.
+constexpr double kMountToleranceRad = degToRad(1.0);
+
 // The linearised system at est, one row per observation of `rows` (in order; zero for those not
 // associated): derivatives of the angle residual by each sweep's (x, y, heading), the height
 // offset and the observation's camera's profile coefficients (at coef_col, per[c] of them), and
@@ -802,7 +811,7 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
     A.setZero();
     b.setZero();
     if (lens_cols)
-        *lens_cols = Mat::Zero(A.rows(), 6);
+        *lens_cols = Mat::Zero(A.rows(), kConsiderCols);
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const std::size_t i = std::size_t(rows[r]);
         const Obs &o = pb.obs[i];
@@ -857,7 +866,18 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
             (*lens_cols)(row, 3 * c + 1) = -sw * o.depression_dv0;
             (*lens_cols)(row, 3 * c + 2) = sw * (dep.d_g * cr.d_bearing * o.bearing_du0 - o.depression_du0);
         }
-        const double dcorr = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch - 1.0;
+        const double dmove = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch;
+        if (lens_cols) {
+            // The residual's change per radian of the camera's mount tilt: it turns the ray as the
+            // profile's constant does but leaves the camera centre where it is (the model turns
+            // the camera about the neck by the whole correction), so the centre's motion undone.
+            (*lens_cols)(row, kTiltConsider + c) = -sw * dmove;
+            // And per radian of the bottom camera's mount yaw, which the heading carries only on
+            // average: about the head's vertical, it turns the ray by cos(tilt) / cos(tilt + pitch).
+            if (c == 0)
+                (*lens_cols)(row, kBottomYawConsider) = sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
+        }
+        const double dcorr = dmove - 1.0;
         double tp = 1.0;
         for (int j = 0; j < per[std::size_t(c)]; ++j) {
             A(row, coef_col[std::size_t(c)] + j) = sw * dcorr * tp;
@@ -995,7 +1015,8 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
 // singular or has too few frames.
 Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
                     const CrossingCache &cache, const std::vector<Assoc> &assoc,
-                    const std::vector<char> &inlier, Mat *lens_part = nullptr)
+                    const std::vector<char> &inlier, Mat *lens_part = nullptr,
+                    Mat *mount_part = nullptr)
 {
     const JointLayout layout = jointLayout(pb, est.profile);
     const int cols = layout.cols;
@@ -1038,7 +1059,27 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
         }
     if (lens_part)
         *lens_part = lens;
-    return cov + lens;
+    // The same for the mounts' tilt and the bottom camera's yaw, at their tolerance: the model
+    // leaves them out (each alone biases the profile by up to ~0.1 deg, docs/extrinsic.md). The
+    // headings carry the bottom camera's yaw and the top camera's yaw is relative to it, by
+    // definition: what that yaw moves there is not their error, except that the top's true
+    // relative yaw moves the other way by all of it.
+    Mat mount = Mat::Zero(cols, cols);
+    for (int k = kTiltConsider; k < kConsiderCols; ++k) {
+        if (!(lens_cols.col(k).squaredNorm() > 0.0))
+            continue;
+        Vec move = bread * (A.transpose() * (kMountToleranceRad * lens_cols.col(k)));
+        if (k == kBottomYawConsider) {
+            for (std::size_t sw = 0; sw < pb.sweeps->size(); ++sw)
+                move(Eigen::Index(3 * sw + 2)) = 0.0;
+            if (layout.yaw_col[1] >= 0)
+                move(layout.yaw_col[1]) += kMountToleranceRad;
+        }
+        mount += move * move.transpose();
+    }
+    if (mount_part)
+        *mount_part = mount;
+    return cov + lens + mount;
 }
 
 // A covariance's upper triangle row by row, with the diagonal exactly the standard errors'
@@ -1846,15 +1887,16 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
 
     // Angle-correction profiles per camera, their errors with the placement's uncertainty.
-    Mat joint_lens;
+    Mat joint_lens, joint_mount;
     const Mat joint = jointCovariance(pb, all_rows, Estimate{placements, pose, fin.profile}, cache,
-                                      fin.assoc, fin.inlier, &joint_lens);
+                                      fin.assoc, fin.inlier, &joint_lens, &joint_mount);
     const JointLayout layout = jointLayout(pb, fin.profile);
     const int joint_first = layout.first_coef; // the profile block's first column
-    Mat profile_cov, profile_lens_cov;
+    Mat profile_cov, profile_lens_cov, profile_mount_cov;
     if (joint.rows() == joint_first + fin.covariance.rows()) {
         profile_cov = joint.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
         profile_lens_cov = joint_lens.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
+        profile_mount_cov = joint_mount.bottomRightCorner(fin.covariance.rows(), fin.covariance.rows());
         // A column's standard error; 0 for an unknown not estimated (column -1).
         const auto sd = [&](int j) { return j >= 0 ? std::sqrt(std::max(0.0, joint(j, j))) : 0.0; };
         for (std::size_t k = 0; k < S; ++k)
@@ -1881,6 +1923,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             fit.angle_profile_covariance[std::size_t(c)] = profile_cov.block(col, col, n, n);
         if (profile_lens_cov.rows() >= col + n)
             fit.angle_profile_lens_covariance[std::size_t(c)] = profile_lens_cov.block(col, col, n, n);
+        if (profile_mount_cov.rows() >= col + n)
+            fit.angle_profile_mount_covariance[std::size_t(c)] = profile_mount_cov.block(col, col, n, n);
         double ss = 0.0;
         for (const SweepResidual &r : fit.residuals)
             if (!r.outlier && camIndex(r.camera) == c)
@@ -2044,6 +2088,13 @@ double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double r
     return var ? std::sqrt(*var) : 0.0;
 }
 
+double angleProfileMountStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
+{
+    const auto var = coefficientVariance(
+        fit, camera, fit.angle_profile_mount_covariance[std::size_t(camIndex(camera))], reading_rad);
+    return var ? std::sqrt(*var) : 0.0;
+}
+
 namespace {
 
 // The largest of a standard error over a camera's swept range, in 0.25-degree steps.
@@ -2077,11 +2128,17 @@ std::optional<ProfileUncertainty> angleProfileLensWorstStd(const ExtrinsicFit &f
     return worstOverRange(fit, camera, [&](double q) { return angleProfileLensStdRad(fit, camera, q); });
 }
 
+std::optional<ProfileUncertainty> angleProfileMountWorstStd(const ExtrinsicFit &fit, CameraId camera)
+{
+    return worstOverRange(fit, camera, [&](double q) { return angleProfileMountStdRad(fit, camera, q); });
+}
+
 std::optional<ProfileUncertainty> angleProfileSweepWorstStd(const ExtrinsicFit &fit, CameraId camera)
 {
     return worstOverRange(fit, camera, [&](double q) {
-        const double all = angleProfileStdRad(fit, camera, q), lens = angleProfileLensStdRad(fit, camera, q);
-        return std::sqrt(std::max(0.0, all * all - lens * lens));
+        const double all = angleProfileStdRad(fit, camera, q), lens = angleProfileLensStdRad(fit, camera, q),
+                     mount = angleProfileMountStdRad(fit, camera, q);
+        return std::sqrt(std::max(0.0, all * all - lens * lens - mount * mount));
     });
 }
 

@@ -124,12 +124,18 @@ struct ExtrinsicFit {
     std::optional<double> offset_pitch_rad;
     double offset_pitch_std_rad = 0.0;
     /// Covariance of each angle-form profile's coefficients (bottom, top; empty for a camera not
-    /// swept or when the system is singular), with the placement's and the lens's uncertainty; the
-    /// correction's standard error at a reading is angleProfileStdRad.
+    /// swept or when the system is singular), with the placement's, the lens's and the mounts'
+    /// uncertainty; the correction's standard error at a reading is angleProfileStdRad.
     std::array<Eigen::MatrixXd, 2> angle_profile_covariance;
     /// The part of it the lens's fy, v0 and u0 errors make (ExtrinsicOptions::lens_std_px; zero-sized
     /// or zero for a lens taken as exact).
     std::array<Eigen::MatrixXd, 2> angle_profile_lens_covariance;
+    /// The part the model's leaving out of the cameras' mount tilt and of the bottom camera's
+    /// mount yaw makes, at a Nao's mount tolerance (1 deg each): the tilt turns the ray as the
+    /// servo's constant error does but does not move the camera centre about the neck; the
+    /// bottom camera's yaw turns its rays by an amount that changes with the head's pitch, which
+    /// the heading carries only on average.
+    std::array<Eigen::MatrixXd, 2> angle_profile_mount_covariance;
     /// Per camera, the angle-form profiles at the other degrees whose held-out residuals are not
     /// significantly worse than the chosen one's (paired over frames, within two standard
     /// errors): the data cannot tell them apart, and angleProfileStdRad counts their spread.
@@ -152,6 +158,8 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
 /// The lens's part of it alone (angle_profile_lens_covariance): what the lens's fy, v0 and u0
 /// errors move the correction by.
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
+/// The mounts' part alone (angle_profile_mount_covariance).
+double angleProfileMountStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
 
 /// Where over its swept range a camera's angle correction is least certain.
 struct ProfileUncertainty {
@@ -159,8 +167,10 @@ struct ProfileUncertainty {
     double at_reading_rad = 0.0;
 };
 std::optional<ProfileUncertainty> angleProfileWorstStd(const ExtrinsicFit &fit, CameraId camera);
-/// The same for the lens's part alone, and for the rest (the sweep's noise and rival degrees).
+/// The same for the lens's part alone, the mounts' part alone, and for the rest (the sweep's
+/// noise and rival degrees: what more frames would shrink).
 std::optional<ProfileUncertainty> angleProfileLensWorstStd(const ExtrinsicFit &fit, CameraId camera);
+std::optional<ProfileUncertainty> angleProfileMountWorstStd(const ExtrinsicFit &fit, CameraId camera);
 std::optional<ProfileUncertainty> angleProfileSweepWorstStd(const ExtrinsicFit &fit, CameraId camera);
 
 /// Each swept camera's degree of the chosen profile, for a summary line:
