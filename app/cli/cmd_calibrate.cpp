@@ -184,7 +184,7 @@ int runCalibrate(const QStringList &args)
                                        "EXISTING.xml");
     const QCommandLineOption stepOpt("pitch-step", "Pitch step of the sweep in degrees (0.25..5). "
                                                    "Coarser is faster, with fewer profile points.",
-                                     "DEG", "1");
+                                     "DEG", "0.5");
     const QCommandLineOption radialOpt(
         "radial-placement", "Where to put the robot down for the radial sweep (as --placement) when "
                             "--placement has no L corner in reach: a simulator is moved over the "

@@ -15,10 +15,12 @@ namespace hm {
 /// How finely a plan samples the head.
 struct CapturePlanOptions {
     /// Pitch step of the pitch sweeps (the straight-ahead sweep, with two more frames a step in
-    /// the outer fifth of each camera's range; the side sweeps take every
-    /// second step). 1° is the default the simulator and the tests use; a coarser step trades
+    /// the outer fifth of each camera's range; the side sweeps take every second step). 0.5° is
+    /// the default the simulator, the tests and `calibrate` use (about 450 frames): each frame's
+    /// reading carries the encoder's noise, and at 1° (227 frames) the bottom camera's profile
+    /// missed 0.1° in 10 of 21 robot-draws against 3 (docs/extrinsic.md). A coarser step trades
     /// profile points for time on a live robot.
-    double pitch_step_rad = degToRad(1.0);
+    double pitch_step_rad = degToRad(0.5);
 };
 
 /// The head commands of a plan for a robot put down at `nominal` on `field`, planned as a team
