@@ -2081,6 +2081,26 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
     return std::sqrt(*var + spread);
 }
 
+double angleProfileChangeStdRad(const ExtrinsicFit &fit, CameraId camera, double from_rad, double to_rad)
+{
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[std::size_t(camIndex(camera))];
+    if (!profile || cov.rows() == 0 || cov.rows() != Eigen::Index(profile->coefficients.size()))
+        return 0.0;
+    const Eigen::VectorXd g = profileBasis(*profile, to_rad) - profileBasis(*profile, from_rad);
+    // As angleProfileStdRad: the covariance's part and the rival degrees' spread, of the change.
+    double spread = 0.0;
+    const auto change = [&](const PitchProfile &p) {
+        return evaluateProfilePolynomial(p, to_rad) - evaluateProfilePolynomial(p, from_rad);
+    };
+    const double here = change(*profile);
+    const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
+    for (const PitchProfile &r : rivals)
+        spread += (change(r) - here) * (change(r) - here);
+    spread /= double(rivals.size() + 1);
+    return std::sqrt(std::max(0.0, g.dot(cov * g)) + spread);
+}
+
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
 {
     const auto var = coefficientVariance(

@@ -496,8 +496,21 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
     ASSERT_TRUE(s.calibration->config.offset && cal->config.offset);
     const CameraOffset &o0 = *s.calibration->config.offset, &o1 = *cal->config.offset;
     EXPECT_EQ(o0.pitch_rad, o1.pitch_rad);
+    // The pitch offset differences the bottom profile between the cameras' readings, so it has
+    // that change's error (which the lens's fy widens) besides the principal points' part.
     const double lens_part = std::hypot(1.0 / s.truth.bottom.intrinsics.fy, 1.0 / s.truth.top.intrinsics.fy);
-    EXPECT_NEAR(o1.pitch_std_rad, std::hypot(o0.pitch_std_rad, lens_part), 1e-9);
+    const auto mean = meanReadings(*cal->offset);
+    ASSERT_TRUE(mean.has_value());
+    const auto change = [&](const ExtrinsicFit &f) {
+        return angleProfileChangeStdRad(f, CameraId::Bottom, (*mean)[0].pitch_rad, (*mean)[1].pitch_rad);
+    };
+    EXPECT_GT(change(exact), 0.0);
+    EXPECT_GT(change(fuzzy), change(exact));
+    EXPECT_GE(o0.pitch_std_rad, change(exact));
+    EXPECT_NEAR(o1.pitch_std_rad * o1.pitch_std_rad,
+                o0.pitch_std_rad * o0.pitch_std_rad + lens_part * lens_part +
+                    change(fuzzy) * change(fuzzy) - change(exact) * change(exact),
+                1e-12);
     EXPECT_NEAR(o1.yaw_std_rad,
                 std::hypot(o0.yaw_std_rad, 0.5 / s.truth.bottom.intrinsics.fx, 0.5 / s.truth.top.intrinsics.fx), 1e-9);
 }

@@ -158,6 +158,10 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
 /// The lens's part of it alone (angle_profile_lens_covariance): what the lens's fy, v0 and u0
 /// errors move the correction by.
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
+/// Standard error of the correction's change from one reading to another, p(to) - p(from):
+/// what the top/bottom offset, which differences the bottom profile between the two cameras'
+/// readings, inherits from it. 0 when the fit has no covariance for that camera.
+double angleProfileChangeStdRad(const ExtrinsicFit &fit, CameraId camera, double from_rad, double to_rad);
 /// The mounts' part alone (angle_profile_mount_covariance).
 double angleProfileMountStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad);
 
