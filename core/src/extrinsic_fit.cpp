@@ -785,8 +785,8 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile)
 }
 
 // Columns of the unknowns the fit takes as given but knows only to a standard error (linearise's
-// `lens_cols`): each camera's lens fy, v0, u0 (px), then each camera's mount tilt and the bottom
-// camera's mount yaw (rad).
+// `consider_cols`, the residuals' change per unit of each): each camera's lens fy, v0, u0 (px),
+// then each camera's mount tilt and the bottom camera's mount yaw (rad).
 constexpr int kTiltConsider = 6;
 constexpr int kBottomYawConsider = 8;
 constexpr int kConsiderCols = 9;
@@ -803,15 +803,15 @@ constexpr double kMountToleranceRad = degToRad(1.0);
 void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
                const JointLayout &layout, const CrossingCache &cache,
                const std::vector<Assoc> &assoc, double tau, const std::vector<double> *weight,
-               Mat &A, Vec &b, Mat *lens_cols = nullptr)
+               Mat &A, Vec &b, Mat *consider_cols = nullptr)
 {
     const std::array<int, 2> &coef_col = layout.coef_col;
     const Degrees &per = layout.per;
     const std::size_t S = pb.sweeps->size();
     A.setZero();
     b.setZero();
-    if (lens_cols)
-        *lens_cols = Mat::Zero(A.rows(), kConsiderCols);
+    if (consider_cols)
+        *consider_cols = Mat::Zero(A.rows(), kConsiderCols);
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const std::size_t i = std::size_t(rows[r]);
         const Obs &o = pb.obs[i];
@@ -860,22 +860,22 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
         if (layout.yaw_col[std::size_t(c)] >= 0)
             A(row, layout.yaw_col[std::size_t(c)]) =
                 sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
-        if (lens_cols) {
+        if (consider_cols) {
             // The residual's change per pixel of the camera's lens fy, v0 and u0, as columns.
-            (*lens_cols)(row, 3 * c) = -sw * o.depression_dfy;
-            (*lens_cols)(row, 3 * c + 1) = -sw * o.depression_dv0;
-            (*lens_cols)(row, 3 * c + 2) = sw * (dep.d_g * cr.d_bearing * o.bearing_du0 - o.depression_du0);
+            (*consider_cols)(row, 3 * c) = -sw * o.depression_dfy;
+            (*consider_cols)(row, 3 * c + 1) = -sw * o.depression_dv0;
+            (*consider_cols)(row, 3 * c + 2) = sw * (dep.d_g * cr.d_bearing * o.bearing_du0 - o.depression_du0);
         }
         const double dmove = dep.d_h * o.dh_dpitch - dep.d_g * o.dfoot_dpitch;
-        if (lens_cols) {
+        if (consider_cols) {
             // The residual's change per radian of the camera's mount tilt: it turns the ray as the
             // profile's constant does but leaves the camera centre where it is (the model turns
             // the camera about the neck by the whole correction), so the centre's motion undone.
-            (*lens_cols)(row, kTiltConsider + c) = -sw * dmove;
+            (*consider_cols)(row, kTiltConsider + c) = -sw * dmove;
             // And per radian of the bottom camera's mount yaw, which the heading carries only on
             // average: about the head's vertical, it turns the ray by cos(tilt) / cos(tilt + pitch).
             if (c == 0)
-                (*lens_cols)(row, kBottomYawConsider) = sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
+                (*consider_cols)(row, kBottomYawConsider) = sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
         }
         const double dcorr = dmove - 1.0;
         double tp = 1.0;
@@ -1026,8 +1026,8 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     // The data rows and the mount's prior rows (in the bread only: the prior is not sampled).
     Mat A(Eigen::Index(rows.size()) + layout.mount_cols, cols);
     Vec b(A.rows());
-    Mat lens_cols;
-    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &lens_cols);
+    Mat consider_cols;
+    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &consider_cols);
     Vec norms = A.colwise().norm().transpose();
     for (Eigen::Index j = 0; j < cols; ++j)
         if (!(norms(j) > 1e-12))
@@ -1054,7 +1054,7 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
             const double sd = pb.lens_std[std::size_t(c)][std::size_t(j)];
             if (!(sd > 0.0))
                 continue;
-            const Vec move = bread * (A.transpose() * (sd * lens_cols.col(3 * c + j)));
+            const Vec move = bread * (A.transpose() * (sd * consider_cols.col(3 * c + j)));
             lens += move * move.transpose();
         }
     if (lens_part)
@@ -1066,12 +1066,12 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     // relative yaw moves the other way by all of it.
     Mat mount = Mat::Zero(cols, cols);
     for (int k = kTiltConsider; k < kConsiderCols; ++k) {
-        if (!(lens_cols.col(k).squaredNorm() > 0.0))
+        if (!(consider_cols.col(k).squaredNorm() > 0.0))
             continue;
-        Vec move = bread * (A.transpose() * (kMountToleranceRad * lens_cols.col(k)));
+        Vec move = bread * (A.transpose() * (kMountToleranceRad * consider_cols.col(k)));
         if (k == kBottomYawConsider) {
-            for (std::size_t sw = 0; sw < pb.sweeps->size(); ++sw)
-                move(Eigen::Index(3 * sw + 2)) = 0.0;
+            for (std::size_t s = 0; s < pb.sweeps->size(); ++s)
+                move(Eigen::Index(3 * s + 2)) = 0.0;
             if (layout.yaw_col[1] >= 0)
                 move(layout.yaw_col[1]) += kMountToleranceRad;
         }
