@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <functional>
 #include <mutex>
 #include <atomic>
 #include <array>
@@ -2047,16 +2048,39 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
 
 namespace {
 
-// b(q)^T C b(q) for a camera's angle-correction profile and a covariance of its coefficients;
-// nothing when the fit has no profile or no such covariance for that camera.
-std::optional<double> coefficientVariance(const ExtrinsicFit &fit, CameraId camera,
-                                          const Eigen::MatrixXd &cov, double reading_rad)
+// The variance g^T C g of a linear function of a camera's angle-correction profile, given as its
+// weights g of the coefficients (`weights` maps the profile to them), for a covariance of those
+// coefficients; nothing when the fit has no profile or no such covariance for that camera.
+std::optional<double> linearVariance(const ExtrinsicFit &fit, CameraId camera, const Eigen::MatrixXd &cov,
+                                     const std::function<Eigen::VectorXd(const PitchProfile &)> &weights)
 {
     const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
     if (!profile || cov.rows() != Eigen::Index(profile->coefficients.size()) || cov.rows() == 0)
         return std::nullopt;
-    const Eigen::VectorXd b = profileBasis(*profile, reading_rad);
-    return std::max(0.0, b.dot(cov * b));
+    const Eigen::VectorXd g = weights(*profile);
+    return std::max(0.0, g.dot(cov * g));
+}
+
+// b(q)^T C b(q): the variance of the correction at a reading.
+std::optional<double> coefficientVariance(const ExtrinsicFit &fit, CameraId camera,
+                                          const Eigen::MatrixXd &cov, double reading_rad)
+{
+    return linearVariance(fit, camera, cov,
+                          [&](const PitchProfile &p) { return profileBasis(p, reading_rad); });
+}
+
+// The spread of the degrees the held-out frames could not tell apart, for a value of the profile:
+// the mean squared difference from the chosen profile's over them and it.
+double rivalSpread(const ExtrinsicFit &fit, CameraId camera,
+                   const std::function<double(const PitchProfile &)> &value)
+{
+    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
+    const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
+    const double here = value(*profile);
+    double spread = 0.0;
+    for (const PitchProfile &r : rivals)
+        spread += (value(r) - here) * (value(r) - here);
+    return spread / double(rivals.size() + 1);
 }
 
 } // namespace
@@ -2067,38 +2091,24 @@ double angleProfileStdRad(const ExtrinsicFit &fit, CameraId camera, double readi
         fit, camera, fit.angle_profile_covariance[std::size_t(camIndex(camera))], reading_rad);
     if (!var)
         return 0.0;
-    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    // The noise's part, and the spread of the degrees the held-out frames could not tell apart
-    // (the mean squared difference from the chosen profile over them and it).
-    const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
-    double spread = 0.0;
-    const double here = evaluateProfilePolynomial(*profile, reading_rad);
-    for (const PitchProfile &r : rivals) {
-        const double d = evaluateProfilePolynomial(r, reading_rad) - here;
-        spread += d * d;
-    }
-    spread /= double(rivals.size() + 1);
-    return std::sqrt(*var + spread);
+    // The noise's part, and the spread of the rival degrees.
+    return std::sqrt(*var + rivalSpread(fit, camera, [&](const PitchProfile &p) {
+                         return evaluateProfilePolynomial(p, reading_rad);
+                     }));
 }
 
 double angleProfileChangeStdRad(const ExtrinsicFit &fit, CameraId camera, double from_rad, double to_rad)
 {
-    const auto &profile = camera == CameraId::Top ? fit.top_angle : fit.bottom_angle;
-    const Eigen::MatrixXd &cov = fit.angle_profile_covariance[std::size_t(camIndex(camera))];
-    if (!profile || cov.rows() == 0 || cov.rows() != Eigen::Index(profile->coefficients.size()))
+    // As angleProfileStdRad, of the change.
+    const auto var = linearVariance(fit, camera, fit.angle_profile_covariance[std::size_t(camIndex(camera))],
+                                    [&](const PitchProfile &p) -> Eigen::VectorXd {
+                                        return profileBasis(p, to_rad) - profileBasis(p, from_rad);
+                                    });
+    if (!var)
         return 0.0;
-    const Eigen::VectorXd g = profileBasis(*profile, to_rad) - profileBasis(*profile, from_rad);
-    // As angleProfileStdRad: the covariance's part and the rival degrees' spread, of the change.
-    double spread = 0.0;
-    const auto change = [&](const PitchProfile &p) {
-        return evaluateProfilePolynomial(p, to_rad) - evaluateProfilePolynomial(p, from_rad);
-    };
-    const double here = change(*profile);
-    const auto &rivals = fit.angle_profile_rivals[std::size_t(camIndex(camera))];
-    for (const PitchProfile &r : rivals)
-        spread += (change(r) - here) * (change(r) - here);
-    spread /= double(rivals.size() + 1);
-    return std::sqrt(std::max(0.0, g.dot(cov * g)) + spread);
+    return std::sqrt(*var + rivalSpread(fit, camera, [&](const PitchProfile &p) {
+                         return evaluateProfilePolynomial(p, to_rad) - evaluateProfilePolynomial(p, from_rad);
+                     }));
 }
 
 double angleProfileLensStdRad(const ExtrinsicFit &fit, CameraId camera, double reading_rad)
