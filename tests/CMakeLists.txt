@@ -28,6 +28,9 @@ target_link_libraries(test_core_extrinsic PRIVATE hm::core hm_warnings GTest::gt
 add_test(NAME test_core_extrinsic COMMAND test_core_extrinsic)
 set_tests_properties(test_core_extrinsic PROPERTIES TIMEOUT 900
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")
+hm_add_test(test_core_offset
+    SOURCES core/test_camera_offset.cpp
+    LIBS hm::core)
 hm_add_test(test_core_colour
     SOURCES core/test_lut.cpp core/test_segmentation.cpp core/test_lut_seed.cpp core/test_landmarks.cpp
     LIBS hm::core)

@@ -100,11 +100,11 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
     }
     if (cal.config.offset) {
         const double true_pitch = t.offsetPitchRad();
-        // The yaw difference a perfect loop reaches at the offset frames' mean head readings (the
+        // The yaw difference a perfect loop reaches with the mark centred in each camera (the
         // mounts' yaw difference, scaled by how the head's pitch there turns each mount's yaw).
         double true_yaw = t.bottom.mount.yaw_rad - t.top.mount.yaw_rad;
-        if (const auto mean = cal.offset ? hm::meanReadings(*cal.offset) : std::nullopt)
-            true_yaw = t.offsetYawRad((*mean)[0], (*mean)[1]);
+        if (cal.offset)
+            true_yaw = t.offsetYawRad(cal.offset->centred_readings[0], cal.offset->centred_readings[1]);
         o["offset_pitch_error_deg"] = hm::radToDeg(cal.config.offset->pitch_rad - true_pitch);
         o["offset_yaw_error_deg"] = hm::radToDeg(cal.config.offset->yaw_rad - true_yaw);
         if (cal.config.offset->pitch_std_rad > 0.0)

@@ -4,12 +4,12 @@
 #include "hm/core/pitch_profile.h"
 #include "hm/core/units.h"
 
+#include <Eigen/QR>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 namespace hm {
 
@@ -26,20 +26,12 @@ CameraView modelView(const OffsetModel &m, CameraId camera, const HeadAngles &re
     return CameraView(m.lens(camera), robotFromCamera(m.nominal, camera, reading));
 }
 
-double meanOf(const std::vector<double> &v)
+double medianOf(std::vector<double> v)
 {
-    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
-}
-
-double stdErrOf(const std::vector<double> &v)
-{
-    if (v.size() < 2)
+    if (v.empty())
         return 0.0;
-    const double m = meanOf(v);
-    double ss = 0.0;
-    for (double x : v)
-        ss += (x - m) * (x - m);
-    return std::sqrt(ss / double(v.size() - 1) / double(v.size()));
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
 }
 
 // Area in pixels a mark of the field covers when seen at a pixel: paint area in mm^2 divided by
@@ -58,6 +50,93 @@ double expectedMarkArea(const CameraView &view, const Eigen::Vector2d &px, doubl
     const double mm2_per_px = std::abs(J.determinant());
     const double paint = 2.0 * size_mm * line_width_mm - line_width_mm * line_width_mm;
     return mm2_per_px > 0 ? paint / mm2_per_px : 0.0;
+}
+
+// A camera's views as centred ones: the least-squares plane of a value over the mark's offsets
+// from the principal point (tangent units) over the views `use` keeps, taken at offset 0, with
+// its standard error. An offset enters only where it spreads, beyond what the offsets before it
+// in the list explain, by kMinOffsetSpread; with none, the plane is the plain mean.
+struct CentrePlane {
+    double at_centre = 0.0;
+    double std = 0.0;
+    std::vector<std::size_t> offsets;   ///< which of the offsets entered
+    std::vector<double> slopes;          ///< their slopes, in that order
+    double operator()(const std::vector<const std::vector<double> *> &offset, std::size_t i) const
+    {
+        double v = at_centre;
+        for (std::size_t k = 0; k < offsets.size(); ++k)
+            v += slopes[k] * (*offset[offsets[k]])[i];
+        return v;
+    }
+};
+
+// Offsets must spread at least this much (about 5 px at a Nao's focal length) to carry a slope.
+constexpr double kMinOffsetSpread = 0.01;
+
+CentrePlane centrePlane(const std::vector<const std::vector<double> *> &offset,
+                        const std::vector<double> &value, const std::vector<bool> &use)
+{
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < value.size(); ++i)
+        if (use[i])
+            rows.push_back(i);
+    const Eigen::Index n = Eigen::Index(rows.size());
+    CentrePlane plane;
+    // Greedy Gram-Schmidt over the centred offsets: each enters if what it adds spreads enough.
+    std::vector<Eigen::VectorXd> basis;
+    for (std::size_t k = 0; k < offset.size(); ++k) {
+        Eigen::VectorXd x(n);
+        for (Eigen::Index r = 0; r < n; ++r)
+            x[r] = (*offset[k])[rows[std::size_t(r)]];
+        x.array() -= x.mean();
+        for (const Eigen::VectorXd &b : basis)
+            x -= b.dot(x) / b.squaredNorm() * b;
+        if (n >= Eigen::Index(plane.offsets.size()) + 4 && std::sqrt(x.squaredNorm() / double(n)) >= kMinOffsetSpread) {
+            basis.push_back(x);
+            plane.offsets.push_back(k);
+        }
+    }
+    const Eigen::Index p = Eigen::Index(plane.offsets.size()) + 1;
+    Eigen::MatrixXd A(n, p);
+    Eigen::VectorXd b(n);
+    for (Eigen::Index r = 0; r < n; ++r) {
+        const std::size_t i = rows[std::size_t(r)];
+        A(r, 0) = 1.0;
+        for (Eigen::Index k = 1; k < p; ++k)
+            A(r, k) = (*offset[plane.offsets[std::size_t(k - 1)]])[i];
+        b[r] = value[i];
+    }
+    if (n == 0)
+        return plane;
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+    const Eigen::VectorXd sol = qr.solve(b);
+    plane.at_centre = sol[0];
+    plane.slopes.assign(sol.data() + 1, sol.data() + p);
+    if (n > p) {
+        const double var = (A * sol - b).squaredNorm() / double(n - p);
+        const Eigen::MatrixXd cov = (A.transpose() * A).inverse() * var;
+        plane.std = std::sqrt(std::max(0.0, cov(0, 0)));
+    }
+    return plane;
+}
+
+// A view whose depression or bearing error lies this many robust standard deviations off its
+// camera's line saw another blob than the mark (a distractor, another mark, a line's piece).
+constexpr double kOutlierSigmas = 4.0;
+// Below this the views agree to the encoder's resolution; nothing is rejected for less.
+constexpr double kOutlierFloorRad = 0.05 * kPi / 180.0;
+
+// 1.4826 times the median absolute residual of the views `use` keeps.
+double robustSigma(const std::vector<double> &residual, const std::vector<bool> &use)
+{
+    std::vector<double> a;
+    for (std::size_t i = 0; i < residual.size(); ++i)
+        if (use[i])
+            a.push_back(std::abs(residual[i]));
+    if (a.empty())
+        return 0.0;
+    std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
+    return 1.4826 * a[a.size() / 2];
 }
 
 // Readings averaged once a camera has centred the mark.
@@ -147,25 +226,6 @@ std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const P
     return best;
 }
 
-std::optional<std::array<HeadAngles, 2>> meanReadings(const OffsetResult &offset)
-{
-    std::array<HeadAngles, 2> mean{};
-    std::array<int, 2> n{0, 0};
-    for (const OffsetSample &s : offset.samples) {
-        const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
-        mean[c].yaw_rad += s.reading.yaw_rad;
-        mean[c].pitch_rad += s.reading.pitch_rad;
-        ++n[c];
-    }
-    if (n[0] == 0 || n[1] == 0)
-        return std::nullopt;
-    for (std::size_t c = 0; c < 2; ++c) {
-        mean[c].yaw_rad /= n[c];
-        mean[c].pitch_rad /= n[c];
-    }
-    return mean;
-}
-
 OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadAngles &reading,
                           const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy)
 {
@@ -194,34 +254,94 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
 {
     OffsetResult out;
     out.samples = samples;
-    std::vector<double> tilt[2], yaw[2];
+    // Per camera (bottom, top): the tilt and yaw errors and head readings of its views, and the
+    // mark's offset from the principal point in each (right, down; tangent units).
+    struct Views {
+        std::vector<double> tilt, yaw, pitch_reading, yaw_reading, right, down;
+    } views[2];
     const bool have_profile =
         model.bottom_profile && model.bottom_profile->form == PitchProfile::Form::AngleCorrection;
     for (const OffsetSample &s : samples) {
-        const int c = s.camera == CameraId::Top ? 1 : 0;
+        Views &v = views[s.camera == CameraId::Top ? 1 : 0];
         // The servo's error at this reading; its constant part cancels in the difference.
         const double servo = have_profile
                                  ? evaluateProfilePolynomial(*model.bottom_profile, s.reading.pitch_rad)
                                  : 0.0;
-        tilt[c].push_back(s.pitch_error_rad - servo);
-        yaw[c].push_back(s.yaw_error_rad);
+        const CameraModel &lens = model.lens(s.camera);
+        const auto undistorted = lens.undistort(s.pixel);
+        const Eigen::Vector2d ideal = undistorted ? Eigen::Vector2d(*undistorted) : s.pixel;
+        v.tilt.push_back(s.pitch_error_rad - servo);
+        v.yaw.push_back(s.yaw_error_rad);
+        v.pitch_reading.push_back(s.reading.pitch_rad);
+        v.yaw_reading.push_back(s.reading.yaw_rad);
+        v.right.push_back((ideal.x() - lens.intrinsics().u0) / lens.intrinsics().fx);
+        v.down.push_back((ideal.y() - lens.intrinsics().v0) / lens.intrinsics().fy);
         if (have_profile && (s.reading.pitch_rad < model.bottom_profile->min_alpha_rad - 1e-9 ||
                              s.reading.pitch_rad > model.bottom_profile->max_alpha_rad + 1e-9))
             out.warnings.push_back("an offset view at pitch " + std::to_string(radToDeg(s.reading.pitch_rad)) +
                                    " deg lies outside the swept range of the bottom profile");
     }
-    if (tilt[0].empty() || tilt[1].empty())
+    if (views[0].tilt.empty() || views[1].tilt.empty())
         return makeError(std::string("top/bottom offset: the target was seen by the ") +
-                         (tilt[0].empty() ? "top" : "bottom") + " camera only; both are needed");
+                         (views[0].tilt.empty() ? "top" : "bottom") + " camera only; both are needed");
     if (!have_profile)
         out.warnings.push_back("no pitch profile: the servo's error is assumed equal at both "
                                "cameras' readings");
+    // A mount's roll turns a pixel's depression by the roll times its column's offset and its
+    // bearing by the roll times its row's: each error is taken where a centred mark would be.
+    // Views far off are set aside: first against the median (a line through every view would
+    // follow a cluster of wrong ones), then against the lines through the views kept, unless that
+    // would leave fewer than half of a camera's views.
+    CentrePlane tilt[2], yaw[2];
+    int rejected = 0;
+    for (std::size_t c = 0; c < 2; ++c) {
+        const Views &v = views[c];
+        // Depression errors follow the roll along the columns. Bearing errors follow it along the
+        // rows, and the depression's own error along the columns (a column's bearing depends on
+        // the axis's depression).
+        const std::vector<const std::vector<double> *> by_column = {&v.right};
+        const std::vector<const std::vector<double> *> by_row_column = {&v.down, &v.right};
+        const std::size_t n = v.tilt.size();
+        std::vector<bool> use(n, true);
+        for (int pass = 0; pass < 3; ++pass) {
+            if (pass == 0) {
+                tilt[c] = CentrePlane{medianOf(v.tilt), 0.0, {}, {}};
+                yaw[c] = CentrePlane{medianOf(v.yaw), 0.0, {}, {}};
+            } else {
+                tilt[c] = centrePlane(by_column, v.tilt, use);
+                yaw[c] = centrePlane(by_row_column, v.yaw, use);
+            }
+            std::vector<double> rt(n), ry(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                rt[i] = v.tilt[i] - tilt[c](by_column, i);
+                ry[i] = v.yaw[i] - yaw[c](by_row_column, i);
+            }
+            const double lt = std::max(kOutlierSigmas * robustSigma(rt, use), kOutlierFloorRad);
+            const double ly = std::max(kOutlierSigmas * robustSigma(ry, use), kOutlierFloorRad);
+            std::vector<bool> keep(n);
+            std::size_t kept = 0;
+            for (std::size_t i = 0; i < n; ++i)
+                kept += (keep[i] = std::abs(rt[i]) <= lt && std::abs(ry[i]) <= ly);
+            if (2 * kept < n || (pass > 0 && keep == use))
+                break;
+            use = keep;
+        }
+        tilt[c] = centrePlane(by_column, v.tilt, use);
+        yaw[c] = centrePlane(by_row_column, v.yaw, use);
+        out.centred_readings[c].pitch_rad = centrePlane(by_row_column, v.pitch_reading, use).at_centre;
+        out.centred_readings[c].yaw_rad = centrePlane(by_row_column, v.yaw_reading, use).at_centre;
+        rejected += int(std::count(use.begin(), use.end(), false));
+    }
+    if (rejected > 0)
+        out.warnings.push_back(std::to_string(rejected) + " of " + std::to_string(samples.size()) +
+                               " offset views set aside: the mark found there lies far off the "
+                               "other views' (another blob taken for it)");
     const double nominal_offset = model.nominal.bottom.tilt_rad - model.nominal.top.tilt_rad;
     // tilt error of a camera = (geometric - observed) - servo error; offset = bottom - top tilt.
-    out.pitch_rad = nominal_offset + meanOf(tilt[0]) - meanOf(tilt[1]);
-    out.yaw_rad = meanOf(yaw[0]) - meanOf(yaw[1]);
-    out.pitch_std_rad = std::hypot(stdErrOf(tilt[0]), stdErrOf(tilt[1]));
-    out.yaw_std_rad = std::hypot(stdErrOf(yaw[0]), stdErrOf(yaw[1]));
+    out.pitch_rad = nominal_offset + tilt[0].at_centre - tilt[1].at_centre;
+    out.yaw_rad = yaw[0].at_centre - yaw[1].at_centre;
+    out.pitch_std_rad = std::hypot(tilt[0].std, tilt[1].std);
+    out.yaw_std_rad = std::hypot(yaw[0].std, yaw[1].std);
     return out;
 }
 

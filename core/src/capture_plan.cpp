@@ -173,8 +173,8 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         Junction target;
         target.position = *mark;
         std::vector<Eigen::Vector2d> f = {{0, 0}, {0, 0}, {0, 0}};
-        for (double fy : {-0.1, 0.0, 0.1})
-            for (double fx : {-0.1, 0.0, 0.1})
+        for (double fy : {-0.2, -0.1, 0.0, 0.1, 0.2})
+            for (double fx : {-0.25, -0.125, 0.0, 0.125, 0.25})
                 if (fx != 0.0 || fy != 0.0)
                     f.emplace_back(fx, fy);
         return aimedGrid(nominal, geometry, top_size, bottom_size, target, f);

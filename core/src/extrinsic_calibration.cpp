@@ -179,10 +179,9 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         o.yaw_rad = out.offset->yaw_rad;
         // The offset differences the bottom profile between the cameras' readings (the servo's
         // error at each): that difference's own error comes in too.
-        double profile_var = 0.0;
-        if (const auto mean = meanReadings(*out.offset))
-            profile_var = std::pow(angleProfileChangeStdRad(out.fit, CameraId::Bottom, (*mean)[0].pitch_rad,
-                                                            (*mean)[1].pitch_rad), 2);
+        const auto &at = out.offset->centred_readings;
+        const double profile_var = std::pow(
+            angleProfileChangeStdRad(out.fit, CameraId::Bottom, at[0].pitch_rad, at[1].pitch_rad), 2);
         o.pitch_std_rad = std::sqrt(std::pow(out.offset->pitch_std_rad, 2) + lens_offset_var[0] + profile_var);
         o.yaw_std_rad = std::sqrt(std::pow(out.offset->yaw_std_rad, 2) + lens_offset_var[1]);
         o.samples = int(out.offset->samples.size());

@@ -499,10 +499,9 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
     // The pitch offset differences the bottom profile between the cameras' readings, so it has
     // that change's error (which the lens's fy widens) besides the principal points' part.
     const double lens_part = std::hypot(1.0 / s.truth.bottom.intrinsics.fy, 1.0 / s.truth.top.intrinsics.fy);
-    const auto mean = meanReadings(*cal->offset);
-    ASSERT_TRUE(mean.has_value());
+    const auto &at = cal->offset->centred_readings;
     const auto change = [&](const ExtrinsicFit &f) {
-        return angleProfileChangeStdRad(f, CameraId::Bottom, (*mean)[0].pitch_rad, (*mean)[1].pitch_rad);
+        return angleProfileChangeStdRad(f, CameraId::Bottom, at[0].pitch_rad, at[1].pitch_rad);
     };
     EXPECT_GT(change(exact), 0.0);
     EXPECT_GT(change(fuzzy), change(exact));
@@ -586,11 +585,10 @@ TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
     ASSERT_TRUE(s.calibration->offset.has_value());
     const SimTruth &t = s.truth;
     EXPECT_NEAR(radToDeg(s.calibration->offset->pitch_rad), radToDeg(t.offsetPitchRad()), 0.1);
-    // The yaw a perfect loop reaches at the frames' poses (each mount's yaw turned by the head's
-    // pitch there), at the frames' mean readings per camera.
-    const auto mean = meanReadings(*s.calibration->offset);
-    ASSERT_TRUE(mean.has_value());
-    EXPECT_NEAR(radToDeg(s.calibration->offset->yaw_rad), radToDeg(t.offsetYawRad((*mean)[0], (*mean)[1])), 0.1);
+    // The yaw a perfect loop reaches with the mark centred (each mount's yaw turned by the head's
+    // pitch there).
+    const auto &at = s.calibration->offset->centred_readings;
+    EXPECT_NEAR(radToDeg(s.calibration->offset->yaw_rad), radToDeg(t.offsetYawRad(at[0], at[1])), 0.1);
     ASSERT_TRUE(s.calibration->config.offset.has_value());
 }
 
@@ -610,9 +608,8 @@ TEST(ExtrinsicFit, ClosedLoopCentringMeasuresTheOffset)
     auto r = centreAndMeasureOffset(robot, field, model, *target);
     ASSERT_TRUE(r.ok()) << r.message();
     EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(s.truth.offsetPitchRad()), 0.1);
-    const auto mean = meanReadings(*r);
-    ASSERT_TRUE(mean.has_value());
-    EXPECT_NEAR(radToDeg(r->yaw_rad), radToDeg(s.truth.offsetYawRad((*mean)[0], (*mean)[1])), 0.1);
+    EXPECT_NEAR(radToDeg(r->yaw_rad),
+                radToDeg(s.truth.offsetYawRad(r->centred_readings[0], r->centred_readings[1])), 0.1);
     EXPECT_GE(r->loop_iterations_bottom, 1);
     EXPECT_LE(r->loop_iterations_bottom, 12);
 }

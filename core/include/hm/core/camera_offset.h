@@ -65,19 +65,20 @@ struct OffsetSample {
 };
 
 struct OffsetResult {
-    double pitch_rad = 0.0; ///< top/bottom offset in pitch: bottom tilt - top tilt (nominal 38.5°)
+    /// Top/bottom offset in pitch: bottom tilt - top tilt (nominal 38.5°), at the mark centred
+    /// in each camera.
+    double pitch_rad = 0.0;
     double yaw_rad = 0.0;   ///< reached top yaw - reached bottom yaw when centring the same point
     double pitch_std_rad = 0.0;
     double yaw_std_rad = 0.0;
+    /// The head readings (bottom, top) that put the mark on each camera's principal point, where
+    /// the offset is evaluated: the yaw a mount's error adds depends on the head's pitch there.
+    std::array<HeadAngles, 2> centred_readings{};
     std::vector<OffsetSample> samples;
     int loop_iterations_top = 0;
     int loop_iterations_bottom = 0;
     std::vector<std::string> warnings;
 };
-
-/// The mean head reading of each camera's samples (bottom, top), where the offset was measured:
-/// the yaw a mount's error adds depends on the head's pitch there. None without both cameras.
-std::optional<std::array<HeadAngles, 2>> meanReadings(const OffsetResult &offset);
 
 /// Measures one view of a known field point: its geometric direction from the camera versus the
 /// direction the nominal model reads from the pixel.
@@ -85,7 +86,10 @@ OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadA
                           const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy);
 
 /// Combines samples of both cameras into the offset (DESIGN §4.4), correcting each for the servo
-/// pitch error at its reading with the bottom profile, and for parallax.
+/// pitch error at its reading with the bottom profile, and for parallax. Views that are not
+/// centred count as centred ones by a line through them per camera, taken at the principal
+/// point: a mount's roll turns a pixel's depression with its column and its bearing with its
+/// row, so a plain mean would carry the roll times the views' mean offset from the centre.
 Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
                                           const std::vector<OffsetSample> &samples);
 

@@ -1,0 +1,179 @@
+// The top/bottom offset from views of one field mark (DESIGN §4.4): views that are not centred
+// count as centred ones, and views of another blob are set aside.
+#include "hm/core/camera_offset.h"
+
+#include "hm/core/field_model.h"
+#include "hm/core/imageset.h"
+#include "hm/core/sim_truth.h"
+#include "hm/core/simulation.h"
+#include "hm/core/units.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace hm {
+namespace {
+
+namespace fs = std::filesystem;
+
+const FieldModel &field()
+{
+    static const Result<FieldModel> f = FieldModel::preset("spl2012");
+    if (!f.ok()) {
+        ADD_FAILURE() << "cannot load the spl2012 field: " << f.message();
+        std::abort();
+    }
+    return f.value();
+}
+
+// Views of a mark on a grid of pixels around (u, v) of each camera, with errors that follow a
+// mount's roll: depression error = tilt + roll * right, bearing error = yaw - roll * down (right
+// and down in tangent units from the principal point).
+struct ViewGrid {
+    OffsetModel model;
+    double tilt[2] = {degToRad(0.8), degToRad(-0.4)};  // bottom, top
+    double roll[2] = {degToRad(2.0), degToRad(-1.5)};
+    double yaw[2] = {degToRad(0.3), degToRad(-0.2)};
+
+    ViewGrid()
+    {
+        const Intrinsics in = naoV6NominalIntrinsics(640, 480);
+        model.top_lens = CameraModel(in);
+        model.bottom_lens = CameraModel(in);
+    }
+
+    // A 5 x 5 grid 40 px apart centred at (u, v), the head reading following the view's row.
+    std::vector<OffsetSample> samples(double u, double v) const
+    {
+        std::vector<OffsetSample> out;
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+            const std::size_t c = cam == CameraId::Top ? 1 : 0;
+            const Intrinsics &in = model.lens(cam).intrinsics();
+            for (int j = -2; j <= 2; ++j)
+                for (int i = -2; i <= 2; ++i) {
+                    OffsetSample s;
+                    s.camera = cam;
+                    s.pixel = {u + 40.0 * i, v + 40.0 * j};
+                    const double right = (s.pixel.x() - in.u0) / in.fx;
+                    const double down = (s.pixel.y() - in.v0) / in.fy;
+                    s.reading = {degToRad(2.0 * i), degToRad(c ? 11.0 : -28.0) - down};
+                    s.pitch_error_rad = tilt[c] + roll[c] * right;
+                    s.yaw_error_rad = yaw[c] - roll[c] * down;
+                    out.push_back(s);
+                }
+        }
+        return out;
+    }
+    double offsetPitch() const
+    {
+        return model.nominal.bottom.tilt_rad - model.nominal.top.tilt_rad + tilt[0] - tilt[1];
+    }
+};
+
+TEST(CameraOffset, ViewsOffTheCentreCountAsACentredMarkDespiteTheMountsRoll)
+{
+    const ViewGrid g;
+    // The mark lands 60 px right of and 45 px below the centre on average: a plain mean would
+    // carry each camera's roll times that, 0.37 deg in pitch.
+    auto r = combineOffsetSamples(g.model, g.samples(380.0, 285.0));
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(r->pitch_rad, g.offsetPitch(), 1e-9);
+    EXPECT_NEAR(r->yaw_rad, g.yaw[0] - g.yaw[1], 1e-9);
+    // The readings where a centred mark would be: the middle row's, less the row's offset.
+    const Intrinsics &in = g.model.bottom_lens.intrinsics();
+    EXPECT_NEAR(r->centred_readings[0].pitch_rad, degToRad(-28.0), 1e-9);
+    EXPECT_NEAR(r->centred_readings[1].pitch_rad, degToRad(11.0), 1e-9);
+    EXPECT_NEAR(r->centred_readings[0].yaw_rad, degToRad(-2.0 * (380.0 - in.u0) / 40.0), 1e-9);
+}
+
+TEST(CameraOffset, ViewsOfAnotherBlobAreSetAsideAndCounted)
+{
+    const ViewGrid g;
+    auto samples = g.samples(350.0, 260.0);
+    // Three top views found a line's piece 40 px above the mark: 3-4 deg off in depression (in
+    // the mean they would move the offset by 0.4 deg).
+    for (std::size_t i : {27u, 31u, 40u}) {
+        ASSERT_EQ(samples[i].camera, CameraId::Top);
+        samples[i].pitch_error_rad += degToRad(3.7);
+        samples[i].yaw_error_rad += degToRad(0.4);
+    }
+    // And small, realistic scatter on every view (encoder noise ~0.1 deg).
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        samples[i].pitch_error_rad += degToRad(0.1) * std::sin(1.7 * double(i));
+    auto r = combineOffsetSamples(g.model, samples);
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(g.offsetPitch()), 0.05);
+    EXPECT_NEAR(radToDeg(r->yaw_rad), radToDeg(g.yaw[0] - g.yaw[1]), 1e-6);
+    EXPECT_EQ(r->samples.size(), samples.size());
+    bool counted = false;
+    for (const std::string &w : r->warnings)
+        counted = counted || w.find("3 of 50 offset views set aside") != std::string::npos;
+    EXPECT_TRUE(counted);
+}
+
+TEST(CameraOffset, ViewsAtOnePixelAreAveraged)
+{
+    const ViewGrid g;
+    std::vector<OffsetSample> samples;
+    for (const OffsetSample &s : g.samples(380.0, 285.0))
+        if (s.pixel == Eigen::Vector2d(380.0, 285.0))
+            for (int k = 0; k < 4; ++k)
+                samples.push_back(s);
+    ASSERT_EQ(samples.size(), 8u);
+    auto r = combineOffsetSamples(g.model, samples);
+    ASSERT_TRUE(r.ok()) << r.message();
+    // No spread, no slope: the views' own errors, roll and all.
+    const Intrinsics &in = g.model.bottom_lens.intrinsics();
+    EXPECT_NEAR(r->pitch_rad, g.offsetPitch() + (g.roll[0] - g.roll[1]) * (380.0 - in.u0) / in.fx, 1e-9);
+    EXPECT_NEAR(r->pitch_std_rad, 0.0, 1e-12);
+}
+
+TEST(CameraOffset, ARolledMountDoesNotBiasTheOffsetFromRenderedFrames)
+{
+    // A robot put down 150 mm to the side of where the team meant, so the planned views land well
+    // right of the centre, with both mounts rolled and tilted off their nominal and no servo error.
+    SimTruth t = SimTruth::nominal(field());
+    t.placement.y_mm += 150.0;
+    t.bottom.mount.roll_rad += degToRad(2.0);
+    t.top.mount.roll_rad -= degToRad(1.5);
+    t.bottom.mount.tilt_rad += degToRad(0.8);
+    t.top.mount.tilt_rad -= degToRad(0.4);
+    t.imaging.noise_sigma = 2.0;
+    const fs::path dir = fs::temp_directory_path() / ("hm_offset_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    SimulateOptions o;
+    o.overwrite = true;
+    auto set = simulateImageSet(t, Plan::Offset, dir.string(), o);
+    ASSERT_TRUE(set.ok()) << set.message();
+
+    OffsetModel m;
+    m.nominal = t.nominal_geometry;
+    m.top_lens = t.top.model();
+    m.bottom_lens = t.bottom.model();
+    m.placement = t.placement;
+    auto r = offsetFromImageSet(*set, field(), m);
+    fs::remove_all(dir);
+    ASSERT_TRUE(r.ok()) << r.message();
+    // The views' mean column is tens of pixels right of the centre.
+    double right = 0.0;
+    for (const OffsetSample &s : r->samples)
+        right += (s.pixel.x() - m.lens(s.camera).intrinsics().u0) / double(r->samples.size());
+    std::printf("mean column %.1f px right of the centre; offset error %.4f deg, yaw %.4f deg\n", right,
+                radToDeg(r->pitch_rad - t.offsetPitchRad()),
+                radToDeg(r->yaw_rad - t.offsetYawRad(r->centred_readings[0], r->centred_readings[1])));
+    EXPECT_GT(right, 20.0);
+    // Rendered without encoder noise: what is left is the mark's detection, hundredths of a pixel.
+    EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(t.offsetPitchRad()), 0.02);
+    EXPECT_NEAR(radToDeg(r->yaw_rad),
+                radToDeg(t.offsetYawRad(r->centred_readings[0], r->centred_readings[1])), 0.02);
+    EXPECT_LT(r->pitch_std_rad, degToRad(0.02));
+}
+
+} // namespace
+} // namespace hm
