@@ -165,8 +165,10 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         return makeError("validation: the plan needs a second, measured station; only the "
                          "simulator plans it (planShots)");
     case Plan::Offset: {
-        // The same field mark centred in each camera, plus the small detours a closed loop makes
-        // on its way there.
+        // The same field mark centred in each camera, three times, and on a 5 x 5 grid around
+        // the centre (+-80 px across, +-48 px up and down): the views need not be centred, the
+        // offset is taken where a line (depression) and a plane (bearing) through them meet the
+        // principal point, and a grid this wide carries their slopes (the mounts' roll) well.
         auto mark = offsetTargetMark(field, nominal);
         if (!mark)
             return makeError("offset: no field mark 1-3.5 m in front of the nominal placement");

@@ -82,11 +82,15 @@ const Session &session()
                 return out;
             }
             // Every purpose, then the start of a second sweep from the same spot, to 500 frames.
+            // The first pitch sweep gives its first kSweepFrames frames only (a 0.5-degree sweep
+            // alone is 451), so that the radial sweep and the validation frames fit in.
+            constexpr std::size_t kSweepFrames = 163;
             std::size_t total = 0;
             for (std::size_t k = 0; k < parts.size() && total < 500; ++k) {
                 if (!lens && parts[k].frames.front().purpose == hm::Purpose::RadialSweep)
                     continue;
-                const std::size_t take = std::min(parts[k].frames.size(), 500 - total);
+                const std::size_t quota = k == 0 ? kSweepFrames : parts[k].frames.size();
+                const std::size_t take = std::min(quota, 500 - total);
                 if (const hm::Status st = append(*w, parts[k], take); !st) {
                     out.error = st.message();
                     return out;
