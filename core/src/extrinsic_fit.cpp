@@ -15,6 +15,7 @@
 #include <atomic>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -151,6 +152,7 @@ struct Problem {
     std::array<bool, 2> present{false, false};
     std::array<double, 2> q_min{0, 0}, q_max{0, 0};
     std::array<std::array<double, 3>, 2> lens_std{}; ///< per camera: fy, v0, u0 standard errors, px
+    double tie_slope_std = 0.0; ///< ExtrinsicOptions::servo_tie_slope_std
 };
 
 int camIndex(CameraId c)
@@ -447,6 +449,44 @@ Mat clusteredCovariance(const Mat &A, const Vec &r, const std::vector<int> &clus
     return clusters / (clusters - 1.0) * (bread * meat * bread);
 }
 
+// The servo is one, so the two cameras' corrections differ only by their tilts, a constant:
+// where both cameras' readings overlap, rows tie the profiles' slopes at kTiePoints readings
+// spread over the overlap (pb.tie_slope_std, ExtrinsicOptions::servo_tie_slope_std). Each row
+// stands at that standard deviation times sqrt(kTiePoints), so the tie as a whole is at it; its
+// unit is the data rows' (kCostScaleRad of angle residual per unit weight).
+constexpr int kTiePoints = 9;
+// Overlaps narrower than this tie nothing.
+constexpr double kMinTieOverlapRad = degToRad(2.0);
+
+bool tieApplies(const Problem &pb)
+{
+    return pb.tie_slope_std > 0.0 && pb.present[0] && pb.present[1] &&
+           std::min(pb.q_max[0], pb.q_max[1]) - std::max(pb.q_min[0], pb.q_min[1]) >= kMinTieOverlapRad;
+}
+
+// Writes the tie's kTiePoints rows into A from row0 on: the bottom profile's slope minus the
+// top's at each tie reading, per coefficient (each camera's coefficients from column
+// first_col[c], per[c] of them). The right-hand side stays as the caller set it (zero).
+void tieRows(const Problem &pb, const Degrees &per, const std::array<int, 2> &first_col, Mat &A,
+             Eigen::Index row0)
+{
+    const double lo = std::max(pb.q_min[0], pb.q_min[1]), hi = std::min(pb.q_max[0], pb.q_max[1]);
+    const double w = kCostScaleRad / (pb.tie_slope_std * std::sqrt(double(kTiePoints)));
+    for (int k = 0; k < kTiePoints; ++k) {
+        const double q = lo + (hi - lo) * double(k) / double(kTiePoints - 1);
+        A.row(row0 + k).setZero();
+        for (int c = 0; c < 2; ++c) {
+            const double t = (q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
+            const double sign = c == 0 ? 1.0 : -1.0;
+            double tp = 1.0; // t^(j-1)
+            for (int j = 1; j < per[std::size_t(c)]; ++j) {
+                A(row0 + k, first_col[std::size_t(c)] + j) = w * sign * double(j) * tp / pb.scale[std::size_t(c)];
+                tp *= t;
+            }
+        }
+    }
+}
+
 // Linear least squares for the per-camera polynomials given the associations (QR on a design
 // matrix with column scaling; the caller's mask selects observations).
 bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std::vector<char> &use,
@@ -474,8 +514,10 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
             return false;
     if (cols == 0 || int(rows.size()) <= cols)
         return false;
-    Mat A = Mat::Zero(Eigen::Index(rows.size()), cols);
-    Vec y(Eigen::Index(rows.size()));
+    // The data rows, then the servo's tie (a prior: in the bread, not sampled in the meat).
+    const int ties = tieApplies(pb) ? kTiePoints : 0;
+    Mat A = Mat::Zero(Eigen::Index(rows.size()) + ties, cols);
+    Vec y = Vec::Zero(A.rows());
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const Obs &o = pb.obs[std::size_t(rows[r])];
         const int c = camIndex(o.camera);
@@ -487,6 +529,8 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
         }
         y(Eigen::Index(r)) = assoc[std::size_t(rows[r])].beta - o.a0;
     }
+    if (ties)
+        tieRows(pb, per, offset, A, Eigen::Index(rows.size()));
     // Column scaling keeps the QR and the condition number meaningful.
     Vec norms = A.colwise().norm().transpose();
     for (Eigen::Index j = 0; j < cols; ++j)
@@ -519,6 +563,7 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
             std::vector<int> frame_of_row;
             for (int i : rows)
                 frame_of_row.push_back(pb.obs[std::size_t(i)].gf);
+            frame_of_row.resize(std::size_t(A.rows()), -1);
             *cov = clusteredCovariance(A, res, frame_of_row, bread);
             if (cov->size() == 0)
                 *cov = s2 * bread;
@@ -534,9 +579,58 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
 }
 
 // Weighted least squares for the per-camera polynomials (weights from the robust loss).
+// Weighted least squares for both cameras' polynomials at once, tied by the servo.
+bool solveWeightedTied(const Problem &pb, const std::vector<Assoc> &assoc,
+                       const std::vector<double> &weight, const Degrees &degree, Profile &out)
+{
+    out = Profile{};
+    out.degree = degree;
+    const Degrees per{degree[0] + 1, degree[1] + 1};
+    const std::array<int, 2> offset{0, per[0]};
+    const int cols = per[0] + per[1];
+    std::vector<std::size_t> rows;
+    std::array<double, 2> wsum{0, 0};
+    std::array<int, 2> n{0, 0};
+    for (std::size_t i = 0; i < pb.obs.size(); ++i)
+        if (weight[i] > 1e-6) {
+            rows.push_back(i);
+            const int c = camIndex(pb.obs[i].camera);
+            wsum[std::size_t(c)] += weight[i];
+            n[std::size_t(c)]++;
+        }
+    for (int c = 0; c < 2; ++c)
+        if (n[std::size_t(c)] < per[std::size_t(c)] + 1 || wsum[std::size_t(c)] < per[std::size_t(c)] + 0.5)
+            return false;
+    Mat A = Mat::Zero(Eigen::Index(rows.size()) + kTiePoints, cols);
+    Vec y = Vec::Zero(A.rows());
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const Obs &o = pb.obs[rows[r]];
+        const int c = camIndex(o.camera);
+        const double sw = std::sqrt(weight[rows[r]]);
+        const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
+        double tp = 1.0;
+        for (int j = 0; j < per[std::size_t(c)]; ++j) {
+            A(Eigen::Index(r), offset[std::size_t(c)] + j) = sw * tp;
+            tp *= t;
+        }
+        y(Eigen::Index(r)) = sw * (assoc[rows[r]].beta - o.a0);
+    }
+    tieRows(pb, per, offset, A, Eigen::Index(rows.size()));
+    Eigen::ColPivHouseholderQR<Mat> qr(A);
+    if (qr.rank() < cols)
+        return false;
+    const Vec x = qr.solve(y);
+    out.coef[0] = x.segment(0, per[0]);
+    out.coef[1] = x.segment(per[0], per[1]);
+    out.valid = true;
+    return true;
+}
+
 bool solveWeighted(const Problem &pb, const std::vector<Assoc> &assoc,
                    const std::vector<double> &weight, const Degrees &degree, Profile &out)
 {
+    if (tieApplies(pb))
+        return solveWeightedTied(pb, assoc, weight, degree, out);
     out = Profile{};
     out.degree = degree;
     for (int c = 0; c < 2; ++c) {
@@ -1024,11 +1118,15 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     std::vector<double> weight(pb.obs.size(), 0.0);
     for (int i : rows)
         weight[std::size_t(i)] = inlier[std::size_t(i)] && assoc[std::size_t(i)].k >= 0 ? 1.0 : 0.0;
-    // The data rows and the mount's prior rows (in the bread only: the prior is not sampled).
-    Mat A(Eigen::Index(rows.size()) + layout.mount_cols, cols);
+    // The data rows, the mount's prior rows and the servo's tie (the priors in the bread only:
+    // they are not sampled).
+    const int ties = tieApplies(pb) ? kTiePoints : 0;
+    Mat A(Eigen::Index(rows.size()) + layout.mount_cols + ties, cols);
     Vec b(A.rows());
     Mat consider_cols;
     linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &consider_cols);
+    if (ties)
+        tieRows(pb, layout.per, layout.coef_col, A, Eigen::Index(rows.size()) + layout.mount_cols);
     Vec norms = A.colwise().norm().transpose();
     for (Eigen::Index j = 0; j < cols; ++j)
         if (!(norms(j) > 1e-12))
@@ -1361,6 +1459,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 return makeError("extrinsic fit: a lens standard error of " + fmt(sd) +
                                  " px is not a non-negative number");
     pb.lens_std = options.lens_std_px;
+    if (!(options.servo_tie_slope_std >= 0.0) || !std::isfinite(options.servo_tie_slope_std))
+        return makeError("extrinsic fit: the servo tie's standard deviation " +
+                         fmt(options.servo_tie_slope_std) + " is not a non-negative number");
+    pb.tie_slope_std = options.servo_tie_slope_std;
     for (const FieldLine &l : field.lines()) {
         Element e;
         e.a = l.a;
@@ -1644,8 +1746,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 for (std::size_t i = 0; i < pb.obs.size(); ++i)
                     hold[i] = fold_of[i] == k;
                 if (form == 0) {
-                    // The cameras' profiles are independent here (placement and height fixed):
-                    // one solve at degree d serves both cameras' candidates.
+                    // One solve at degree d (both cameras, tied by the servo; placement and
+                    // height fixed) serves both cameras' candidates.
                     const InnerResult r = solveInner(pb, cache, pose, both(d), base.profile, &hold);
                     if (!r.profile.valid || r.profile.degree != both(d)) {
                         feasible = false;

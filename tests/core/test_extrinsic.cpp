@@ -318,6 +318,51 @@ TEST(ExtrinsicFit, EachCameraGetsTheDegreeItsHeldOutFramesPredictBest)
     EXPECT_EQ(fit.degree, fit.bottom->degree);
 }
 
+TEST(ExtrinsicFit, OneServoTiesTheCamerasProfilesWhereTheirSweepsOverlap)
+{
+    // The same sets with the cameras' profiles fitted independently: the true corrections of the
+    // two cameras differ by a constant (one servo, two tilts), so where the sweeps overlap the
+    // tied slopes must agree better, and the top camera's frames must narrow the bottom
+    // camera's correction at its steep end, where it looks at the robot's feet.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const RobotConfig lens = trueLenses(s.truth);
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    ro.fit.servo_tie_slope_std = 0.0;
+    auto loose = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()},
+                                            &lens, ro);
+    ASSERT_TRUE(loose.ok()) << loose.message();
+    const ExtrinsicFit &tied = s.calibration->fit, &free = loose->fit;
+    ASSERT_TRUE(tied.bottom_angle && tied.top_angle && free.bottom_angle && free.top_angle);
+    const double lo = std::max(tied.bottom_angle->min_alpha_rad, tied.top_angle->min_alpha_rad);
+    const double hi = std::min(tied.bottom_angle->max_alpha_rad, tied.top_angle->max_alpha_rad);
+    ASSERT_GT(hi - lo, degToRad(5.0)) << "the sweeps should overlap by several degrees";
+    const auto worstSlopeGap = [&](const ExtrinsicFit &f) {
+        double worst = 0.0;
+        const double h = degToRad(0.25);
+        for (double q = lo + h; q <= hi - h; q += degToRad(0.5)) {
+            const auto slope = [&](const PitchProfile &p) {
+                return (evaluateProfilePolynomial(p, q + h) - evaluateProfilePolynomial(p, q - h)) / (2 * h);
+            };
+            worst = std::max(worst, std::abs(slope(*f.bottom_angle) - slope(*f.top_angle)));
+        }
+        return worst;
+    };
+    std::printf("slopes' largest gap over %.1f..%.1f deg: %.4f independent, %.4f tied; bottom std at %.1f deg: "
+                "%.3f -> %.3f deg\n",
+                radToDeg(lo), radToDeg(hi), worstSlopeGap(free), worstSlopeGap(tied), radToDeg(hi),
+                radToDeg(angleProfileStdRad(free, CameraId::Bottom, hi)),
+                radToDeg(angleProfileStdRad(tied, CameraId::Bottom, hi)));
+    EXPECT_LT(worstSlopeGap(tied), 0.5 * worstSlopeGap(free));
+    EXPECT_LT(worstSlopeGap(tied), 3.0 * ExtrinsicOptions{}.servo_tie_slope_std);
+    EXPECT_LT(angleProfileStdRad(tied, CameraId::Bottom, hi), angleProfileStdRad(free, CameraId::Bottom, hi));
+    ro.fit.servo_tie_slope_std = -1.0;
+    auto bad = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string()}, &lens, ro);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.message().find("servo tie"), std::string::npos) << bad.message();
+}
+
 TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
 {
     Scenario &s = scenario();

@@ -68,6 +68,13 @@ struct ExtrinsicOptions {
     /// ray by 1 / f: v0's the profile takes up, u0's the mount yaw and the heading). 0: the lens
     /// is exact (the nominal lens's errors are not known).
     std::array<std::array<double, 3>, 2> lens_std_px{};
+    /// One servo turns both cameras, so their pitch corrections differ by the mounts' tilts, a
+    /// constant: where both cameras were swept over the same readings, their profiles' slopes are
+    /// tied to agree within this standard deviation (rad per rad; the model's mount errors bend
+    /// each camera's profile by up to ~0.1 deg over a sweep). The top camera's sweep, which sees
+    /// the ground far ahead where the bottom camera looks at the robot's feet, then steadies the
+    /// bottom camera's steep end, and the bottom's sweep the top's far end. 0: independent profiles.
+    double servo_tie_slope_std = 0.003;
 };
 
 /// One row of the cross-validation table.
