@@ -15,7 +15,6 @@
 #include <atomic>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -578,7 +577,6 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
     return true;
 }
 
-// Weighted least squares for the per-camera polynomials (weights from the robust loss).
 // Weighted least squares for both cameras' polynomials at once, tied by the servo.
 bool solveWeightedTied(const Problem &pb, const std::vector<Assoc> &assoc,
                        const std::vector<double> &weight, const Degrees &degree, Profile &out)
@@ -626,6 +624,7 @@ bool solveWeightedTied(const Problem &pb, const std::vector<Assoc> &assoc,
     return true;
 }
 
+// Weighted least squares for the per-camera polynomials (weights from the robust loss).
 bool solveWeighted(const Problem &pb, const std::vector<Assoc> &assoc,
                    const std::vector<double> &weight, const Degrees &degree, Profile &out)
 {
