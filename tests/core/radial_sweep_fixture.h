@@ -2,6 +2,7 @@
 // A simulated robot's radial sweep of one camera as the simulator plans it: the truth turned to
 // face the L corner, the planned head commands and the corner the first (centred) view aims at.
 // Shared by the intrinsic tests and the lens-uncertainty tests.
+#include "field_fixture.h"
 #include "hm/core/field_model.h"
 #include "hm/core/radial_sweep.h"
 #include "hm/core/simulation.h"
@@ -12,13 +13,6 @@
 #include <vector>
 
 namespace hmtest {
-
-inline hm::FieldModel spl2012()
-{
-    auto f = hm::FieldModel::preset("spl2012");
-    EXPECT_TRUE(f.ok()) << f.message();
-    return *f;
-}
 
 struct Sweep {
     hm::SimTruth truth;

@@ -2,6 +2,8 @@
 // count as centred ones, and views of another blob are set aside.
 #include "hm/core/camera_offset.h"
 
+#include "field_fixture.h"
+
 #include "hm/core/field_model.h"
 #include "hm/core/imageset.h"
 #include "hm/core/sim_truth.h"
@@ -24,12 +26,8 @@ namespace fs = std::filesystem;
 
 const FieldModel &field()
 {
-    static const Result<FieldModel> f = FieldModel::preset("spl2012");
-    if (!f.ok()) {
-        ADD_FAILURE() << "cannot load the spl2012 field: " << f.message();
-        std::abort();
-    }
-    return f.value();
+    static const FieldModel f = hmtest::spl2012();
+    return f;
 }
 
 // Views of a mark on a grid of pixels around (u, v) of each camera, with errors that follow a

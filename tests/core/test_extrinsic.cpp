@@ -1,6 +1,7 @@
 // Extrinsic adjust against synthetic ground truth: render a random robot's pitch sweep, offset
 // frames and a validation set, fit, and compare with the hidden truth. Tolerances follow from the
 // noise: encoder 0.1 deg per reading, pixel noise of the renderer, and the spec of the issue.
+#include "field_fixture.h"
 #include "truth_lenses.h"
 #include "hm/core/camera_offset.h"
 #include "hm/core/distance_eval.h"
@@ -52,13 +53,7 @@ ProfileMiss worstProfileError(const PitchProfile &prof, const SimTruth &t, Camer
     return m;
 }
 
-FieldModel spl2012()
-{
-    auto f = FieldModel::preset("spl2012");
-    EXPECT_TRUE(f.ok());
-    return *f;
-}
-
+using hmtest::spl2012;
 using hmtest::trueLenses;
 
 // One simulated robot, rendered once for the whole suite (rendering dominates the run time).
