@@ -444,7 +444,7 @@ int runCalibrate(const QStringList &args)
             QJsonObject loop;
             loop["iterations_bottom"] = live_offset->loop_iterations_bottom;
             loop["iterations_top"] = live_offset->loop_iterations_top;
-            loop["samples"] = int(live_offset->samples.size());
+            loop["samples"] = live_offset->usedSamples();
             loop["pitch_deg"] = hm::radToDeg(live_offset->pitch_rad);
             loop["yaw_deg"] = hm::radToDeg(live_offset->yaw_rad);
             o["closed_loop"] = loop;

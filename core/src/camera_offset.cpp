@@ -209,6 +209,11 @@ std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2
     return best;
 }
 
+int OffsetResult::usedSamples() const
+{
+    return int(std::count_if(samples.begin(), samples.end(), [](const OffsetSample &s) { return s.used; }));
+}
+
 std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const Placement &placement)
 {
     std::optional<Eigen::Vector2d> best;
@@ -258,11 +263,14 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
     // mark's offset from the principal point in each (right, down; tangent units).
     struct Views {
         std::vector<double> tilt, yaw, pitch_reading, yaw_reading, right, down;
+        std::vector<std::size_t> index; ///< into samples
     } views[2];
     const bool have_profile =
         model.bottom_profile && model.bottom_profile->form == PitchProfile::Form::AngleCorrection;
-    for (const OffsetSample &s : samples) {
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        const OffsetSample &s = samples[k];
         Views &v = views[s.camera == CameraId::Top ? 1 : 0];
+        v.index.push_back(k);
         // The servo's error at this reading; its constant part cancels in the difference.
         const double servo = have_profile
                                  ? evaluateProfilePolynomial(*model.bottom_profile, s.reading.pitch_rad)
@@ -331,6 +339,8 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
         out.centred_readings[c].pitch_rad = centrePlane(by_row_column, v.pitch_reading, use).at_centre;
         out.centred_readings[c].yaw_rad = centrePlane(by_row_column, v.yaw_reading, use).at_centre;
         rejected += int(std::count(use.begin(), use.end(), false));
+        for (std::size_t i = 0; i < n; ++i)
+            out.samples[v.index[i]].used = use[i];
     }
     if (rejected > 0)
         out.warnings.push_back(std::to_string(rejected) + " of " + std::to_string(samples.size()) +

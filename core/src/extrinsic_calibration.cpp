@@ -184,7 +184,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             angleProfileChangeStdRad(out.fit, CameraId::Bottom, at[0].pitch_rad, at[1].pitch_rad), 2);
         o.pitch_std_rad = std::sqrt(std::pow(out.offset->pitch_std_rad, 2) + lens_offset_var[0] + profile_var);
         o.yaw_std_rad = std::sqrt(std::pow(out.offset->yaw_std_rad, 2) + lens_offset_var[1]);
-        o.samples = int(out.offset->samples.size());
+        o.samples = out.offset->usedSamples();
         cfg.offset = o;
     } else if (out.fit.offset_pitch_rad) {
         CameraOffset o;

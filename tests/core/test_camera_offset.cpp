@@ -109,6 +109,9 @@ TEST(CameraOffset, ViewsOfAnotherBlobAreSetAsideAndCounted)
     EXPECT_NEAR(radToDeg(r->pitch_rad), radToDeg(g.offsetPitch()), 0.05);
     EXPECT_NEAR(radToDeg(r->yaw_rad), radToDeg(g.yaw[0] - g.yaw[1]), 1e-6);
     EXPECT_EQ(r->samples.size(), samples.size());
+    EXPECT_EQ(r->usedSamples(), int(samples.size()) - 3);
+    for (std::size_t i : {27u, 31u, 40u})
+        EXPECT_FALSE(r->samples[i].used) << i;
     bool counted = false;
     for (const std::string &w : r->warnings)
         counted = counted || w.find("3 of 50 offset views set aside") != std::string::npos;

@@ -62,6 +62,7 @@ struct OffsetSample {
     double pitch_error_rad = 0.0; ///< geometric minus observed depression of the mark
     double yaw_error_rad = 0.0;   ///< geometric minus observed bearing of the mark
     int frame = -1;
+    bool used = true; ///< false: set aside by combineOffsetSamples (another blob taken for the mark)
 };
 
 struct OffsetResult {
@@ -74,7 +75,9 @@ struct OffsetResult {
     /// The head readings (bottom, top) that put the mark on each camera's principal point, where
     /// the offset is evaluated: the yaw a mount's error adds depends on the head's pitch there.
     std::array<HeadAngles, 2> centred_readings{};
-    std::vector<OffsetSample> samples;
+    /// The views the offset rests on: samples less those set aside.
+    int usedSamples() const;
+    std::vector<OffsetSample> samples; ///< every view, those set aside marked (`used`)
     int loop_iterations_top = 0;
     int loop_iterations_bottom = 0;
     std::vector<std::string> warnings;
