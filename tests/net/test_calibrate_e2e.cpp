@@ -14,10 +14,10 @@
 // encoder noise is drawn per status, its renders fill a cache in the background), so no two runs
 // see the same frames. Lens fits from rendered sweeps reach 0.04-0.3 px distortion-field RMS
 // (docs/intrinsic.md; the target is 0.3 px, pinned on fixed sets by the core tests); here
-// repeated runs gave 0.06-0.34 px, so the test allows 0.4 px. The pinhole came out 0.2-5 px off
-// the truth here over runs (fy the worst: the sweep's vertical extent trades it against the
-// servo's pitch error; one run of 2026-12-18 went past 1 %), so the test allows 1.5 % on fx, fy
-// and 3 px on u0, v0; the reported
+// repeated runs gave 0.06-0.34 px (the 0.34 at the start of 2026-12-18 as well, before that
+// day's changes), so the test allows 0.4 px. The pinhole came out 0.2-5 px off the truth here
+// over runs (fy the worst: the sweep's vertical extent trades it against the servo's pitch
+// error), so the test allows 1 % on fx, fy and 3 px on u0, v0; the reported
 // standard errors follow (fy 5 px off at 4.0 px reported; at most 2.1 of them in three runs), and the
 // test asks for each within 4 of them. With the lens
 // known the core tests reach 1-9 mm placement and 0.05-0.08° offset (docs/extrinsic.md) from a 1°
@@ -173,8 +173,8 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
                                                   t.camera(c).model());
         EXPECT_LT(e.rms_px, 0.4) << toString(c) << " camera distortion field, max " << e.max_px;
         const Intrinsics &in = lens->intrinsics, &tr = t.camera(c).intrinsics;
-        EXPECT_LT(std::abs(in.fx - tr.fx), 0.015 * tr.fx) << toString(c);
-        EXPECT_LT(std::abs(in.fy - tr.fy), 0.015 * tr.fy) << toString(c);
+        EXPECT_LT(std::abs(in.fx - tr.fx), 0.01 * tr.fx) << toString(c);
+        EXPECT_LT(std::abs(in.fy - tr.fy), 0.01 * tr.fy) << toString(c);
         EXPECT_LT(std::abs(in.u0 - tr.u0), 3.0) << toString(c);
         EXPECT_LT(std::abs(in.v0 - tr.v0), 3.0) << toString(c);
         const auto &sd = lens->intrinsics_std;
