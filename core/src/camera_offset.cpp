@@ -2,6 +2,7 @@
 
 #include "hm/core/head_aiming.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/robust_stats.h"
 #include "hm/core/units.h"
 
 #include <Eigen/QR>
@@ -24,14 +25,6 @@ CameraView modelView(const OffsetModel &m, CameraId camera, const HeadAngles &re
         return adjustedView(m.nominal, camera, reading, m.lens(camera), *m.bottom_profile);
     }
     return CameraView(m.lens(camera), robotFromCamera(m.nominal, camera, reading));
-}
-
-double medianOf(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-    return v[v.size() / 2];
 }
 
 // Area in pixels a mark of the field covers when seen at a pixel: paint area in mm^2 divided by
@@ -126,17 +119,14 @@ constexpr double kOutlierSigmas = 4.0;
 // Below this the views agree to the encoder's resolution; nothing is rejected for less.
 constexpr double kOutlierFloorRad = 0.05 * kPi / 180.0;
 
-// 1.4826 times the median absolute residual of the views `use` keeps.
-double robustSigma(const std::vector<double> &residual, const std::vector<bool> &use)
+// robustSigma of the residuals of the views `use` keeps.
+double keptSigma(const std::vector<double> &residual, const std::vector<bool> &use)
 {
-    std::vector<double> a;
+    std::vector<double> kept;
     for (std::size_t i = 0; i < residual.size(); ++i)
         if (use[i])
-            a.push_back(std::abs(residual[i]));
-    if (a.empty())
-        return 0.0;
-    std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
-    return 1.4826 * a[a.size() / 2];
+            kept.push_back(residual[i]);
+    return robustSigma(std::move(kept));
 }
 
 // Readings averaged once a camera has centred the mark.
@@ -313,8 +303,8 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
         std::vector<bool> use(n, true);
         for (int pass = 0; pass < 3; ++pass) {
             if (pass == 0) {
-                tilt[c] = CentrePlane{medianOf(v.tilt), 0.0, {}, {}};
-                yaw[c] = CentrePlane{medianOf(v.yaw), 0.0, {}, {}};
+                tilt[c] = CentrePlane{median(v.tilt), 0.0, {}, {}};
+                yaw[c] = CentrePlane{median(v.yaw), 0.0, {}, {}};
             } else {
                 tilt[c] = centrePlane(by_column, v.tilt, use);
                 yaw[c] = centrePlane(by_row_column, v.yaw, use);
@@ -324,8 +314,8 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
                 rt[i] = v.tilt[i] - tilt[c](by_column, i);
                 ry[i] = v.yaw[i] - yaw[c](by_row_column, i);
             }
-            const double lt = std::max(kOutlierSigmas * robustSigma(rt, use), kOutlierFloorRad);
-            const double ly = std::max(kOutlierSigmas * robustSigma(ry, use), kOutlierFloorRad);
+            const double lt = std::max(kOutlierSigmas * keptSigma(rt, use), kOutlierFloorRad);
+            const double ly = std::max(kOutlierSigmas * keptSigma(ry, use), kOutlierFloorRad);
             std::vector<bool> keep(n);
             std::size_t kept = 0;
             for (std::size_t i = 0; i < n; ++i)

@@ -5,6 +5,7 @@
 #include "hm/core/head_aiming.h"
 #include "hm/core/line_scan.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/robust_stats.h"
 #include "hm/core/units.h"
 
 #include <Eigen/Dense>
@@ -370,16 +371,6 @@ Assoc associate(const CrossingCache &cache, const Obs &o, const Pose &pose, doub
     return best;
 }
 
-double robustSigma(std::vector<double> r)
-{
-    if (r.empty())
-        return 0.0;
-    for (double &x : r)
-        x = std::abs(x);
-    std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
-    return 1.4826 * r[r.size() / 2];
-}
-
 struct InnerResult {
     Profile profile;
     std::vector<Assoc> assoc;
@@ -486,6 +477,25 @@ void tieRows(const Problem &pb, const Degrees &per, const std::array<int, 2> &fi
     }
 }
 
+// One observation's row of the profile design: sw * t^j, j < per, from column col0 on (t the
+// reading normalised for its camera's polynomial).
+void profileDesignRow(const Problem &pb, const Obs &o, int per, int col0, double sw, Mat &A, Eigen::Index row)
+{
+    const int c = camIndex(o.camera);
+    const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
+    double tp = 1.0;
+    for (int j = 0; j < per; ++j) {
+        A(row, col0 + j) = sw * tp;
+        tp *= t;
+    }
+}
+
+// Whether a camera's weighted observations carry a polynomial of per coefficients.
+bool enoughWeight(std::size_t n, double wsum, int per)
+{
+    return !(int(n) < per + 1 || wsum < per + 0.5);
+}
+
 // Linear least squares for the per-camera polynomials given the associations (QR on a design
 // matrix with column scaling; the caller's mask selects observations).
 bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std::vector<char> &use,
@@ -519,13 +529,8 @@ bool solveProfile(const Problem &pb, const std::vector<Assoc> &assoc, const std:
     Vec y = Vec::Zero(A.rows());
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const Obs &o = pb.obs[std::size_t(rows[r])];
-        const int c = camIndex(o.camera);
-        const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
-        double tp = 1.0;
-        for (int j = 0; j < per[std::size_t(c)]; ++j) {
-            A(Eigen::Index(r), offset[std::size_t(c)] + j) = tp;
-            tp *= t;
-        }
+        const std::size_t c = std::size_t(camIndex(o.camera));
+        profileDesignRow(pb, o, per[c], offset[c], 1.0, A, Eigen::Index(r));
         y(Eigen::Index(r)) = assoc[std::size_t(rows[r])].beta - o.a0;
     }
     if (ties)
@@ -596,21 +601,16 @@ bool solveWeightedTied(const Problem &pb, const std::vector<Assoc> &assoc,
             wsum[std::size_t(c)] += weight[i];
             n[std::size_t(c)]++;
         }
-    for (int c = 0; c < 2; ++c)
-        if (n[std::size_t(c)] < per[std::size_t(c)] + 1 || wsum[std::size_t(c)] < per[std::size_t(c)] + 0.5)
+    for (std::size_t c = 0; c < 2; ++c)
+        if (!enoughWeight(std::size_t(n[c]), wsum[c], per[c]))
             return false;
     Mat A = Mat::Zero(Eigen::Index(rows.size()) + kTiePoints, cols);
     Vec y = Vec::Zero(A.rows());
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const Obs &o = pb.obs[rows[r]];
-        const int c = camIndex(o.camera);
+        const std::size_t c = std::size_t(camIndex(o.camera));
         const double sw = std::sqrt(weight[rows[r]]);
-        const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
-        double tp = 1.0;
-        for (int j = 0; j < per[std::size_t(c)]; ++j) {
-            A(Eigen::Index(r), offset[std::size_t(c)] + j) = sw * tp;
-            tp *= t;
-        }
+        profileDesignRow(pb, o, per[c], offset[c], sw, A, Eigen::Index(r));
         y(Eigen::Index(r)) = sw * (assoc[rows[r]].beta - o.a0);
     }
     tieRows(pb, per, offset, A, Eigen::Index(rows.size()));
@@ -643,19 +643,14 @@ bool solveWeighted(const Problem &pb, const std::vector<Assoc> &assoc,
         double wsum = 0.0;
         for (std::size_t i : rows)
             wsum += weight[i];
-        if (int(rows.size()) < per + 1 || wsum < per + 0.5)
+        if (!enoughWeight(rows.size(), wsum, per))
             return false;
         Mat A(Eigen::Index(rows.size()), per);
         Vec y(Eigen::Index(rows.size()));
         for (std::size_t r = 0; r < rows.size(); ++r) {
             const Obs &o = pb.obs[rows[r]];
             const double sw = std::sqrt(weight[rows[r]]);
-            const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
-            double tp = 1.0;
-            for (int j = 0; j < per; ++j) {
-                A(Eigen::Index(r), j) = sw * tp;
-                tp *= t;
-            }
+            profileDesignRow(pb, o, per, 0, sw, A, Eigen::Index(r));
             y(Eigen::Index(r)) = sw * (assoc[rows[r]].beta - o.a0);
         }
         Eigen::ColPivHouseholderQR<Mat> qr(A);

@@ -1,5 +1,7 @@
 #include "hm/core/line_scan.h"
 
+#include "hm/core/robust_stats.h"
+
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -52,14 +54,6 @@ double refineEdge(const std::vector<double> &g, int i)
     const double den = a - 2 * b + c;
     const double off = std::abs(den) > 1e-12 ? 0.5 * (a - c) / den : 0.0;
     return i + 0.5 + std::clamp(off, -0.5, 0.5);
-}
-
-double median(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-    return v[v.size() / 2];
 }
 
 std::vector<LineCrossingPx> scan(const cv::Mat &bgr, double pos, bool column,

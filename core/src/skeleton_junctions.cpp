@@ -1,5 +1,7 @@
 #include "skeleton_junctions.h"
 
+#include "hm/core/robust_stats.h"
+
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
@@ -34,15 +36,6 @@ struct Graph {
 const std::array<cv::Point, 8> kRing = {cv::Point(0, -1), cv::Point(1, -1), cv::Point(1, 0),
                                         cv::Point(1, 1),  cv::Point(0, 1),  cv::Point(-1, 1),
                                         cv::Point(-1, 0), cv::Point(-1, -1)};
-
-double median(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    const std::size_t m = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + long(m), v.end());
-    return v[m];
-}
 
 // Skeleton graph: branch pixels (three or more neighbours) grouped into nodes,
 // the chains between them as edges, each with its paint width from the mask's distance transform.
