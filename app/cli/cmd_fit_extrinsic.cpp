@@ -62,8 +62,11 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
         const hm::CameraModel lens = hm::configuredLens(&cal.config, cam, truth_in.width, truth_in.height);
         lens_error[cam == hm::CameraId::Top] =
             t.lensAngleErrorRad(cam, lens, {0.5 * truth_in.width, 0.5 * truth_in.height});
-        if (cal.config.camera(cam).lens)
-            o[qstr(hm::toString(cam)) + "_lens_fy_error_px"] = cal.config.camera(cam).lens->intrinsics.fy - truth_in.fy;
+        if (const auto &l = cal.config.camera(cam).lens) {
+            // The fy in use (the sweep's where it refined it) and the intrinsic fit's.
+            o[qstr(hm::toString(cam)) + "_lens_fy_error_px"] = l->inUse().fy - truth_in.fy;
+            o[qstr(hm::toString(cam)) + "_intrinsic_fit_fy_error_px"] = l->intrinsics.fy - truth_in.fy;
+        }
     }
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
         const auto &p = cam == hm::CameraId::Top ? cal.fit.top_angle : cal.fit.bottom_angle;
@@ -167,6 +170,16 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
             std::printf("camera mounts beyond nominal: %s (the bottom camera's yaw is in the heading)\n",
                         mount.c_str());
     }
+    for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+        const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
+        const auto &l = cal.config.camera(cam).lens;
+        if (!l || !l->sweep_fy)
+            continue;
+        std::printf("%s lens fy: %.2f +- %.2f px with the sweep's (the intrinsic fit's %.2f +- %.2f; the sweep "
+                    "alone %+.2f +- %.2f px from it)\n",
+                    hm::toString(cam).c_str(), l->sweep_fy->fy_px, l->sweep_fy->fy_std_px, l->intrinsics.fy,
+                    l->intrinsics_std[1], f.lens_fy_sweep_px[c], f.lens_fy_sweep_std_px[c]);
+    }
     if (cal.config.offset)
         std::printf("top/bottom offset: pitch %.3f +- %.3f deg, yaw %.3f +- %.3f deg\n",
                     hm::radToDeg(cal.config.offset->pitch_rad),
@@ -239,6 +252,21 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             mounts[qstr(hm::toString(cam))] = m;
         }
         o["camera_mounts"] = mounts;
+    }
+    {
+        QJsonObject lenses;
+        for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top}) {
+            const std::size_t c = cam == hm::CameraId::Top ? 1 : 0;
+            if (!(f.lens_fy_std_px[c] > 0.0))
+                continue;
+            QJsonObject l;
+            l["sweep_fy_shift_px"] = f.lens_fy_sweep_px[c];
+            l["sweep_fy_shift_std_px"] = f.lens_fy_sweep_std_px[c];
+            l["fy_shift_px"] = f.lens_fy_px[c];
+            l["fy_shift_std_px"] = f.lens_fy_std_px[c];
+            lenses[qstr(hm::toString(cam))] = l;
+        }
+        o["lens_fy"] = lenses;
     }
     o["condition_number"] = f.condition_number;
     o["stop_reason"] = qstr(f.stop_reason);

@@ -89,6 +89,11 @@ void compareLenses(const std::string &cam, const LensCalibration &a, const LensC
     for (int i = 0; i < 4; ++i)
         out.values.push_back({prefix + names[i], "px", pa[i], pb[i], a.intrinsics_std[std::size_t(i)],
                               b.intrinsics_std[std::size_t(i)]});
+    // The fy in use, where the extrinsic fit refined either from its sweep.
+    if (a.sweep_fy || b.sweep_fy)
+        out.values.push_back({prefix + ".fy_in_use", "px", a.inUse().fy, b.inUse().fy,
+                              a.sweep_fy ? a.sweep_fy->fy_std_px : a.intrinsics_std[1],
+                              b.sweep_fy ? b.sweep_fy->fy_std_px : b.intrinsics_std[1]});
     if (a.distortion.model != b.distortion.model) {
         out.notes.push_back(prefix + ": the distortion model changed; its terms are not compared");
     } else {

@@ -65,6 +65,8 @@ std::vector<HeadlineValue> headlineValues(const RobotConfig &c)
             out.push_back({name + ".lens.fy", "px", l.intrinsics.fy, l.intrinsics_std[1]});
             out.push_back({name + ".lens.u0", "px", l.intrinsics.u0, l.intrinsics_std[2]});
             out.push_back({name + ".lens.v0", "px", l.intrinsics.v0, l.intrinsics_std[3]});
+            if (l.sweep_fy)
+                out.push_back({name + ".lens.sweep_fy", "px", l.sweep_fy->fy_px, l.sweep_fy->fy_std_px});
             const CameraModel m(l.intrinsics, l.distortion);
             if (auto ideal = m.undistort({0.0, 0.0}))
                 out.push_back({name + ".lens.distortion_at_corner", "px", ideal->norm(), 0.0});

@@ -80,8 +80,10 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             }
         if (!has_sweep)
             continue;
-        const SweepLenses lenses{configuredLens(existing, CameraId::Top, w, h),
-                                 configuredLens(existing, CameraId::Bottom, w, h)};
+        // The lenses as their intrinsic fit left them: the fit refines fy from there again, so
+        // that an earlier refinement from this sweep is not counted twice.
+        const SweepLenses lenses{intrinsicFitLens(existing, CameraId::Top, w, h),
+                                 intrinsicFitLens(existing, CameraId::Bottom, w, h)};
         for (CameraId cam : {CameraId::Bottom, CameraId::Top})
             if (const LensCalibration *l = calibratedLens(existing, cam, w, h))
                 fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3],
@@ -108,6 +110,18 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
     if (options.progress)
         options.progress("fitting profile and placement", 1, 1);
 
+    // The configuration, from the existing one: each calibrated lens with the fy the fit used
+    // (a refinement an earlier fit left goes: the profile now rests on this fit's fy).
+    RobotConfig cfg = existing ? *existing : RobotConfig{};
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        if (std::optional<LensCalibration> &l = cfg.camera(cam).lens) {
+            l->sweep_fy.reset();
+            if (out.fit.lens_fy_std_px[c] > 0.0)
+                l->sweep_fy = SweepFy{l->intrinsics.fy + out.fit.lens_fy_px[c], out.fit.lens_fy_std_px[c]};
+        }
+    }
+
     // Top/bottom offset from offset frames, with the refined placement of a sweep taken at the
     // same spot (else the offset set's own nominal placement).
     std::array<double, 2> lens_offset_var{0.0, 0.0}; // pitch, yaw (rad^2)
@@ -130,8 +144,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
                 lens_offset_var[0] += std::pow(l->intrinsics_std[3] / l->intrinsics.fy, 2);
                 lens_offset_var[1] += std::pow(l->intrinsics_std[2] / l->intrinsics.fx, 2);
             }
-        model.top_lens = configuredLens(existing, CameraId::Top, w, h);
-        model.bottom_lens = configuredLens(existing, CameraId::Bottom, w, h);
+        model.top_lens = configuredLens(&cfg, CameraId::Top, w, h);
+        model.bottom_lens = configuredLens(&cfg, CameraId::Bottom, w, h);
         model.bottom_profile = out.fit.bottom_angle;
         model.placement = *spot;
         for (std::size_t k = 0; k < sweeps.size(); ++k)
@@ -146,8 +160,6 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         break;
     }
 
-    // The configuration.
-    RobotConfig cfg = existing ? *existing : RobotConfig{};
     if (cfg.robot_id.empty())
         cfg.robot_id = sets.front().robot_id;
     cfg.top.pitch_profile = out.fit.top;

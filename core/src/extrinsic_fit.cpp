@@ -128,13 +128,15 @@ struct Obs {
     double bearing_du0 = 0.0, depression_du0 = 0.0;
 };
 
-/// What every frame shares beyond the placement: the height offset and the cameras' mount roll
-/// and yaw beyond the nominal, per camera (0 bottom, 1 top). The bottom camera's yaw is carried
-/// by the placement's heading and stays 0; the top's is relative to it.
+/// What every frame shares beyond the placement: the height offset, the cameras' mount roll
+/// and yaw beyond the nominal, per camera (0 bottom, 1 top), and each lens's fy beyond the
+/// lens's own (px). The bottom camera's yaw is carried by the placement's heading and stays 0;
+/// the top's is relative to it.
 struct Pose {
     double dh = 0.0;
     std::array<double, 2> roll{0.0, 0.0};
     std::array<double, 2> yaw{0.0, 0.0};
+    std::array<double, 2> fy{0.0, 0.0};
 };
 
 struct Problem {
@@ -335,10 +337,13 @@ double bearingShift(const Obs &o, const Pose &pose)
     return o.bearing_droll * pose.roll[std::size_t(c)] + o.bearing_dyaw * pose.yaw[std::size_t(c)];
 }
 
+// The observation's depression beyond the nominal chain's: the mount's roll and yaw turn the
+// pixel's ray, a lens's fy beyond the lens's own moves the pixel's angle.
 double depressionShift(const Obs &o, const Pose &pose)
 {
-    const int c = camIndex(o.camera);
-    return o.depression_droll * pose.roll[std::size_t(c)] + o.depression_dyaw * pose.yaw[std::size_t(c)];
+    const std::size_t c = std::size_t(camIndex(o.camera));
+    return o.depression_droll * pose.roll[c] + o.depression_dyaw * pose.yaw[c] +
+           o.depression_dfy * pose.fy[c];
 }
 
 // True depression of a crossing of the observation's frame under the profile's pitch correction
@@ -842,18 +847,20 @@ double robustCost(const Problem &pb, const CrossingCache &cache, const std::vect
 
 // Columns of the joint system: per sweep (x, y, heading), the height offset, each swept
 // camera's mount roll, the top camera's mount yaw when both cameras were swept (the heading
-// carries the bottom's), then each swept camera's profile coefficients.
+// carries the bottom's), then each swept camera's profile coefficients, and last, where the fy
+// of calibrated lenses is free, each one's fy beyond its lens's.
 struct JointLayout {
     Degrees per{0, 0};                  ///< coefficients per camera
     std::array<int, 2> roll_col{-1, -1}; ///< per camera, -1 absent
     std::array<int, 2> yaw_col{-1, -1};  ///< per camera, -1 not estimated
     int first_coef = 0;                  ///< the profile block's first column
     std::array<int, 2> coef_col{-1, -1}; ///< first coefficient column per camera, -1 absent
+    std::array<int, 2> fy_col{-1, -1};   ///< per camera, -1 not estimated
     int cols = 0;
     int mount_cols = 0;                  ///< roll and yaw columns: prior rows below the data
 };
 
-JointLayout jointLayout(const Problem &pb, const Profile &profile)
+JointLayout jointLayout(const Problem &pb, const Profile &profile, bool free_fy = false)
 {
     JointLayout l;
     l.per = {profile.degree[0] + 1, profile.degree[1] + 1};
@@ -870,6 +877,9 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile)
             l.coef_col[std::size_t(c)] = l.cols;
             l.cols += l.per[std::size_t(c)];
         }
+    for (int c = 0; c < 2 && free_fy; ++c)
+        if (pb.present[std::size_t(c)] && pb.lens_std[std::size_t(c)][0] > 0.0)
+            l.fy_col[std::size_t(c)] = l.cols++;
     return l;
 }
 
@@ -949,6 +959,8 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
         if (layout.yaw_col[std::size_t(c)] >= 0)
             A(row, layout.yaw_col[std::size_t(c)]) =
                 sw * (dep.d_g * cr.d_bearing * o.bearing_dyaw - o.depression_dyaw);
+        if (layout.fy_col[std::size_t(c)] >= 0)
+            A(row, layout.fy_col[std::size_t(c)]) = -sw * o.depression_dfy;
         if (consider_cols) {
             // The residual's change per pixel of the camera's lens fy, v0 and u0, as columns.
             (*consider_cols)(row, 3 * c) = -sw * o.depression_dfy;
@@ -1173,6 +1185,94 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     if (mount_part)
         *mount_part = mount;
     return cov + lens + mount;
+}
+
+// The calibrated lenses' fy as the sweep's frames see it, each frame alone: rows at different
+// distances in one frame are spread by fy, which no error a frame's rows share can mimic. The
+// inliers' linearised system at est, with each camera's fy free and each frame's mean taken out
+// of its rows: a frame's own offset (its encoder's error, and with it the profile) drops out; the
+// placement, height and mounts stay, as they shape the spread too. Not the whole system: there
+// the encoder's error is both in the reading the profile is taken at and in the depression it is
+// compared with, and that correlation drives the cameras' common fy with the height far off
+// (robot 16 through its true lens: +30 px and -18 mm; noise-free 0.5 +- 0.3 px). Each mount's
+// tilt, which the model leaves out (it turns the camera about its own centre, not the neck's
+// axis, so the camera stands 1-2 mm per degree elsewhere), changes the spread too: it is in the
+// variance at its tolerance (robot 13, tilts 1.3 and -1.5 deg: fy +6.8 and +5.2 px). Each
+// camera's shift (px beyond est's) and variance, clustered by frame; variance 0 where the frames
+// cannot tell.
+struct SweepFyEstimate {
+    std::array<double, 2> shift{0.0, 0.0};
+    std::array<double, 2> var{0.0, 0.0};
+};
+
+SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
+                const CrossingCache &cache, const std::vector<Assoc> &assoc, const std::vector<char> &inlier)
+{
+    SweepFyEstimate out;
+    const JointLayout layout = jointLayout(pb, est.profile, true);
+    std::vector<double> weight(pb.obs.size(), 0.0);
+    for (int i : rows)
+        weight[std::size_t(i)] = inlier[std::size_t(i)] && assoc[std::size_t(i)].k >= 0 ? 1.0 : 0.0;
+    Mat A(Eigen::Index(rows.size()) + layout.mount_cols, layout.cols);
+    Vec b(A.rows());
+    Mat consider;
+    linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &consider);
+    // The mounts' tilts as columns beside the unknowns, to be treated alike.
+    const Eigen::Index tilt0 = A.cols();
+    A.conservativeResize(Eigen::NoChange, tilt0 + 2);
+    A.rightCols(2) = consider.middleCols(kTiltConsider, 2);
+    // Each frame's mean out of its rows; a frame of one row carries nothing.
+    std::map<int, std::vector<Eigen::Index>> rows_of_frame;
+    for (std::size_t r = 0; r < rows.size(); ++r)
+        if (weight[std::size_t(rows[r])] > 0.0)
+            rows_of_frame[pb.obs[std::size_t(rows[r])].gf].push_back(Eigen::Index(r));
+    std::vector<int> frame_of_row(std::size_t(A.rows()), -1);
+    for (const auto &[gf, rs] : rows_of_frame) {
+        Vec mean_a = Vec::Zero(A.cols());
+        double mean_b = 0.0;
+        for (Eigen::Index r : rs) {
+            mean_a += A.row(r).transpose() / double(rs.size());
+            mean_b += b(r) / double(rs.size());
+        }
+        for (Eigen::Index r : rs) {
+            A.row(r) -= mean_a.transpose();
+            b(r) -= mean_b;
+            if (rs.size() > 1)
+                frame_of_row[std::size_t(r)] = gf;
+        }
+    }
+    // The unknowns left: all but the profile's coefficients, which are the same for all rows of a
+    // frame (they share its reading), and any the sweep does not touch.
+    const int coef_end = layout.first_coef + layout.per[0] * int(pb.present[0]) + layout.per[1] * int(pb.present[1]);
+    std::vector<Eigen::Index> kept;
+    for (Eigen::Index j = 0; j < tilt0; ++j)
+        if ((j < layout.first_coef || j >= coef_end) && A.col(j).squaredNorm() > 0.0)
+            kept.push_back(j);
+    Mat Ak(A.rows(), Eigen::Index(kept.size()));
+    for (std::size_t k = 0; k < kept.size(); ++k)
+        Ak.col(Eigen::Index(k)) = A.col(kept[k]);
+    const Vec norms = Ak.colwise().norm().transpose();
+    Eigen::ColPivHouseholderQR<Mat> qr(Ak * norms.cwiseInverse().asDiagonal());
+    if (qr.rank() < Ak.cols())
+        return out;
+    const Mat bread = inverseNormal(qr, norms);
+    const Vec step = bread * (Ak.transpose() * b);
+    Mat cov = clusteredCovariance(Ak, b - Ak * step, frame_of_row, bread);
+    if (cov.rows() != Ak.cols())
+        return out;
+    for (Eigen::Index j = tilt0; j < A.cols(); ++j) {
+        const Vec move = bread * (Ak.transpose() * (kMountToleranceRad * A.col(j)));
+        cov += move * move.transpose();
+    }
+    for (std::size_t c = 0; c < 2; ++c) {
+        const auto it = std::find(kept.begin(), kept.end(), Eigen::Index(layout.fy_col[c]));
+        if (layout.fy_col[c] < 0 || it == kept.end())
+            continue;
+        const Eigen::Index k = Eigen::Index(it - kept.begin());
+        out.shift[c] = step(k);
+        out.var[c] = std::max(0.0, cov(k, k));
+    }
+    return out;
 }
 
 // A covariance's upper triangle row by row, with the diagonal exactly the standard errors'
@@ -1669,6 +1769,43 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             iterations += r.iterations;
         if (r.cost < best_fit.cost)
             best_fit = r;
+    }
+    // 2b. Each calibrated lens's fy, which the sweep sees too (sweepFy), combined with the lens's
+    // own by their variances (the two come from different frames: independent); the placement is
+    // refined again with fy there, and the combination's standard error is what the lens's fy
+    // then adds to the covariance. Through lenses fitted from L-corner sweeps, robots 12-18 with
+    // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 16 of 21
+    // fits, against 6 of 21 with the lens's fy as given (docs/extrinsic.md).
+    if (options.refine_lens_fy && best_fit.cost < std::numeric_limits<double>::infinity()) {
+        const JointLayout free_layout = jointLayout(pb, withDegree(pb, best_fit.est.profile, both(search_degree)), true);
+        if (free_layout.fy_col[0] >= 0 || free_layout.fy_col[1] >= 0) {
+            fillCrossings(pb, best_fit.est.placements, framesOf(pb, all_rows), cache);
+            const InnerResult inner = solveInner(pb, cache, best_fit.est.pose, both(search_degree), best_fit.est.profile);
+            const SweepFyEstimate sf = sweepFy(pb, all_rows, Estimate{best_fit.est.placements, best_fit.est.pose, inner.profile},
+                                       cache, inner.assoc, inner.inlier);
+            Estimate held = best_fit.est;
+            for (std::size_t c = 0; c < 2; ++c) {
+                if (free_layout.fy_col[c] < 0 || !(sf.var[c] > 0.0))
+                    continue; // the sweep cannot tell: the lens's stays
+                const double var_s = sf.var[c];
+                const double var_l = pb.lens_std[c][0] * pb.lens_std[c][0];
+                const double shift = sf.shift[c];
+                fit.lens_fy_sweep_px[c] = shift;
+                fit.lens_fy_sweep_std_px[c] = std::sqrt(var_s);
+                fit.lens_fy_px[c] = shift * var_l / (var_l + var_s);
+                fit.lens_fy_std_px[c] = std::sqrt(var_l * var_s / (var_l + var_s));
+                held.pose.fy[c] = fit.lens_fy_px[c];
+                pb.lens_std[c][0] = fit.lens_fy_std_px[c];
+                const double z = shift / std::sqrt(var_l + var_s);
+                if (std::abs(z) > 3.0)
+                    fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
+                                           " camera: the pitch sweep puts the lens's fy " + fmt(shift, 2) +
+                                           " px from the lens calibration's (" + fmt(z, 1) +
+                                           " standard errors); is the lens calibration this camera's?");
+            }
+            best_fit = refine(pb, all_rows, held, both(search_degree));
+            iterations += best_fit.iterations;
+        }
     }
     const bool converged = best_fit.converged;
     const std::vector<Placement> placements = best_fit.est.placements;

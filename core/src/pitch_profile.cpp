@@ -86,6 +86,13 @@ const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera
 CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height)
 {
     if (const LensCalibration *l = calibratedLens(config, camera, width, height))
+        return CameraModel(l->inUse(), l->distortion);
+    return CameraModel(naoV6NominalIntrinsics(width, height));
+}
+
+CameraModel intrinsicFitLens(const RobotConfig *config, CameraId camera, int width, int height)
+{
+    if (const LensCalibration *l = calibratedLens(config, camera, width, height))
         return CameraModel(l->intrinsics, l->distortion);
     return CameraModel(naoV6NominalIntrinsics(width, height));
 }

@@ -298,7 +298,17 @@ std::optional<Error> readDistortion(const std::string &source, const XMLElement 
     return finishLeaf(source, r);
 }
 
-std::optional<Error> readLens(const std::string &source, const XMLElement *e,
+std::optional<Error> readSweepFy(const std::string &source, const XMLElement *e, SweepFy &f)
+{
+    ElementReader r(source, e);
+    HM_XML_TRY(r.number("fy_px", f.fy_px));
+    HM_XML_TRY(requirePositive(r, "fy_px", f.fy_px));
+    HM_XML_TRY(r.optionalNumber("fy_std_px", f.fy_std_px));
+    HM_XML_TRY(requireNonNegative(r, "fy_std_px", f.fy_std_px));
+    return finishLeaf(source, r);
+}
+
+std::optional<Error> readLens(const std::string &source, int version, const XMLElement *e,
                               LensCalibration &lens)
 {
     ElementReader r(source, e);
@@ -311,14 +321,19 @@ std::optional<Error> readLens(const std::string &source, const XMLElement *e,
 
     const XMLElement *intrinsics = nullptr;
     const XMLElement *distortion = nullptr;
+    const XMLElement *sweep_fy = nullptr;
     for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
         const XMLElement **slot = nullptr;
-        if (std::strcmp(c->Name(), "intrinsics") == 0)
+        if (std::strcmp(c->Name(), "intrinsics") == 0) {
             slot = &intrinsics;
-        else if (std::strcmp(c->Name(), "distortion") == 0)
+        } else if (std::strcmp(c->Name(), "distortion") == 0) {
             slot = &distortion;
-        else
+        } else if (std::strcmp(c->Name(), "sweep-fy") == 0) {
+            HM_XML_TRY(requireVersion(source, c, r, version, 4));
+            slot = &sweep_fy;
+        } else {
             return unknownElement(source, c, r);
+        }
         if (*slot)
             return repeatedElement(source, c, r, (*slot)->GetLineNum());
         *slot = c;
@@ -328,7 +343,13 @@ std::optional<Error> readLens(const std::string &source, const XMLElement *e,
     if (!distortion)
         return r.error("has no <distortion> element");
     HM_XML_TRY(readIntrinsics(source, intrinsics, lens));
-    return readDistortion(source, distortion, lens);
+    HM_XML_TRY(readDistortion(source, distortion, lens));
+    if (sweep_fy) {
+        SweepFy f;
+        HM_XML_TRY(readSweepFy(source, sweep_fy, f));
+        lens.sweep_fy = f;
+    }
+    return std::nullopt;
 }
 
 // <covariance values="..."/>: the coefficients' covariance, its upper triangle row by row. It
@@ -515,7 +536,10 @@ std::optional<Error> readCamera(const std::string &source, int version, ElementR
     int mount_line = 0;
     for (const XMLElement *c = r.element()->FirstChildElement(); c; c = c->NextSiblingElement()) {
         if (std::strcmp(c->Name(), "lens") == 0) {
-            HM_XML_TRY(readOnce(source, c, r, lens_line, camera.lens, readLens));
+            HM_XML_TRY(readOnce(source, c, r, lens_line, camera.lens,
+                                [version](const std::string &s, const XMLElement *e, LensCalibration &l) {
+                                    return readLens(s, version, e, l);
+                                }));
         } else if (std::strcmp(c->Name(), "pitch-profile") == 0) {
             HM_XML_TRY(readOnce(source, c, r, profile_line, camera.pitch_profile,
                                 [version](const std::string &s, const XMLElement *e, PitchProfile &p) {
@@ -703,6 +727,11 @@ void writeLens(XMLElement *camera, const LensCalibration &lens)
         setNumber(d, kKuStdNames[i], lens.k_u_std[i]);
     for (int i = 0; i < 3; ++i)
         setNumber(d, kKvStdNames[i], lens.k_v_std[i]);
+    if (lens.sweep_fy) {
+        XMLElement *f = e->InsertNewChildElement("sweep-fy");
+        setNumber(f, "fy_px", lens.sweep_fy->fy_px);
+        setNumber(f, "fy_std_px", lens.sweep_fy->fy_std_px);
+    }
 }
 
 void writePitchProfile(XMLElement *camera, const PitchProfile &p)
@@ -743,6 +772,14 @@ void writeFileReference(XMLElement *root, const char *name, const FileReference 
 }
 
 } // namespace
+
+Intrinsics LensCalibration::inUse() const
+{
+    Intrinsics in = intrinsics;
+    if (sweep_fy)
+        in.fy = sweep_fy->fy_px;
+    return in;
+}
 
 // ---- names --------------------------------------------------------------------------------------
 

@@ -498,6 +498,7 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
         known.camera(cam).lens->intrinsics_std = {0.5, 2.0, 0.5, 1.0};
     ExtrinsicRunOptions ro;
     ro.date_utc = "2026-01-01T00:00:00Z";
+    ro.fit.refine_lens_fy = false; // the lens's fy as given (the next test refines it)
     auto cal = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()},
                                           &known, ro);
     ASSERT_TRUE(cal.ok()) << cal.message();
@@ -552,6 +553,83 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
                 1e-12);
     EXPECT_NEAR(o1.yaw_std_rad,
                 std::hypot(o0.yaw_std_rad, 0.5 / s.truth.bottom.intrinsics.fx, 0.5 / s.truth.top.intrinsics.fx), 1e-9);
+}
+
+TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
+{
+    // The true lenses with fy put 3 px off, the way an L-corner sweep leaves it (stated 2 px).
+    // The sweep's rows, several at known distances in each frame, see fy on their own: within
+    // their standard error of the truth. Combined with the lens's by their variances, the fy in
+    // use is within its own. (That this brings the profile nearer the truth through fitted lenses
+    // is measured over many robots in docs/extrinsic.md; on one robot the degree the
+    // cross-validation picks moves it as much.)
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    RobotConfig given = trueLenses(s.truth);
+    const std::array<double, 2> fy_error{3.0, -3.0}; // bottom, top
+    const double lens_std = 2.0;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        LensCalibration &l = *given.camera(cam).lens;
+        l.intrinsics.fy += fy_error[cam == CameraId::Top];
+        l.intrinsics_std = {0.5, lens_std, 0.5, 0.5};
+    }
+    const std::vector<std::string> sets = {(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()};
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    auto refined = calibrateExtrinsicFromSets(sets, &given, ro);
+    ASSERT_TRUE(refined.ok()) << refined.message();
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        const ExtrinsicFit &f = refined->fit;
+        const LensCalibration &in_config = *refined->config.camera(cam).lens;
+        ASSERT_TRUE(in_config.sweep_fy.has_value()) << toString(cam);
+        const double sweep_error = fy_error[c] + f.lens_fy_sweep_px[c];
+        const double used_error = in_config.inUse().fy - s.truth.camera(cam).intrinsics.fy;
+        const double sweep_std = f.lens_fy_sweep_std_px[c], used_std = in_config.sweep_fy->fy_std_px;
+        std::printf("%s fy: given %+.2f +- %.2f px off; the sweep alone %+.2f +- %.2f; in use %+.2f +- %.2f\n",
+                    toString(cam).c_str(), fy_error[c], lens_std, sweep_error, sweep_std, used_error, used_std);
+        ASSERT_GT(sweep_std, 0.0) << toString(cam);
+        EXPECT_LT(std::abs(sweep_error), 3.0 * sweep_std) << toString(cam);
+        EXPECT_NEAR(used_std, 1.0 / std::sqrt(1.0 / (lens_std * lens_std) + 1.0 / (sweep_std * sweep_std)), 1e-9);
+        EXPECT_LT(std::abs(used_error), 3.0 * used_std) << toString(cam);
+        // The configuration keeps the intrinsic fit's fy beside the fy in use.
+        EXPECT_EQ(in_config.intrinsics.fy, given.camera(cam).lens->intrinsics.fy);
+        EXPECT_DOUBLE_EQ(in_config.sweep_fy->fy_px, in_config.intrinsics.fy + f.lens_fy_px[c]);
+    }
+    // Fitted again from its own output, the fit starts from the intrinsic fit's fy, not from the
+    // sweep's: the same sweep is not counted twice.
+    auto again = calibrateExtrinsicFromSets(sets, &refined->config, ro);
+    ASSERT_TRUE(again.ok()) << again.message();
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const LensCalibration &a = *refined->config.camera(cam).lens, &b = *again->config.camera(cam).lens;
+        ASSERT_TRUE(b.sweep_fy.has_value());
+        EXPECT_NEAR(b.sweep_fy->fy_px, a.sweep_fy->fy_px, 1e-9) << toString(cam);
+        EXPECT_NEAR(b.sweep_fy->fy_std_px, a.sweep_fy->fy_std_px, 1e-9) << toString(cam);
+    }
+    // Without the refinement the lens's fy is taken as given, and an earlier refinement goes.
+    ro.fit.refine_lens_fy = false;
+    auto as_given = calibrateExtrinsicFromSets(sets, &refined->config, ro);
+    ASSERT_TRUE(as_given.ok()) << as_given.message();
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        EXPECT_FALSE(as_given->config.camera(cam).lens->sweep_fy.has_value()) << toString(cam);
+        EXPECT_EQ(as_given->fit.lens_fy_std_px[cam == CameraId::Top], 0.0);
+    }
+    // A lens file whose fy is far off what it claims (another camera's, say) is named.
+    RobotConfig wrong = trueLenses(s.truth);
+    wrong.bottom.lens->intrinsics.fy += 25.0;
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+        wrong.camera(cam).lens->intrinsics_std = {0.5, 1.0, 0.5, 0.5};
+    ro.fit.refine_lens_fy = true;
+    auto off = calibrateExtrinsicFromSets(sets, &wrong, ro);
+    ASSERT_TRUE(off.ok()) << off.message();
+    const auto named = [&](const std::string &cam) {
+        return std::any_of(off->warnings.begin(), off->warnings.end(), [&](const std::string &w) {
+            return w.rfind(cam + " camera: the pitch sweep puts the lens's fy", 0) == 0;
+        });
+    };
+    EXPECT_TRUE(named("bottom"));
+    EXPECT_FALSE(named("top"));
+    EXPECT_LT(off->fit.lens_fy_sweep_px[0], -25.0 + 3.0 * off->fit.lens_fy_sweep_std_px[0]);
 }
 
 TEST(ProfilePlot, DrawsTheCorrectionWithItsStandardErrorBand)

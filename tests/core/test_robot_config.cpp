@@ -71,6 +71,8 @@ RobotConfig fullConfig()
     lens.rms_px = 0.31415926535897931;
     lens.views = 24;
     c.top.lens = lens;
+    lens.sweep_fy = hm::SweepFy{556.75, 0.61};
+    c.bottom.lens = lens;
 
     PitchProfile angle;
     angle.form = PitchProfile::Form::AngleCorrection;
@@ -268,6 +270,15 @@ const std::string kLens = lines({
     "    </lens>",
     "  </camera>",
 });
+
+// kLens with more lines at the end of its <lens>.
+std::string lensWith(const std::string &inside)
+{
+    const std::string end = "    </lens>\n";
+    std::string out = kLens;
+    out.insert(out.find(end), inside);
+    return out;
+}
 
 /// A pitch profile on line 4 (inside a bottom camera on line 3) with the given attributes and
 /// coefficient lines (from line 5 on).
@@ -468,10 +479,10 @@ TEST(RobotConfig, CoefficientsMayComeInAnyOrder)
 
 TEST(RobotConfig, NewerVersionIsRefusedWhole)
 {
-    // The body would be full of errors for version 3; the version alone decides.
+    // The body would be full of errors for version 4; the version alone decides.
     const std::string xml = document("  <camera name=\"left\"><hologram/></camera>\n",
-                                     "version=\"4\" robot=\"nao-5\" colour=\"blue\"");
-    EXPECT_EQ(parseError(xml), "config.xml: version 4 is newer than this hmanager supports (3)");
+                                     "version=\"5\" robot=\"nao-5\" colour=\"blue\"");
+    EXPECT_EQ(parseError(xml), "config.xml: version 5 is newer than this hmanager supports (4)");
 }
 
 TEST(RobotConfig, MissingOrBadVersionAndWrongRootAreRefused)
@@ -600,6 +611,34 @@ TEST(RobotConfig, TheProfileCovarianceIsChecked)
     // Version 3's: not in an older file.
     EXPECT_EQ(parseError(profileDocument(kProfileAttributes, twice, "version=\"2\" robot=\"nao-5\"")),
               "config.xml:8: <covariance> in <pitch-profile> needs version 3 (the file says 2)");
+}
+
+TEST(RobotConfig, TheSweepsFyIsReadAndChecked)
+{
+    const std::string v4 = "version=\"4\" robot=\"nao-5\"";
+    auto config = RobotConfig::parse(document(lensWith("      <sweep-fy fy_px=\"561.5\" fy_std_px=\"0.7\"/>\n"), v4),
+                                     "config.xml");
+    ASSERT_TRUE(config.ok()) << config.message();
+    const hm::LensCalibration &lens = *config->top.lens;
+    ASSERT_TRUE(lens.sweep_fy.has_value());
+    EXPECT_EQ(lens.sweep_fy->fy_px, 561.5);
+    EXPECT_EQ(lens.sweep_fy->fy_std_px, 0.7);
+    // Pixels become angles with the sweep's fy; the intrinsic fit's stays beside it.
+    EXPECT_EQ(lens.intrinsics.fy, 560.0);
+    EXPECT_EQ(lens.inUse().fy, 561.5);
+    EXPECT_EQ(lens.inUse().fx, lens.intrinsics.fx);
+    EXPECT_EQ(hm::configuredLens(&*config, CameraId::Top, 640, 480).intrinsics().fy, 561.5);
+    EXPECT_EQ(hm::intrinsicFitLens(&*config, CameraId::Top, 640, 480).intrinsics().fy, 560.0);
+
+    EXPECT_EQ(parseError(document(lensWith("      <sweep-fy fy_px=\"0\"/>\n"), v4)),
+              "config.xml:7: <sweep-fy> fy_px 0 must be positive");
+    EXPECT_EQ(parseError(document(lensWith("      <sweep-fy fy_px=\"561\" fy_std_px=\"-1\"/>\n"), v4)),
+              "config.xml:7: <sweep-fy> fy_std_px -1 is negative");
+    EXPECT_EQ(parseError(document(lensWith("      <sweep-fy fy_px=\"561\"/>\n      <sweep-fy fy_px=\"562\"/>\n"), v4)),
+              "config.xml:8: <sweep-fy> appears more than once in <lens> (first on line 7)");
+    // Version 4's: not in an older file.
+    EXPECT_EQ(parseError(document(lensWith("      <sweep-fy fy_px=\"561\"/>\n"), "version=\"3\" robot=\"nao-5\"")),
+              "config.xml:7: <sweep-fy> in <lens> needs version 4 (the file says 3)");
 }
 
 TEST(PitchProfileError, TheCovarianceCountsTheCoefficientsCorrelation)
@@ -993,7 +1032,8 @@ TEST_F(RobotConfigFileTest, SchemaIsStrict)
         document("  <offset pitch_rad=\"nan\" yaw_rad=\"0\"/>\n"),
         document(kLens + kLens),
         document("  <camera name=\"left\"/>\n"),
-        document("", "version=\"4\" robot=\"nao-5\""),
+        document("", "version=\"5\" robot=\"nao-5\""),
+        document(lensWith("      <sweep-fy fy_px=\"-560\" fy_std_px=\"0.5\"/>\n"), "version=\"4\" robot=\"nao-5\""),
         document("  <camera name=\"top\"><mount roll_rad=\"0.01\" roll_std_rad=\"-1\"/></camera>\n",
                  "version=\"2\" robot=\"nao-5\""),
         profileDocument(kProfileAttributes,

@@ -75,6 +75,9 @@ struct ExtrinsicOptions {
     /// the ground far ahead where the bottom camera looks at the robot's feet, then steadies the
     /// bottom camera's steep end, and the bottom's sweep the top's far end. 0: independent profiles.
     double servo_tie_slope_std = 0.003;
+    /// Refine each calibrated lens's fy (lens_std_px's fy above 0) from the sweep and combine it
+    /// with the lens's own (ExtrinsicFit::lens_fy_px); else the lens's fy is taken as given.
+    bool refine_lens_fy = true;
 };
 
 /// One row of the cross-validation table.
@@ -129,6 +132,13 @@ struct ExtrinsicFit {
     /// Top/bottom offset in pitch from the sweep (nominal offset minus the top's extra
     /// correction), when both cameras were swept.
     std::optional<double> offset_pitch_rad;
+    /// Each calibrated lens's fy as the sweep alone sees it: px beyond the lens's, and its standard
+    /// error (bottom, top; 0 where not refined, ExtrinsicOptions::refine_lens_fy).
+    std::array<double, 2> lens_fy_sweep_px{0.0, 0.0}, lens_fy_sweep_std_px{0.0, 0.0};
+    /// The fy the fit used, px beyond the lens's: the sweep's and the lens's own combined by their
+    /// variances, and its standard error (0 where not refined). The profile, placement and mounts
+    /// are those of a lens with this fy.
+    std::array<double, 2> lens_fy_px{0.0, 0.0}, lens_fy_std_px{0.0, 0.0};
     double offset_pitch_std_rad = 0.0;
     /// Covariance of each angle-form profile's coefficients (bottom, top; empty for a camera not
     /// swept or when the system is singular), with the placement's, the lens's and the mounts'

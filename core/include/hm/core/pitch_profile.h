@@ -38,9 +38,14 @@ CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const Head
 /// may be null).
 const LensCalibration *calibratedLens(const RobotConfig *config, CameraId camera, int width, int height);
 
-/// The lens a configuration calibrated for a camera at this image size, else the nominal Nao V6
+/// The lens a configuration calibrated for a camera at this image size, with the pitch sweep's
+/// fy where the extrinsic fit refined it (LensCalibration::inUse), else the nominal Nao V6
 /// pinhole (config may be null).
 CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width, int height);
+
+/// The same lens as the intrinsic fit left it, without the sweep's fy: what the extrinsic fit
+/// starts from.
+CameraModel intrinsicFitLens(const RobotConfig *config, CameraId camera, int width, int height);
 
 /// The camera as a configuration calibrated it, at a head reading: its lens, its angle-correction
 /// profile (pitch and height) and its mount roll, each where the configuration holds it (a

@@ -48,15 +48,29 @@ struct PitchProfile {
 std::string toString(PitchProfile::Form form);
 std::optional<PitchProfile::Form> pitchProfileFormFromString(const std::string &name);
 
+/// A lens's fy as the extrinsic fit refined it (version 4): the pitch sweep's own view of fy
+/// combined with the intrinsic fit's (ExtrinsicFit::lens_fy_px).
+struct SweepFy {
+    double fy_px = 0.0;
+    double fy_std_px = 0.0;
+};
+
 /// A camera's lens calibration (DESIGN §4.5).
 struct LensCalibration {
-    Intrinsics intrinsics;
+    Intrinsics intrinsics; ///< as the intrinsic fit left them
     Distortion distortion;
     std::array<double, 4> intrinsics_std{0, 0, 0, 0}; ///< fx, fy, u0, v0 standard errors, px
     std::array<double, 3> k_u_std{0, 0, 0};
     std::array<double, 3> k_v_std{0, 0, 0};
     double rms_px = 0.0;
     int views = 0;
+    /// Where present, pixels become angles with this fy instead of intrinsics.fy (inUse()). The
+    /// extrinsic fit starts again from intrinsics.fy, so that fitting twice does not count the
+    /// same sweep twice; a new intrinsic fit replaces the whole lens, and with it this.
+    std::optional<SweepFy> sweep_fy;
+
+    /// The intrinsics pixels become angles with: intrinsics, with sweep_fy's fy where present.
+    Intrinsics inUse() const;
 };
 
 /// Everything calibrated for one camera. Each part is optional: a fit writes what it found.
@@ -102,9 +116,10 @@ struct FileReference {
 
 /// The robot configuration XML (DESIGN §6), one per robot. See docs/config.md.
 struct RobotConfig {
-    /// 2: a camera's mount roll (the `mount` element); 3: a pitch profile's `covariance`. Older
-    /// files are read as before, and an element newer than its file's version is refused.
-    static constexpr int kVersion = 3;
+    /// 2: a camera's mount roll (the `mount` element); 3: a pitch profile's `covariance`; 4: a
+    /// lens's `sweep-fy`. Older files are read as before, and an element newer than its file's
+    /// version is refused.
+    static constexpr int kVersion = 4;
     std::string robot_id;
     CameraCalibration top;
     CameraCalibration bottom;
