@@ -106,6 +106,16 @@ void extrinsicSection(std::ostringstream &h, const ExtrinsicCalibration &cal)
           << "&deg;</td></tr>\n";
     }
     h << "<tr><td>camera height offset</td><td>" << fmt("%.1f", f.height_offset_mm) << " mm</td></tr>\n";
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::optional<LensCalibration> &l = cal.config.camera(cam).lens;
+        if (!l || !l->sweep_fy)
+            continue;
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        h << "<tr><td>" << toString(cam) << " lens fy with the sweep's</td><td>"
+          << pm(l->sweep_fy->fy_px, l->sweep_fy->fy_std_px, "%.2f") << " px (the intrinsic fit's "
+          << pm(l->intrinsics.fy, l->intrinsics_std[1], "%.2f") << ", the sweep alone "
+          << pm(l->intrinsics.fy + f.lens_fy_sweep_px[c], f.lens_fy_sweep_std_px[c], "%.2f") << ")</td></tr>\n";
+    }
     if (cal.config.offset) {
         const CameraOffset &o = *cal.config.offset;
         h << "<tr><td>top/bottom offset pitch</td><td>" << pm(radToDeg(o.pitch_rad), radToDeg(o.pitch_std_rad))

@@ -70,7 +70,12 @@ if(XMLLINT)
         run_rc(0 ${XMLLINT} --noout --schema ${SOURCE_DIR}/resources/hmanager-config.xsd ${cfg})
     endforeach()
 endif()
+# Through the lens the session's radial sweep calibrated, the extrinsic fit refines its fy from
+# the pitch sweep and writes it beside the intrinsic fit's.
+file(READ "${config6}" config6_text)
+require_contains("${config6_text}" "<sweep-fy fy_px=" "the session's configuration holds the sweep's fy")
 file(READ "${WORK}/out/session6/report.html" report)
+require_contains("${report}" "lens fy with the sweep's" "the report gives the sweep's fy")
 require_contains("${report}" "data:image/png;base64," "the report embeds its plots")
 require_contains("${report}" "Fig. 7" "the report has the distance table")
 require_contains("${report}" "residuals by radius" "the report has the lens residuals")
