@@ -1197,7 +1197,8 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
 // (robot 16 through its true lens: +30 px and -18 mm; noise-free 0.5 +- 0.3 px). Each mount's
 // tilt, which the model leaves out (it turns the camera about its own centre, not the neck's
 // axis, so the camera stands 1-2 mm per degree elsewhere), changes the spread too: it is in the
-// variance at its tolerance (robot 13, tilts 1.3 and -1.5 deg: fy +6.8 and +5.2 px). Each
+// variance at its tolerance (robot 13, tilts 1.3 and -1.5 deg: fy +6.8 and +5.2 px), and so are
+// the lens's v0 and u0 at their standard errors. Each
 // camera's shift (px beyond est's) and variance, clustered by frame; variance 0 where the frames
 // cannot tell.
 struct SweepFyEstimate {
@@ -1217,10 +1218,21 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
     Vec b(A.rows());
     Mat consider;
     linearise(pb, rows, est, layout, cache, assoc, kCostScaleRad, &weight, A, b, &consider);
-    // The mounts' tilts as columns beside the unknowns, to be treated alike.
-    const Eigen::Index tilt0 = A.cols();
-    A.conservativeResize(Eigen::NoChange, tilt0 + 2);
-    A.rightCols(2) = consider.middleCols(kTiltConsider, 2);
+    // What the fit takes as given but knows only to a standard error, as columns beside the
+    // unknowns, to be treated alike: each lens's v0 and u0 (a principal point moves the rows'
+    // angles unevenly: through the distortion, and by their squares), each mount's tilt.
+    const Eigen::Index given0 = A.cols();
+    std::vector<double> given_std;
+    A.conservativeResize(Eigen::NoChange, given0 + 6);
+    for (int c = 0; c < 2; ++c)
+        for (int j = 1; j < 3; ++j) {
+            A.col(given0 + Eigen::Index(given_std.size())) = consider.col(3 * c + j);
+            given_std.push_back(pb.lens_std[std::size_t(c)][std::size_t(j)]);
+        }
+    for (int c = 0; c < 2; ++c) {
+        A.col(given0 + Eigen::Index(given_std.size())) = consider.col(kTiltConsider + c);
+        given_std.push_back(kMountToleranceRad);
+    }
     // Each frame's mean out of its rows; a frame of one row carries nothing.
     std::map<int, std::vector<Eigen::Index>> rows_of_frame;
     for (std::size_t r = 0; r < rows.size(); ++r)
@@ -1245,7 +1257,7 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
     // frame (they share its reading), and any the sweep does not touch.
     const int coef_end = layout.first_coef + layout.per[0] * int(pb.present[0]) + layout.per[1] * int(pb.present[1]);
     std::vector<Eigen::Index> kept;
-    for (Eigen::Index j = 0; j < tilt0; ++j)
+    for (Eigen::Index j = 0; j < given0; ++j)
         if ((j < layout.first_coef || j >= coef_end) && A.col(j).squaredNorm() > 0.0)
             kept.push_back(j);
     Mat Ak(A.rows(), Eigen::Index(kept.size()));
@@ -1260,8 +1272,8 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
     Mat cov = clusteredCovariance(Ak, b - Ak * step, frame_of_row, bread);
     if (cov.rows() != Ak.cols())
         return out;
-    for (Eigen::Index j = tilt0; j < A.cols(); ++j) {
-        const Vec move = bread * (Ak.transpose() * (kMountToleranceRad * A.col(j)));
+    for (std::size_t k = 0; k < given_std.size(); ++k) {
+        const Vec move = bread * (Ak.transpose() * (given_std[k] * A.col(given0 + Eigen::Index(k))));
         cov += move * move.transpose();
     }
     for (std::size_t c = 0; c < 2; ++c) {
@@ -1774,7 +1786,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // own by their variances (the two come from different frames: independent); the placement is
     // refined again with fy there, and the combination's standard error is what the lens's fy
     // then adds to the covariance. Through lenses fitted from L-corner sweeps, robots 12-18 with
-    // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 16 of 21
+    // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 14 of 21
     // fits, against 6 of 21 with the lens's fy as given (docs/extrinsic.md).
     if (options.refine_lens_fy && best_fit.cost < std::numeric_limits<double>::infinity()) {
         const JointLayout free_layout = jointLayout(pb, withDegree(pb, best_fit.est.profile, both(search_degree)), true);
