@@ -95,6 +95,10 @@ QJsonObject truthCheck(const std::string &set_dir, const hm::ExtrinsicCalibratio
             o[name + "_mount_roll_error_deg"] = hm::radToDeg(roll_error);
             o[name + "_mount_roll_z"] = roll_error / cal.fit.mount_roll_std_rad[c];
         }
+        if (cal.fit.mount_tilt_std_rad[c] > 0.0) {
+            const double tilt_error = cal.fit.mount_tilt_rad[c] - t.mountError(cam).tilt_rad;
+            o[name + "_mount_tilt_error_deg"] = hm::radToDeg(tilt_error);
+        }
         if (cal.fit.mount_yaw_std_rad[c] > 0.0) { // the top camera's, relative to the bottom's
             const double truth_yaw = t.mountError(cam).yaw_rad - t.mountError(hm::CameraId::Bottom).yaw_rad;
             o[name + "_mount_yaw_error_deg"] = hm::radToDeg(cal.fit.mount_yaw_rad[c] - truth_yaw);
@@ -163,6 +167,11 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
             if (f.mount_yaw_std_rad[c] > 0.0) {
                 std::snprintf(buf, sizeof buf, ", yaw %.2f +- %.2f deg", hm::radToDeg(f.mount_yaw_rad[c]),
                               hm::radToDeg(f.mount_yaw_std_rad[c]));
+                mount += buf;
+            }
+            if (f.mount_tilt_std_rad[c] > 0.0) {
+                std::snprintf(buf, sizeof buf, ", tilt %.2f +- %.2f deg", hm::radToDeg(f.mount_tilt_rad[c]),
+                              hm::radToDeg(f.mount_tilt_std_rad[c]));
                 mount += buf;
             }
         }
@@ -248,6 +257,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             if (f.mount_yaw_std_rad[c] > 0.0) { // the bottom camera's yaw is in the heading
                 m["yaw_deg"] = hm::radToDeg(f.mount_yaw_rad[c]);
                 m["yaw_std_deg"] = hm::radToDeg(f.mount_yaw_std_rad[c]);
+            }
+            if (f.mount_tilt_std_rad[c] > 0.0) {
+                m["tilt_deg"] = hm::radToDeg(f.mount_tilt_rad[c]);
+                m["tilt_std_deg"] = hm::radToDeg(f.mount_tilt_std_rad[c]);
             }
             mounts[qstr(hm::toString(cam))] = m;
         }

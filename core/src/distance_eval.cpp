@@ -110,7 +110,7 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             const Eigen::Vector2d px(in.u0, c.v_px);
             const GroundPoint raw = raw_view.pixelToGround(px);
             const GroundPoint adj =
-                profile ? triangulate(nominal, f.camera, f.head, lens, *profile, px, mount ? mount->roll_rad : 0.0) : raw;
+                profile ? triangulate(nominal, f.camera, f.head, lens, *profile, px, mount.value_or(MountCorrection{})) : raw;
             if (!adj.onGround())
                 continue;
             // The true distance of the line this pixel shows: along the adjusted ray's ground

@@ -175,7 +175,8 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         if (!lens_calibrated)
             uncalibrated.push_back("the " + toString(cam) + " camera");
         if (out.fit.mount_roll_std_rad[c] > 0.0 && lens_calibrated)
-            cfg.camera(cam).mount = MountCorrection{out.fit.mount_roll_rad[c], out.fit.mount_roll_std_rad[c]};
+            cfg.camera(cam).mount = MountCorrection{out.fit.mount_roll_rad[c], out.fit.mount_roll_std_rad[c],
+                                                    out.fit.mount_tilt_rad[c], out.fit.mount_tilt_std_rad[c]};
         else
             cfg.camera(cam).mount.reset();
     }

@@ -129,14 +129,17 @@ struct Obs {
 };
 
 /// What every frame shares beyond the placement: the height offset, the cameras' mount roll
-/// and yaw beyond the nominal, per camera (0 bottom, 1 top), and each lens's fy beyond the
-/// lens's own (px). The bottom camera's yaw is carried by the placement's heading and stays 0;
-/// the top's is relative to it.
+/// and yaw beyond the nominal, per camera (0 bottom, 1 top), each lens's fy beyond the lens's
+/// own (px), and each mount's tilt beyond the nominal. The bottom camera's yaw is carried by the
+/// placement's heading and stays 0; the top's is relative to it. The tilt is part of the
+/// camera's pitch correction (the profile carries all of it): it turns the camera about its own
+/// centre, the rest (the servo's error) about the neck, which moves the centre.
 struct Pose {
     double dh = 0.0;
     std::array<double, 2> roll{0.0, 0.0};
     std::array<double, 2> yaw{0.0, 0.0};
     std::array<double, 2> fy{0.0, 0.0};
+    std::array<double, 2> tilt{0.0, 0.0};
 };
 
 struct Problem {
@@ -155,6 +158,9 @@ struct Problem {
     std::array<double, 2> q_min{0, 0}, q_max{0, 0};
     std::array<std::array<double, 3>, 2> lens_std{}; ///< per camera: fy, v0, u0 standard errors, px
     double tie_slope_std = 0.0; ///< ExtrinsicOptions::servo_tie_slope_std
+    /// The mounts' tilts' difference is estimated (Pose::tilt, tiltDifference): what the model
+    /// still leaves out of them is their common part.
+    bool tilt_difference = false;
 };
 
 int camIndex(CameraId c)
@@ -354,8 +360,9 @@ double depressionShift(const Obs &o, const Pose &pose)
 // the image of the centre line (0.03 degrees at 0.6 m), so predict the same midpoint.
 double crossingDepression(const Obs &o, const Crossing &cr, const Pose &pose, double corr)
 {
-    const double h = o.h + pose.dh + o.dh_dpitch * corr;
-    const double g = cr.distance_mm - o.dfoot_dpitch * corr + cr.d_bearing * bearingShift(o, pose);
+    const double moved = corr - pose.tilt[std::size_t(camIndex(o.camera))];
+    const double h = o.h + pose.dh + o.dh_dpitch * moved;
+    const double g = cr.distance_mm - o.dfoot_dpitch * moved + cr.d_bearing * bearingShift(o, pose);
     return midpointDepression(h, g, cr.half_along_mm) - depressionShift(o, pose);
 }
 
@@ -493,6 +500,21 @@ void profileDesignRow(const Problem &pb, const Obs &o, int per, int col0, double
         A(row, col0 + j) = sw * tp;
         tp *= t;
     }
+}
+
+// The mounts' tilts' difference (bottom less top) as the profiles see it: the servo is one, so
+// where both cameras' readings overlap their corrections differ by it alone (tieApplies). The
+// mean of the difference over the overlap.
+double tiltDifference(const Problem &pb, const Profile &profile)
+{
+    const double lo = std::max(pb.q_min[0], pb.q_min[1]), hi = std::min(pb.q_max[0], pb.q_max[1]);
+    constexpr int kPoints = 11;
+    double sum = 0.0;
+    for (int k = 0; k < kPoints; ++k) {
+        const double q = lo + (hi - lo) * k / (kPoints - 1);
+        sum += evalProfile(pb, profile, 0, q) - evalProfile(pb, profile, 1, q);
+    }
+    return sum / kPoints;
 }
 
 // Whether a camera's weighted observations carry a polynomial of per coefficients.
@@ -892,6 +914,19 @@ constexpr int kConsiderCols = 9;
 // What a Nao's camera mounts are known to, 1 sigma, beyond the nominal: their tilt and yaw.
 constexpr double kMountToleranceRad = degToRad(1.0);
 
+// The mounts' tilt errors the model leaves out, as columns of the residuals' change (from
+// linearise's consider_cols) with their standard deviations: each camera's at the tolerance, or,
+// where the tilts' difference is estimated, only their common part (both moved alike), at the
+// tolerance of their mean.
+std::vector<std::pair<Vec, double>> tiltErrors(const Problem &pb, const Mat &consider_cols)
+{
+    if (pb.tilt_difference)
+        return {{consider_cols.col(kTiltConsider) + consider_cols.col(kTiltConsider + 1),
+                 kMountToleranceRad / std::sqrt(2.0)}};
+    return {{consider_cols.col(kTiltConsider), kMountToleranceRad},
+            {consider_cols.col(kTiltConsider + 1), kMountToleranceRad}};
+}
+
 // The linearised system at est, one row per observation of `rows` (in order; zero for those not
 // associated): derivatives of the angle residual by each sweep's (x, y, heading), the height
 // offset and the observation's camera's profile coefficients (at coef_col, per[c] of them), and
@@ -922,8 +957,9 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
         const Element &el = pb.elements[std::size_t(cr.element)];
         const double t = (o.q - pb.centre[std::size_t(c)]) / pb.scale[std::size_t(c)];
         const double corr = evalProfile(pb, est.profile, c, o.q);
-        const double h = o.h + est.pose.dh + o.dh_dpitch * corr;
-        const double g = cr.distance_mm - o.dfoot_dpitch * corr + cr.d_bearing * bearingShift(o, est.pose);
+        const double moved = corr - est.pose.tilt[std::size_t(c)];
+        const double h = o.h + est.pose.dh + o.dh_dpitch * moved;
+        const double g = cr.distance_mm - o.dfoot_dpitch * moved + cr.d_bearing * bearingShift(o, est.pose);
         const Depression dep = depression(h, g, cr.half_along_mm);
         const double z = a.r / tau;
         const double sw = weight ? (*weight)[i] : 1.0 / std::sqrt(1.0 + z * z);
@@ -1170,16 +1206,18 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     // definition: what that yaw moves there is not their error, except that the top's true
     // relative yaw moves the other way by all of it.
     Mat mount = Mat::Zero(cols, cols);
-    for (int k = kTiltConsider; k < kConsiderCols; ++k) {
-        if (!(consider_cols.col(k).squaredNorm() > 0.0))
+    for (const auto &[col, sd] : tiltErrors(pb, consider_cols)) {
+        if (!(col.squaredNorm() > 0.0))
             continue;
-        Vec move = bread * (A.transpose() * (kMountToleranceRad * consider_cols.col(k)));
-        if (k == kBottomYawConsider) {
-            for (std::size_t s = 0; s < pb.sweeps->size(); ++s)
-                move(Eigen::Index(3 * s + 2)) = 0.0;
-            if (layout.yaw_col[1] >= 0)
-                move(layout.yaw_col[1]) += kMountToleranceRad;
-        }
+        const Vec move = bread * (A.transpose() * (sd * col));
+        mount += move * move.transpose();
+    }
+    if (consider_cols.col(kBottomYawConsider).squaredNorm() > 0.0) {
+        Vec move = bread * (A.transpose() * (kMountToleranceRad * consider_cols.col(kBottomYawConsider)));
+        for (std::size_t s = 0; s < pb.sweeps->size(); ++s)
+            move(Eigen::Index(3 * s + 2)) = 0.0;
+        if (layout.yaw_col[1] >= 0)
+            move(layout.yaw_col[1]) += kMountToleranceRad;
         mount += move * move.transpose();
     }
     if (mount_part)
@@ -1223,15 +1261,16 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
     // angles unevenly: through the distortion, and by their squares), each mount's tilt.
     const Eigen::Index given0 = A.cols();
     std::vector<double> given_std;
-    A.conservativeResize(Eigen::NoChange, given0 + 6);
+    A.conservativeResize(Eigen::NoChange, given0 + 4);
     for (int c = 0; c < 2; ++c)
         for (int j = 1; j < 3; ++j) {
             A.col(given0 + Eigen::Index(given_std.size())) = consider.col(3 * c + j);
             given_std.push_back(pb.lens_std[std::size_t(c)][std::size_t(j)]);
         }
-    for (int c = 0; c < 2; ++c) {
-        A.col(given0 + Eigen::Index(given_std.size())) = consider.col(kTiltConsider + c);
-        given_std.push_back(kMountToleranceRad);
+    for (const auto &[col, sd] : tiltErrors(pb, consider)) {
+        A.conservativeResize(Eigen::NoChange, A.cols() + 1);
+        A.col(A.cols() - 1) = col;
+        given_std.push_back(sd);
     }
     // Each frame's mean out of its rows; a frame of one row carries nothing.
     std::map<int, std::vector<Eigen::Index>> rows_of_frame;
@@ -1782,6 +1821,24 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         if (r.cost < best_fit.cost)
             best_fit = r;
     }
+    // 2a. The mounts' tilts. Each camera's correction holds its mount's tilt, which turns the
+    // camera about its own centre, beside the servo's error, which turns it about the neck and
+    // moves it (1-2 mm per degree). The tilts' difference is where the two profiles differ
+    // (tiltDifference); their common part is not seen apart from the servo's, so it stays at its
+    // prior, 0, split evenly: each camera's tilt is +-half the difference. Refined twice, as the
+    // profiles move with it. Robots 12-18 through their true lenses, three draws each: both
+    // profiles within 0.1 deg in 21 of 21, against 19 (robot 13, tilts +1.3 and -1.5 deg: bottom
+    // 0.160 -> 0.055 deg).
+    if (options.split_mount_tilts && tieApplies(pb) && best_fit.cost < std::numeric_limits<double>::infinity()) {
+        pb.tilt_difference = true;
+        for (int pass = 0; pass < 2; ++pass) {
+            const double d = tiltDifference(pb, best_fit.est.profile);
+            Estimate e = best_fit.est;
+            e.pose.tilt = {0.5 * d, -0.5 * d};
+            best_fit = refine(pb, all_rows, e, both(search_degree));
+            iterations += best_fit.iterations;
+        }
+    }
     // 2b. Each calibrated lens's fy, which the sweep sees too (sweepFy), combined with the lens's
     // own by their variances (the two come from different frames: independent); the placement is
     // refined again with fy there, and the combination's standard error is what the lens's fy
@@ -2155,6 +2212,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     }
     fit.mount_roll_rad = pose.roll;
     fit.mount_yaw_rad = pose.yaw;
+    if (pb.tilt_difference) {
+        fit.mount_tilt_rad = pose.tilt;
+        fit.mount_tilt_std_rad = {kMountToleranceRad / std::sqrt(2.0), kMountToleranceRad / std::sqrt(2.0)};
+    }
     if (profile_cov.rows() != fin.covariance.rows()) {
         profile_cov = fin.covariance;
         fit.warnings.push_back("the profile's standard errors hold the placement fixed (the joint "

@@ -67,11 +67,12 @@ HeadGeometry rolled(const HeadGeometry &nominal, CameraId camera, double mount_r
 } // namespace
 
 CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
-                        const CameraModel &lens, const PitchProfile &profile, double mount_roll_rad)
+                        const CameraModel &lens, const PitchProfile &profile, const MountCorrection &mount)
 {
-    HeadGeometry g = rolled(nominal, camera, mount_roll_rad);
+    HeadGeometry g = rolled(nominal, camera, mount.roll_rad);
     g.neck_height_mm += profile.height_offset_mm;
-    const HeadAngles corrected{reading.yaw_rad, correctedPitchRad(profile, reading.pitch_rad)};
+    (camera == CameraId::Top ? g.top : g.bottom).tilt_rad += mount.tilt_rad;
+    const HeadAngles corrected{reading.yaw_rad, correctedPitchRad(profile, reading.pitch_rad) - mount.tilt_rad};
     return CameraView(lens, robotFromCamera(g, camera, corrected));
 }
 
@@ -102,21 +103,21 @@ CameraView calibratedView(const RobotConfig &config, CameraId camera, const Head
 {
     const CameraCalibration &cal = config.camera(camera);
     const CameraModel lens = configuredLens(&config, camera, width, height);
-    const double roll = cal.mount ? cal.mount->roll_rad : 0.0;
+    const MountCorrection mount = cal.mount.value_or(MountCorrection{});
     if (cal.pitch_profile && cal.pitch_profile->form == PitchProfile::Form::AngleCorrection)
-        return adjustedView(nominal, camera, reading, lens, *cal.pitch_profile, roll);
-    return CameraView(lens, robotFromCamera(rolled(nominal, camera, roll), camera, reading));
+        return adjustedView(nominal, camera, reading, lens, *cal.pitch_profile, mount);
+    return CameraView(lens, robotFromCamera(rolled(nominal, camera, mount.roll_rad), camera, reading));
 }
 
 GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
-                        const Eigen::Vector2d &pixel, double mount_roll_rad)
+                        const Eigen::Vector2d &pixel, const MountCorrection &mount)
 {
     if (profile.form == PitchProfile::Form::AngleCorrection)
-        return adjustedView(nominal, camera, reading, lens, profile, mount_roll_rad).pixelToGround(pixel);
+        return adjustedView(nominal, camera, reading, lens, profile, mount).pixelToGround(pixel);
 
     // Paper form: distance from the camera's foot point along the pixel's bearing.
-    const CameraView view(lens, robotFromCamera(rolled(nominal, camera, mount_roll_rad), camera, reading));
+    const CameraView view(lens, robotFromCamera(rolled(nominal, camera, mount.roll_rad), camera, reading));
     GroundPoint g;
     auto ray = view.rayInRobot(pixel);
     auto angle = pixelAngleBelowAxisRad(lens, pixel);

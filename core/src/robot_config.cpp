@@ -517,12 +517,17 @@ std::optional<Error> readOnce(const std::string &source, const XMLElement *child
     return std::nullopt;
 }
 
-std::optional<Error> readMount(const std::string &source, const XMLElement *e, MountCorrection &m)
+std::optional<Error> readMount(const std::string &source, int version, const XMLElement *e, MountCorrection &m)
 {
     ElementReader r(source, e);
     HM_XML_TRY(r.number("roll_rad", m.roll_rad));
     HM_XML_TRY(r.optionalNumber("roll_std_rad", m.roll_std_rad));
     HM_XML_TRY(requireNonNegative(r, "roll_std_rad", m.roll_std_rad));
+    if (version >= 4) {
+        HM_XML_TRY(r.optionalNumber("tilt_rad", m.tilt_rad));
+        HM_XML_TRY(r.optionalNumber("tilt_std_rad", m.tilt_std_rad));
+        HM_XML_TRY(requireNonNegative(r, "tilt_std_rad", m.tilt_std_rad));
+    }
     return finishLeaf(source, r);
 }
 
@@ -547,7 +552,10 @@ std::optional<Error> readCamera(const std::string &source, int version, ElementR
                                 }));
         } else if (std::strcmp(c->Name(), "mount") == 0) {
             HM_XML_TRY(requireVersion(source, c, r, version, 2));
-            HM_XML_TRY(readOnce(source, c, r, mount_line, camera.mount, readMount));
+            HM_XML_TRY(readOnce(source, c, r, mount_line, camera.mount,
+                                [version](const std::string &s, const XMLElement *e, MountCorrection &m) {
+                                    return readMount(s, version, e, m);
+                                }));
         } else {
             return unknownElement(source, c, r);
         }
@@ -872,6 +880,8 @@ std::string RobotConfig::toXml() const
             XMLElement *m = e->InsertNewChildElement("mount");
             setNumber(m, "roll_rad", calibration.mount->roll_rad);
             setNumber(m, "roll_std_rad", calibration.mount->roll_std_rad);
+            setNumber(m, "tilt_rad", calibration.mount->tilt_rad);
+            setNumber(m, "tilt_std_rad", calibration.mount->tilt_std_rad);
         }
     }
     if (offset) {

@@ -23,8 +23,20 @@ struct Sweep {
     std::string error;
 };
 
+// The rendered sets (about 1 GB) go when the benchmark ends.
+struct RemovedAtExit {
+    std::filesystem::path dir;
+    ~RemovedAtExit()
+    {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+    }
+};
+
 const Sweep &sweep()
 {
+    static RemovedAtExit folder{std::filesystem::temp_directory_path() /
+                                ("hm_bench_extrinsic_" + std::to_string(::getpid()))};
     static Sweep s = [] {
         Sweep out;
         setenv("HMANAGER_RESOURCES", HM_SOURCE_RESOURCE_DIR, 0);
@@ -37,8 +49,7 @@ const Sweep &sweep()
         out.lenses = {hm::CameraModel(hm::naoV6NominalIntrinsics()),
                       hm::CameraModel(hm::naoV6NominalIntrinsics())};
         const hm::SimTruth truth = hm::SimTruth::random(5, *field);
-        const auto base = std::filesystem::temp_directory_path() /
-                          ("hm_bench_extrinsic_" + std::to_string(::getpid()));
+        const std::filesystem::path &base = folder.dir;
         for (std::uint64_t seed = 5; seed < 10; ++seed) {
             const auto dir = base / std::to_string(seed);
             std::filesystem::remove_all(dir);

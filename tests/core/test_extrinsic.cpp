@@ -67,8 +67,22 @@ struct Scenario {
     std::string error;
 };
 
+// The scenarios' folders go when the test process ends (each ctest case is a process of its own,
+// and a scenario's frames are 350 MB).
+struct ScenarioFolders {
+    std::vector<fs::path> dirs;
+    ~ScenarioFolders()
+    {
+        for (const fs::path &d : dirs) {
+            std::error_code ec;
+            fs::remove_all(d, ec);
+        }
+    }
+};
+
 Scenario &scenario(std::uint64_t seed = 5)
 {
+    static ScenarioFolders folders;
     static std::map<std::uint64_t, Scenario> cache;
     auto it = cache.find(seed);
     if (it != cache.end())
@@ -81,6 +95,7 @@ Scenario &scenario(std::uint64_t seed = 5)
         sc.dir = fs::temp_directory_path() / ("hm_test_extrinsic_" + std::to_string(::getpid()) +
                                               "_" + std::to_string(seed));
         fs::remove_all(sc.dir);
+        folders.dirs.push_back(sc.dir);
         SimulateOptions o;
         o.seed = seed;
         if (const char *draw = std::getenv("HM_TEST_DRAW")) // another noise draw of the same robots
@@ -264,7 +279,7 @@ TEST(ExtrinsicFit, TheMountRollInTheConfigurationImprovesOffCentrePixels)
                 if (!truth_point.onGround() || truth_point.distance_mm > 4000.0)
                     continue;
                 const GroundPoint with = triangulate(t.nominal_geometry, cam, reading, lens, prof, {u, v},
-                                                     cfg.camera(cam).mount->roll_rad);
+                                                     MountCorrection{cfg.camera(cam).mount->roll_rad, 0.0});
                 const GroundPoint without = triangulate(t.nominal_geometry, cam, reading, lens, prof, {u, v});
                 ASSERT_TRUE(with.onGround() && without.onGround());
                 // Relative to the distance, as the evaluation weighs errors.
@@ -553,6 +568,55 @@ TEST(ExtrinsicFit, TheLensUncertaintyReachesTheProfileAndTheOffset)
                 1e-12);
     EXPECT_NEAR(o1.yaw_std_rad,
                 std::hypot(o0.yaw_std_rad, 0.5 / s.truth.bottom.intrinsics.fx, 0.5 / s.truth.top.intrinsics.fx), 1e-9);
+}
+
+TEST(ExtrinsicFit, TheMountsTiltsDifferenceComesFromWhereTheProfilesOverlap)
+{
+    // One servo turns both cameras, so where their readings overlap their corrections differ by
+    // their mounts' tilts alone: each camera's tilt is +-half that difference (their common part
+    // is not seen apart from the servo's error), and the camera turns by it about its own centre.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    const ExtrinsicFit &f = s.calibration->fit;
+    const double truth = s.truth.mountError(CameraId::Bottom).tilt_rad - s.truth.mountError(CameraId::Top).tilt_rad;
+    const double fitted = f.mount_tilt_rad[0] - f.mount_tilt_rad[1];
+    std::printf("tilts: bottom %.3f, top %.3f deg (truth %.3f, %.3f): difference %.3f deg, truth %.3f\n",
+                radToDeg(f.mount_tilt_rad[0]), radToDeg(f.mount_tilt_rad[1]),
+                radToDeg(s.truth.mountError(CameraId::Bottom).tilt_rad),
+                radToDeg(s.truth.mountError(CameraId::Top).tilt_rad), radToDeg(fitted), radToDeg(truth));
+    EXPECT_NEAR(fitted, truth, degToRad(0.1));
+    EXPECT_NEAR(f.mount_tilt_rad[0] + f.mount_tilt_rad[1], 0.0, 1e-12);
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+        const std::size_t c = cam == CameraId::Top ? 1 : 0;
+        EXPECT_NEAR(f.mount_tilt_std_rad[c], degToRad(1.0) / std::sqrt(2.0), 1e-12);
+        const auto &mount = s.calibration->config.camera(cam).mount;
+        ASSERT_TRUE(mount.has_value());
+        EXPECT_EQ(mount->tilt_rad, f.mount_tilt_rad[c]);
+        // The configured camera: the optical axis turned by the whole correction, the centre
+        // moved by the correction less the tilt.
+        const PitchProfile &p = *s.calibration->config.camera(cam).pitch_profile;
+        const HeadAngles reading{0.1, 0.2};
+        const Intrinsics &in = s.truth.camera(cam).intrinsics;
+        const CameraView with = calibratedView(s.calibration->config, cam, reading, in.width, in.height);
+        RobotConfig untilted = s.calibration->config;
+        untilted.camera(cam).mount->tilt_rad = 0.0;
+        const CameraView without = calibratedView(untilted, cam, reading, in.width, in.height);
+        const Eigen::Vector3d axis(0.0, 0.0, 1.0);
+        EXPECT_LT((with.robotFromCamera().linear() * axis - without.robotFromCamera().linear() * axis).norm(), 1e-12);
+        HeadGeometry g = HeadGeometry::naoNominal();
+        g.neck_height_mm += p.height_offset_mm;
+        const HeadAngles servo{reading.yaw_rad, correctedPitchRad(p, reading.pitch_rad) - mount->tilt_rad};
+        EXPECT_LT((with.robotFromCamera().translation() - robotFromCamera(g, cam, servo).translation()).norm(), 1e-9);
+    }
+    // Without the split the tilts stay 0 and the whole correction turns the camera about the neck.
+    const RobotConfig lens = trueLenses(s.truth);
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    ro.fit.split_mount_tilts = false;
+    auto whole = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()}, &lens, ro);
+    ASSERT_TRUE(whole.ok()) << whole.message();
+    EXPECT_EQ(whole->fit.mount_tilt_rad[0], 0.0);
+    EXPECT_EQ(whole->config.bottom.mount->tilt_rad, 0.0);
 }
 
 TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)

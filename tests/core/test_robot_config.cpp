@@ -89,7 +89,7 @@ RobotConfig fullConfig()
     angle.points = 812;
     angle.outliers = 7;
     c.bottom.pitch_profile = angle;
-    c.bottom.mount = hm::MountCorrection{-0.012345678901234567, 0.0041};
+    c.bottom.mount = hm::MountCorrection{-0.012345678901234567, 0.0041, 0.0123, 0.0123};
 
     hm::LensCalibration brown;
     brown.intrinsics = hm::Intrinsics{1280, 960, 1100.5, 1100.25, 639.5, 479.5};

@@ -78,6 +78,10 @@ struct ExtrinsicOptions {
     /// Refine each calibrated lens's fy (lens_std_px's fy above 0) from the sweep and combine it
     /// with the lens's own (ExtrinsicFit::lens_fy_px); else the lens's fy is taken as given.
     bool refine_lens_fy = true;
+    /// Where both cameras were swept over common readings, split each camera's correction into
+    /// its mount's tilt (+-half the profiles' difference) and the servo's error, so that the
+    /// camera's centre moves with the servo's part only (ExtrinsicFit::mount_tilt_rad).
+    bool split_mount_tilts = true;
 };
 
 /// One row of the cross-validation table.
@@ -121,6 +125,12 @@ struct ExtrinsicFit {
     /// not swept.
     std::array<double, 2> mount_roll_rad{0.0, 0.0}, mount_yaw_rad{0.0, 0.0};
     std::array<double, 2> mount_roll_std_rad{0.0, 0.0}, mount_yaw_std_rad{0.0, 0.0};
+    /// Each mount's tilt beyond the nominal (bottom, top; radians), part of its camera's pitch
+    /// correction that turns the camera about its own centre rather than the neck
+    /// (ExtrinsicOptions::split_mount_tilts): +-half their difference, which the two profiles
+    /// show; their common part is not seen apart from the servo's error and stays 0, with the
+    /// standard error of a mount's tolerance over sqrt(2). Zero where not split.
+    std::array<double, 2> mount_tilt_rad{0.0, 0.0}, mount_tilt_std_rad{0.0, 0.0};
     PitchProfile::Form form = PitchProfile::Form::AngleCorrection; ///< chosen by cross-validation
     /// Degree of the chosen bottom profile (else the top's); each camera's own degree is in its
     /// profile: the angle form picks it per camera, the polynomial form one for both.

@@ -28,11 +28,12 @@ double correctedPitchRad(const PitchProfile &profile, double reading_rad);
 Result<double> pixelAngleBelowAxisRad(const CameraModel &lens, const Eigen::Vector2d &pixel);
 
 /// The camera as calibrated: nominal head chain, the profile's corrected pitch and height offset,
-/// the mount's roll beyond the nominal (MountCorrection) and the lens. Only for the
-/// AngleCorrection form (it is a pose); see triangulate() for both.
+/// the mount's roll and tilt beyond the nominal (MountCorrection) and the lens. The mount's tilt
+/// is part of the profile's correction: the camera turns by it about its own centre, by the rest
+/// about the neck. Only for the AngleCorrection form (it is a pose); see triangulate() for both.
 CameraView adjustedView(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
-                        double mount_roll_rad = 0.0);
+                        const MountCorrection &mount = {});
 
 /// The lens calibration a configuration holds for a camera at this image size, or null (config
 /// may be null).
@@ -48,7 +49,7 @@ CameraModel configuredLens(const RobotConfig *config, CameraId camera, int width
 CameraModel intrinsicFitLens(const RobotConfig *config, CameraId camera, int width, int height);
 
 /// The camera as a configuration calibrated it, at a head reading: its lens, its angle-correction
-/// profile (pitch and height) and its mount roll, each where the configuration holds it (a
+/// profile (pitch and height) and its mount's roll and tilt, each where the configuration holds it (a
 /// polynomial-form profile is not a pose: the reading is taken as it is).
 CameraView calibratedView(const RobotConfig &config, CameraId camera, const HeadAngles &reading,
                           int width, int height,
@@ -56,9 +57,10 @@ CameraView calibratedView(const RobotConfig &config, CameraId camera, const Head
 
 /// Ground point of a pixel with a calibrated profile of either form. For the paper's polynomial
 /// form, the distance from the camera's foot point is P(alpha) along the pixel's bearing.
-/// The mount roll turns the pixel's ray in either form.
+/// The mount's roll turns the pixel's ray in either form; its tilt (adjustedView) counts in the
+/// angle-correction form.
 GroundPoint triangulate(const HeadGeometry &nominal, CameraId camera, const HeadAngles &reading,
                         const CameraModel &lens, const PitchProfile &profile,
-                        const Eigen::Vector2d &pixel, double mount_roll_rad = 0.0);
+                        const Eigen::Vector2d &pixel, const MountCorrection &mount = {});
 
 } // namespace hm

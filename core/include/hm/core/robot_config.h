@@ -81,6 +81,10 @@ struct LensCalibration {
 struct MountCorrection {
     double roll_rad = 0.0;
     double roll_std_rad = 0.0;
+    /// The mount's tilt beyond the nominal (version 4), the part of the pitch profile's correction
+    /// that turns the camera about its own centre rather than the neck (ExtrinsicFit::mount_tilt_rad).
+    double tilt_rad = 0.0;
+    double tilt_std_rad = 0.0;
 };
 
 struct CameraCalibration {
