@@ -1235,17 +1235,18 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
 // (robot 16 through its true lens: +30 px and -18 mm; noise-free 0.5 +- 0.3 px). Each mount's
 // tilt, which the model leaves out (it turns the camera about its own centre, not the neck's
 // axis, so the camera stands 1-2 mm per degree elsewhere), changes the spread too: it is in the
-// variance at its tolerance (robot 13, tilts 1.3 and -1.5 deg: fy +6.8 and +5.2 px), and so are
-// the lens's v0 and u0 at their standard errors. Each
-// camera's shift (px beyond est's) and variance, clustered by frame; variance 0 where the frames
-// cannot tell.
+// variance at its tolerance (robot 13, tilts 1.3 and -1.5 deg: fy +6.8 and +5.2 px; only their
+// common part where the tilts' difference is estimated, tiltErrors), and so are the lens's v0
+// and u0 at their standard errors. Each camera's shift (px beyond est's) and variance, clustered
+// by frame; variance 0 where the frames cannot tell.
 struct SweepFyEstimate {
     std::array<double, 2> shift{0.0, 0.0};
     std::array<double, 2> var{0.0, 0.0};
 };
 
 SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
-                const CrossingCache &cache, const std::vector<Assoc> &assoc, const std::vector<char> &inlier)
+                        const CrossingCache &cache, const std::vector<Assoc> &assoc,
+                        const std::vector<char> &inlier)
 {
     SweepFyEstimate out;
     const JointLayout layout = jointLayout(pb, est.profile, true);
@@ -1844,14 +1845,16 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // refined again with fy there, and the combination's standard error is what the lens's fy
     // then adds to the covariance. Through lenses fitted from L-corner sweeps, robots 12-18 with
     // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 14 of 21
-    // fits, against 6 of 21 with the lens's fy as given (docs/extrinsic.md).
+    // fits, against 6 of 21 with the lens's fy as given, and 17 of 21 with the tilts split as
+    // well (docs/extrinsic.md).
     if (options.refine_lens_fy && best_fit.cost < std::numeric_limits<double>::infinity()) {
         const JointLayout free_layout = jointLayout(pb, withDegree(pb, best_fit.est.profile, both(search_degree)), true);
         if (free_layout.fy_col[0] >= 0 || free_layout.fy_col[1] >= 0) {
             fillCrossings(pb, best_fit.est.placements, framesOf(pb, all_rows), cache);
             const InnerResult inner = solveInner(pb, cache, best_fit.est.pose, both(search_degree), best_fit.est.profile);
-            const SweepFyEstimate sf = sweepFy(pb, all_rows, Estimate{best_fit.est.placements, best_fit.est.pose, inner.profile},
-                                       cache, inner.assoc, inner.inlier);
+            const SweepFyEstimate sf =
+                sweepFy(pb, all_rows, Estimate{best_fit.est.placements, best_fit.est.pose, inner.profile}, cache,
+                        inner.assoc, inner.inlier);
             Estimate held = best_fit.est;
             for (std::size_t c = 0; c < 2; ++c) {
                 if (free_layout.fy_col[c] < 0 || !(sf.var[c] > 0.0))

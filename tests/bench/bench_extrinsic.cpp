@@ -99,6 +99,8 @@ void BM_MeasureSweep100Frames(benchmark::State &state)
 }
 BENCHMARK(BM_MeasureSweep100Frames)->Unit(benchmark::kMillisecond);
 
+// Arg: the lens's stated fy error (px) in both cameras. 0: the lens taken as given; 2: the fit
+// also refines fy from the sweep (within each frame) and refines the placement once more.
 void BM_FitSweep100Frames(benchmark::State &state)
 {
     const Sweep &s = sweep();
@@ -111,37 +113,16 @@ void BM_FitSweep100Frames(benchmark::State &state)
         state.SkipWithError(m.message().c_str());
         return;
     }
-    for (auto _ : state) {
-        auto fit = hm::fitExtrinsic({*m}, s.field, hm::HeadGeometry::naoNominal());
-        benchmark::DoNotOptimize(fit);
-    }
-    state.counters["points"] = double(m->points());
-}
-BENCHMARK(BM_FitSweep100Frames)->Unit(benchmark::kMillisecond)->Iterations(3);
-
-// The same through a lens calibrated to 2 px in fy: the fit also refines fy from the sweep
-// (within each frame) and refines the placement once more.
-void BM_FitSweep100FramesRefiningFy(benchmark::State &state)
-{
-    const Sweep &s = sweep();
-    if (!s.error.empty()) {
-        state.SkipWithError(s.error.c_str());
-        return;
-    }
-    auto m = hm::measurePitchSweep(s.set, s.lenses, hm::HeadGeometry::naoNominal());
-    if (!m) {
-        state.SkipWithError(m.message().c_str());
-        return;
-    }
     hm::ExtrinsicOptions options;
-    options.lens_std_px = {{{2.0, 0.5, 0.5}, {2.0, 0.5, 0.5}}};
+    const double fy_std = double(state.range(0));
+    options.lens_std_px = {{{fy_std, 0.0, 0.0}, {fy_std, 0.0, 0.0}}};
     for (auto _ : state) {
         auto fit = hm::fitExtrinsic({*m}, s.field, hm::HeadGeometry::naoNominal(), options);
         benchmark::DoNotOptimize(fit);
     }
     state.counters["points"] = double(m->points());
 }
-BENCHMARK(BM_FitSweep100FramesRefiningFy)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_FitSweep100Frames)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_FitSweep500Frames(benchmark::State &state)
 {
