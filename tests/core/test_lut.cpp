@@ -52,11 +52,20 @@ ColourLut busyLut(int bits, unsigned seed)
     return lut;
 }
 
+// A file in this process's scratch folder, which goes when the process ends.
 std::string tempPath(const std::string &name)
 {
-    const fs::path dir = fs::temp_directory_path() / ("hm_test_lut_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    return (dir / name).string();
+    struct Folder {
+        fs::path dir = fs::temp_directory_path() / ("hm_test_lut_" + std::to_string(::getpid()));
+        ~Folder()
+        {
+            std::error_code ec;
+            fs::remove_all(dir, ec);
+        }
+    };
+    static Folder folder;
+    fs::create_directories(folder.dir);
+    return (folder.dir / name).string();
 }
 
 std::vector<std::uint8_t> readBytes(const std::string &path)
