@@ -460,10 +460,16 @@ constexpr int kTiePoints = 9;
 // Overlaps narrower than this tie nothing.
 constexpr double kMinTieOverlapRad = degToRad(2.0);
 
+// Whether both cameras were swept over common readings, by at least kMinTieOverlapRad.
+bool readingsOverlap(const Problem &pb)
+{
+    return pb.present[0] && pb.present[1] &&
+           std::min(pb.q_max[0], pb.q_max[1]) - std::max(pb.q_min[0], pb.q_min[1]) >= kMinTieOverlapRad;
+}
+
 bool tieApplies(const Problem &pb)
 {
-    return pb.tie_slope_std > 0.0 && pb.present[0] && pb.present[1] &&
-           std::min(pb.q_max[0], pb.q_max[1]) - std::max(pb.q_min[0], pb.q_min[1]) >= kMinTieOverlapRad;
+    return pb.tie_slope_std > 0.0 && readingsOverlap(pb);
 }
 
 // Writes the tie's kTiePoints rows into A from row0 on: the bottom profile's slope minus the
@@ -882,6 +888,12 @@ struct JointLayout {
     int mount_cols = 0;                  ///< roll and yaw columns: prior rows below the data
 };
 
+// Whether a camera was swept through a lens whose fy has a standard error: its fy can be refined.
+bool fyRefinable(const Problem &pb, int c)
+{
+    return pb.present[std::size_t(c)] && pb.lens_std[std::size_t(c)][0] > 0.0;
+}
+
 JointLayout jointLayout(const Problem &pb, const Profile &profile, bool free_fy = false)
 {
     JointLayout l;
@@ -900,7 +912,7 @@ JointLayout jointLayout(const Problem &pb, const Profile &profile, bool free_fy 
             l.cols += l.per[std::size_t(c)];
         }
     for (int c = 0; c < 2 && free_fy; ++c)
-        if (pb.present[std::size_t(c)] && pb.lens_std[std::size_t(c)][0] > 0.0)
+        if (fyRefinable(pb, c))
             l.fy_col[std::size_t(c)] = l.cols++;
     return l;
 }
@@ -1848,8 +1860,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // fits, against 6 of 21 with the lens's fy as given, and 17 of 21 with the tilts split as
     // well (docs/extrinsic.md).
     if (options.refine_lens_fy && best_fit.cost < std::numeric_limits<double>::infinity()) {
-        const JointLayout free_layout = jointLayout(pb, withDegree(pb, best_fit.est.profile, both(search_degree)), true);
-        if (free_layout.fy_col[0] >= 0 || free_layout.fy_col[1] >= 0) {
+        if (fyRefinable(pb, 0) || fyRefinable(pb, 1)) {
             fillCrossings(pb, best_fit.est.placements, framesOf(pb, all_rows), cache);
             const InnerResult inner = solveInner(pb, cache, best_fit.est.pose, both(search_degree), best_fit.est.profile);
             const SweepFyEstimate sf =
@@ -1857,8 +1868,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                         inner.assoc, inner.inlier);
             Estimate held = best_fit.est;
             for (std::size_t c = 0; c < 2; ++c) {
-                if (free_layout.fy_col[c] < 0 || !(sf.var[c] > 0.0))
-                    continue; // the sweep cannot tell: the lens's stays
+                if (!(sf.var[c] > 0.0))
+                    continue; // not refined, or the sweep cannot tell: the lens's stays
                 const double var_s = sf.var[c];
                 const double var_l = pb.lens_std[c][0] * pb.lens_std[c][0];
                 const double shift = sf.shift[c];
@@ -2300,20 +2311,11 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     fit.degree = fit.bottom ? fit.bottom->degree : fit.top ? fit.top->degree : 0;
 
     // Top/bottom offset from the sweep: where both cameras' readings overlap, the difference of
-    // their corrections is the deviation from the nominal offset.
-    if (fit.top_angle && fit.bottom_angle) {
-        const double lo = std::max(pb.q_min[0], pb.q_min[1]);
-        const double hi = std::min(pb.q_max[0], pb.q_max[1]);
-        if (hi - lo >= degToRad(2.0)) {
-            double sum = 0.0;
-            int n = 0;
-            for (double q = lo; q <= hi + 1e-12; q += (hi - lo) / 10.0, ++n)
-                sum += evaluateProfilePolynomial(*fit.top_angle, q) -
-                       evaluateProfilePolynomial(*fit.bottom_angle, q);
-            const double nominal_offset = nominal.bottom.tilt_rad - nominal.top.tilt_rad;
-            fit.offset_pitch_rad = nominal_offset - sum / n;
-            fit.offset_pitch_std_rad = std::hypot(fit.top_angle->std_errors[0], fit.bottom_angle->std_errors[0]);
-        }
+    // their corrections (the mounts' tilts' difference) is the deviation from the nominal offset.
+    if (fit.top_angle && fit.bottom_angle && readingsOverlap(pb)) {
+        const double nominal_offset = nominal.bottom.tilt_rad - nominal.top.tilt_rad;
+        fit.offset_pitch_rad = nominal_offset + tiltDifference(pb, fin.profile);
+        fit.offset_pitch_std_rad = std::hypot(fit.top_angle->std_errors[0], fit.bottom_angle->std_errors[0]);
     }
 
     // Where the correction's standard error exceeds the accuracy a calibration aims at (0.1
