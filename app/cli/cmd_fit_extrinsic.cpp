@@ -279,6 +279,9 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             l["fy_shift_std_px"] = f.lens_fy_std_px[c];
             lenses[qstr(hm::toString(cam))] = l;
         }
+        if (f.lens_fy_sweep_cov_px2 != 0.0)
+            lenses["sweep_fy_correlation"] =
+                f.lens_fy_sweep_cov_px2 / (f.lens_fy_sweep_std_px[0] * f.lens_fy_sweep_std_px[1]);
         o["lens_fy"] = lenses;
     }
     o["condition_number"] = f.condition_number;

@@ -157,6 +157,10 @@ struct Problem {
     std::array<bool, 2> present{false, false};
     std::array<double, 2> q_min{0, 0}, q_max{0, 0};
     std::array<std::array<double, 3>, 2> lens_std{}; ///< per camera: fy, v0, u0 standard errors, px
+    /// Covariance of the two cameras' fy errors, px^2: 0 for lenses calibrated apart; once each
+    /// fy is combined with the sweep's (sweepFy), which sees both through the same placement and
+    /// height, their errors go together.
+    double lens_fy_cov = 0.0;
     double tie_slope_std = 0.0; ///< ExtrinsicOptions::servo_tie_slope_std
     /// The mounts' tilts' difference is estimated (Pose::tilt, tiltDifference): what the model
     /// still leaves out of them is their common part.
@@ -1210,6 +1214,12 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
             const Vec move = bread * (A.transpose() * (sd * consider_cols.col(3 * c + j)));
             lens += move * move.transpose();
         }
+    // The two fy errors' covariance, where the sweep has tied them (Problem::lens_fy_cov).
+    if (pb.lens_fy_cov != 0.0) {
+        const Vec move0 = bread * (A.transpose() * consider_cols.col(0));
+        const Vec move1 = bread * (A.transpose() * consider_cols.col(3));
+        lens += pb.lens_fy_cov * (move0 * move1.transpose() + move1 * move0.transpose());
+    }
     if (lens_part)
         *lens_part = lens;
     // The same for the mounts' tilt and the bottom camera's yaw, at their tolerance: the model
@@ -1254,6 +1264,7 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
 struct SweepFyEstimate {
     std::array<double, 2> shift{0.0, 0.0};
     std::array<double, 2> var{0.0, 0.0};
+    double cov = 0.0; ///< between the two cameras' shifts, where both are estimated
 };
 
 SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
@@ -1328,14 +1339,17 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
         const Vec move = bread * (Ak.transpose() * (given_std[k] * A.col(given0 + Eigen::Index(k))));
         cov += move * move.transpose();
     }
+    std::array<Eigen::Index, 2> at{-1, -1};
     for (std::size_t c = 0; c < 2; ++c) {
         const auto it = std::find(kept.begin(), kept.end(), Eigen::Index(layout.fy_col[c]));
         if (layout.fy_col[c] < 0 || it == kept.end())
             continue;
-        const Eigen::Index k = Eigen::Index(it - kept.begin());
-        out.shift[c] = step(k);
-        out.var[c] = std::max(0.0, cov(k, k));
+        at[c] = Eigen::Index(it - kept.begin());
+        out.shift[c] = step(at[c]);
+        out.var[c] = std::max(0.0, cov(at[c], at[c]));
     }
+    if (at[0] >= 0 && at[1] >= 0)
+        out.cov = cov(at[0], at[1]);
     return out;
 }
 
@@ -1853,7 +1867,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         }
     }
     // 2b. Each calibrated lens's fy, which the sweep sees too (sweepFy), combined with the lens's
-    // own by their variances (the two come from different frames: independent); the placement is
+    // own by their covariances (the two come from different frames: independent); the placement is
     // refined again with fy there, and the combination's standard error is what the lens's fy
     // then adds to the covariance. Through lenses fitted from L-corner sweeps, robots 12-18 with
     // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 14 of 21
@@ -1866,25 +1880,50 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             const SweepFyEstimate sf =
                 sweepFy(pb, all_rows, Estimate{best_fit.est.placements, best_fit.est.pose, inner.profile}, cache,
                         inner.assoc, inner.inlier);
+            // The cameras the sweep can tell (variance above 0; else the lens's fy stays). The
+            // sweep's two shifts share the placement and the height it takes them with, so they
+            // go together (correlation about 0.99 on robots 12-18), while the two lenses' were
+            // calibrated apart: combined as one linear system, x = L (L + S)^-1 s with
+            // covariance L - L (L + S)^-1 L, which takes the lenses' common error from both
+            // sources and the cameras' difference mostly from the sweep (fy error RMS 1.07 ->
+            // 0.86 px through the fitted lenses, docs/extrinsic.md).
+            std::vector<std::size_t> told;
+            for (std::size_t c = 0; c < 2; ++c)
+                if (sf.var[c] > 0.0)
+                    told.push_back(c);
+            const Eigen::Index n = Eigen::Index(told.size());
+            Mat L = Mat::Zero(n, n), S(n, n);
+            Vec shift(n);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                const std::size_t c = told[std::size_t(i)];
+                L(i, i) = pb.lens_std[c][0] * pb.lens_std[c][0];
+                shift(i) = sf.shift[c];
+                for (Eigen::Index j = 0; j < n; ++j)
+                    S(i, j) = i == j ? sf.var[c] : sf.cov;
+            }
+            const Mat gain = L * (L + S).inverse();
+            const Vec combined = gain * shift;
+            const Mat combined_cov = L - gain * L;
             Estimate held = best_fit.est;
-            for (std::size_t c = 0; c < 2; ++c) {
-                if (!(sf.var[c] > 0.0))
-                    continue; // not refined, or the sweep cannot tell: the lens's stays
-                const double var_s = sf.var[c];
-                const double var_l = pb.lens_std[c][0] * pb.lens_std[c][0];
-                const double shift = sf.shift[c];
-                fit.lens_fy_sweep_px[c] = shift;
-                fit.lens_fy_sweep_std_px[c] = std::sqrt(var_s);
-                fit.lens_fy_px[c] = shift * var_l / (var_l + var_s);
-                fit.lens_fy_std_px[c] = std::sqrt(var_l * var_s / (var_l + var_s));
+            for (Eigen::Index i = 0; i < n; ++i) {
+                const std::size_t c = told[std::size_t(i)];
+                const double var_l = L(i, i);
+                fit.lens_fy_sweep_px[c] = sf.shift[c];
+                fit.lens_fy_sweep_std_px[c] = std::sqrt(sf.var[c]);
+                fit.lens_fy_px[c] = combined(i);
+                fit.lens_fy_std_px[c] = std::sqrt(std::max(0.0, combined_cov(i, i)));
                 held.pose.fy[c] = fit.lens_fy_px[c];
                 pb.lens_std[c][0] = fit.lens_fy_std_px[c];
-                const double z = shift / std::sqrt(var_l + var_s);
+                const double z = sf.shift[c] / std::sqrt(var_l + sf.var[c]);
                 if (std::abs(z) > 3.0)
                     fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
-                                           " camera: the pitch sweep puts the lens's fy " + fmt(shift, 2) +
+                                           " camera: the pitch sweep puts the lens's fy " + fmt(sf.shift[c], 2) +
                                            " px from the lens calibration's (" + fmt(z, 1) +
                                            " standard errors); is the lens calibration this camera's?");
+            }
+            if (n == 2) {
+                fit.lens_fy_sweep_cov_px2 = sf.cov;
+                pb.lens_fy_cov = combined_cov(0, 1);
             }
             best_fit = refine(pb, all_rows, held, both(search_degree));
             iterations += best_fit.iterations;

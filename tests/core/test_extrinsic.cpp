@@ -624,7 +624,8 @@ TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
     // The true lenses with fy put 3 px off, the way an L-corner sweep leaves it (stated 2 px).
     // The sweep's rows, several at known distances in each frame, see fy on their own: within
     // their standard error of the truth. Combined with the lens's by their variances, the fy in
-    // use is within its own. (That this brings the profile nearer the truth through fitted lenses
+    // use is within its own. The sweep sees both cameras through one placement and height, so
+    // its two fy go together, and the combination is one linear system. (That this brings the profile nearer the truth through fitted lenses
     // is measured over many robots in docs/extrinsic.md; on one robot the degree the
     // cross-validation picks moves it as much.)
     Scenario &s = scenario();
@@ -642,9 +643,19 @@ TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
     ro.date_utc = "2026-01-01T00:00:00Z";
     auto refined = calibrateExtrinsicFromSets(sets, &given, ro);
     ASSERT_TRUE(refined.ok()) << refined.message();
+    const ExtrinsicFit &f = refined->fit;
+    const Eigen::Matrix2d L = Eigen::Vector2d(lens_std * lens_std, lens_std * lens_std).asDiagonal();
+    Eigen::Matrix2d S;
+    S << f.lens_fy_sweep_std_px[0] * f.lens_fy_sweep_std_px[0], f.lens_fy_sweep_cov_px2,
+        f.lens_fy_sweep_cov_px2, f.lens_fy_sweep_std_px[1] * f.lens_fy_sweep_std_px[1];
+    const double rho = f.lens_fy_sweep_cov_px2 / (f.lens_fy_sweep_std_px[0] * f.lens_fy_sweep_std_px[1]);
+    std::printf("the sweep's two fy: correlation %.3f\n", rho);
+    EXPECT_GT(rho, 0.5);
+    const Eigen::Matrix2d gain = L * (L + S).inverse();
+    const Eigen::Vector2d combined = gain * Eigen::Vector2d(f.lens_fy_sweep_px[0], f.lens_fy_sweep_px[1]);
+    const Eigen::Matrix2d combined_cov = L - gain * L;
     for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
         const std::size_t c = cam == CameraId::Top ? 1 : 0;
-        const ExtrinsicFit &f = refined->fit;
         const LensCalibration &in_config = *refined->config.camera(cam).lens;
         ASSERT_TRUE(in_config.sweep_fy.has_value()) << toString(cam);
         const double sweep_error = fy_error[c] + f.lens_fy_sweep_px[c];
@@ -654,7 +665,10 @@ TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
                     toString(cam).c_str(), fy_error[c], lens_std, sweep_error, sweep_std, used_error, used_std);
         ASSERT_GT(sweep_std, 0.0) << toString(cam);
         EXPECT_LT(std::abs(sweep_error), 3.0 * sweep_std) << toString(cam);
-        EXPECT_NEAR(used_std, 1.0 / std::sqrt(1.0 / (lens_std * lens_std) + 1.0 / (sweep_std * sweep_std)), 1e-9);
+        EXPECT_NEAR(f.lens_fy_px[c], combined(Eigen::Index(c)), 1e-9) << toString(cam);
+        EXPECT_NEAR(used_std, std::sqrt(combined_cov(Eigen::Index(c), Eigen::Index(c))), 1e-9) << toString(cam);
+        // Tied to the other camera, the sweep tells more than it would alone.
+        EXPECT_LT(used_std, 1.0 / std::sqrt(1.0 / (lens_std * lens_std) + 1.0 / (sweep_std * sweep_std)));
         EXPECT_LT(std::abs(used_error), 3.0 * used_std) << toString(cam);
         // The configuration keeps the intrinsic fit's fy beside the fy in use.
         EXPECT_EQ(in_config.intrinsics.fy, given.camera(cam).lens->intrinsics.fy);

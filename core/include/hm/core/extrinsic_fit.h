@@ -145,9 +145,13 @@ struct ExtrinsicFit {
     /// Each calibrated lens's fy as the sweep alone sees it: px beyond the lens's, and its standard
     /// error (bottom, top; 0 where not refined, ExtrinsicOptions::refine_lens_fy).
     std::array<double, 2> lens_fy_sweep_px{0.0, 0.0}, lens_fy_sweep_std_px{0.0, 0.0};
-    /// The fy the fit used, px beyond the lens's: the sweep's and the lens's own combined by their
-    /// variances, and its standard error (0 where not refined). The profile, placement and mounts
-    /// are those of a lens with this fy.
+    /// Covariance of the sweep's two fy shifts, px^2 (0 unless both are refined): the sweep sees
+    /// both cameras through one placement and height, so their errors go together.
+    double lens_fy_sweep_cov_px2 = 0.0;
+    /// The fy the fit used, px beyond the lens's: the sweep's and the lenses' own combined as one
+    /// linear system (the sweep's shifts correlated, the lenses' independent), and its standard
+    /// error (0 where not refined). The profile, placement and mounts are those of lenses with
+    /// this fy.
     std::array<double, 2> lens_fy_px{0.0, 0.0}, lens_fy_std_px{0.0, 0.0};
     double offset_pitch_std_rad = 0.0;
     /// Covariance of each angle-form profile's coefficients (bottom, top; empty for a camera not
