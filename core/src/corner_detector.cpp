@@ -27,6 +27,8 @@ constexpr int kTraceMaxMisses = 3;
 // A trace has left its line (kinkIndex) where its next points run straight (RMS about their line
 // at most this, px, or that of the points before) in a direction turned by a junction's angle.
 constexpr double kKinkRmsPx = 0.5;
+// Shortest stretch of an arm cut by the image border that counts untraced (detectJunctions).
+constexpr int kMinCutArmPx = 5;
 
 struct Segment {
     Eigen::Vector2d a, b;
@@ -113,9 +115,83 @@ cv::Mat thin(const cv::Mat &mask)
     return img(cv::Rect(1, 1, mask.cols, mask.rows)) * 255;
 }
 
+// Bright ridges: pixels brighter than the grey image kRidgeOffsetPx to both sides, across one of
+// four directions, by half the paint threshold, and white as paint is. A line 1-2 px wide, which
+// the paint mask's opening (against speckle) removes, is one; inside a wider line's paint no
+// pixel is.
+constexpr int kRidgeOffsetPx = 2;
+
+cv::Mat ridgePixels(const cv::Mat &bgr, const cv::Mat &grey, double threshold)
+{
+    cv::Mat ridge(grey.size(), CV_8UC1, cv::Scalar(0));
+    const std::array<cv::Point, 4> across = {cv::Point(kRidgeOffsetPx, 0), cv::Point(0, kRidgeOffsetPx),
+                                             cv::Point(kRidgeOffsetPx, kRidgeOffsetPx),
+                                             cv::Point(kRidgeOffsetPx, -kRidgeOffsetPx)};
+    const int m = kRidgeOffsetPx;
+    for (int y = m; y < grey.rows - m; ++y) {
+        const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
+        for (int x = m; x < grey.cols - m; ++x) {
+            const int hi = std::max({c[x][0], c[x][1], c[x][2]});
+            const int lo = std::min({c[x][0], c[x][1], c[x][2]});
+            if (hi - lo >= 40 + hi / 4)
+                continue;
+            const float g = grey.at<float>(y, x);
+            for (const cv::Point &o : across) {
+                const float side = std::max(grey.at<float>(y + o.y, x + o.x), grey.at<float>(y - o.y, x - o.x));
+                if (g - side > 0.5 * threshold) {
+                    ridge.at<std::uint8_t>(y, x) = 255;
+                    break;
+                }
+            }
+        }
+    }
+    return ridge;
+}
+
+// Far lines 1-2 px wide that the paint mask lost, as strokes of ridge pixels: one-pixel gaps
+// closed, kept where at least kMinStrokePx long, on average at most kMaxStrokeWidthPx wide, and
+// mostly (kMinStrokeNew) off the paint (within a pixel) already there. Speckle and texture make
+// short blobs; a far touch line runs across the whole view (point3 top of the real frames); the
+// ridge along a line the mask has would only widen it by its blur.
+constexpr double kMinStrokePx = 30.0;
+constexpr double kMaxStrokeWidthPx = 3.0;
+constexpr double kMinStrokeNew = 0.5;
+
+cv::Mat thinLineStrokes(const cv::Mat &ridge, const cv::Mat &paint)
+{
+    cv::Mat closed;
+    cv::morphologyEx(ridge, closed, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(closed, labels, stats, centroids, 8, CV_32S);
+    cv::Mat near_paint;
+    cv::dilate(paint, near_paint, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    std::vector<int> fresh(std::size_t(std::max(n, 1)), 0);
+    for (int y = 0; y < ridge.rows; ++y)
+        for (int x = 0; x < ridge.cols; ++x)
+            if (!near_paint.at<std::uint8_t>(y, x))
+                ++fresh[std::size_t(labels.at<int>(y, x))];
+    std::vector<char> keep(std::size_t(std::max(n, 1)), 0);
+    for (int l = 1; l < n; ++l) {
+        const double length = std::hypot(double(stats.at<int>(l, cv::CC_STAT_WIDTH)),
+                                          double(stats.at<int>(l, cv::CC_STAT_HEIGHT)));
+        const double area = double(stats.at<int>(l, cv::CC_STAT_AREA));
+        keep[std::size_t(l)] = length >= kMinStrokePx && area <= kMaxStrokeWidthPx * length &&
+                                       double(fresh[std::size_t(l)]) >= kMinStrokeNew * area
+                                   ? 1
+                                   : 0;
+    }
+    cv::Mat out(ridge.size(), CV_8UC1, cv::Scalar(0));
+    for (int y = 0; y < ridge.rows; ++y)
+        for (int x = 0; x < ridge.cols; ++x)
+            if (keep[std::size_t(labels.at<int>(y, x))])
+                out.at<std::uint8_t>(y, x) = 255;
+    return out;
+}
+
 // Paint mask: bright relative to the local background (white top-hat) and unsaturated (white,
-// not the yellow of a goal or the green of the carpet).
-cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorOptions &options)
+// not the yellow of a goal or the green of the carpet), with the thin far lines' strokes.
+cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorOptions &options,
+                  cv::Mat *ridges = nullptr)
 {
     const int k = 2 * int(options.max_width_px) + 1;
     cv::Mat opened, tophat;
@@ -145,37 +221,43 @@ cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorO
     }
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2, 2)));
+    cv::Mat ridge = ridgePixels(bgr, grey, threshold);
+    mask |= thinLineStrokes(ridge, mask);
+    if (ridges)
+        *ridges = std::move(ridge);
     return mask;
+}
+
+// Carpet-coloured pixels (1, else 0): green above red, blue well below green (a real carpet is
+// yellowish green and nearly black in shade; a white wall or a grey room tinted green is not),
+// judged on a slightly blurred image, since a real carpet's green is speckled (fibres, JPEG).
+cv::Mat carpetGreen(const cv::Mat &bgr)
+{
+    constexpr int kMinGreen = 20; // darker is not judged
+    cv::Mat green(bgr.size(), CV_8UC1);
+    cv::Mat smooth;
+    cv::blur(bgr, smooth, cv::Size(5, 5));
+    for (int y = 0; y < bgr.rows; ++y) {
+        const cv::Vec3b *c = smooth.ptr<cv::Vec3b>(y);
+        std::uint8_t *out = green.ptr<std::uint8_t>(y);
+        for (int x = 0; x < bgr.cols; ++x) {
+            const int b = c[x][0], g = c[x][1], r = c[x][2];
+            out[x] = g > r + 2 && 5 * b < 3 * g && g > kMinGreen ? 1 : 0;
+        }
+    }
+    return green;
 }
 
 // Per image column the row where the carpet begins: the topmost row from which the next rows
 // are mostly green, then the lower convex envelope of those rows over the columns (the field seen
 // from inside is convex in the image; goals and robots standing on it interrupt the green but not
-// the envelope). Empty when hardly any of the frame is green.
-std::vector<double> carpetTop(const cv::Mat &bgr, const cv::Mat &paint)
+// the envelope). Empty when hardly any of the frame is green (carpetGreen).
+std::vector<double> carpetTop(const cv::Mat &green, const cv::Mat &paint)
 {
     constexpr int kRun = 12;           // rows that must be mostly green below the boundary
     constexpr double kRunFraction = 0.7;
-    constexpr int kMinGreen = 20;      // darker is not judged
-    const int w = bgr.cols, h = bgr.rows;
-    cv::Mat green(h, w, CV_8UC1);
-    // Judged on a slightly blurred image: a real carpet's green is speckled (fibres, JPEG).
-    cv::Mat smooth;
-    cv::blur(bgr, smooth, cv::Size(5, 5));
-    long count = 0;
-    for (int y = 0; y < h; ++y) {
-        const cv::Vec3b *c = smooth.ptr<cv::Vec3b>(y);
-        std::uint8_t *out = green.ptr<std::uint8_t>(y);
-        for (int x = 0; x < w; ++x) {
-            // Carpet: green above red, blue well below green (a real carpet is yellowish green
-            // and nearly black in shade; a white wall or a grey room tinted green is not).
-            const int b = c[x][0], g = c[x][1], r = c[x][2];
-            const bool is = g > r + 2 && 5 * b < 3 * g && g > kMinGreen;
-            out[x] = is ? 1 : 0;
-            count += is ? 1 : 0;
-        }
-    }
-    if (count < long(0.05 * double(w) * double(h)))
+    const int w = green.cols, h = green.rows;
+    if (cv::countNonZero(green) < 0.05 * double(w) * double(h))
         return {};
     // The carpet is the green reached from the bottom of the image: a scan upwards stops after
     // kMaxGap rows that are neither mostly green nor paint, so green specks in the room above (a
@@ -581,6 +663,63 @@ CurveFit fitCurve(const std::vector<Eigen::Vector2d> &pts, const Eigen::Vector2d
     return f;
 }
 
+// Fraction of an arm's traced points (within reach px of x) with carpet beside them on both
+// sides, 4 px beyond the paint's edges (clear of its blur): green at least kGreenMargin above red
+// and blue, which a real carpet is in sun and in shade (yellowish) and a rendered one is (bluish),
+// and a goal's net, a curtain or a wall is not.
+constexpr int kGreenMargin = 8;
+
+double carpetBeside(const cv::Mat &bgr, const JunctionArm &arm, double reach, const Eigen::Vector2d &x)
+{
+    const Eigen::Vector2d n(-arm.direction.y(), arm.direction.x());
+    const double off = 0.5 * arm.width_px + 4.0;
+    auto greenAt = [&](const Eigen::Vector2d &p) {
+        const int u = int(std::lround(p.x())), v = int(std::lround(p.y()));
+        if (u < 0 || v < 0 || u >= bgr.cols || v >= bgr.rows)
+            return false;
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(v, u);
+        return int(c[1]) >= std::max(int(c[0]), int(c[2])) + kGreenMargin;
+    };
+    int total = 0, both = 0;
+    for (const Eigen::Vector2d &p : arm.points_px) {
+        if ((p - x).norm() > reach)
+            break;
+        ++total;
+        both += greenAt(p + off * n) && greenAt(p - off * n) ? 1 : 0;
+    }
+    return total > 0 ? double(both) / double(total) : 1.0;
+}
+
+// Whether every arm of a runs along one of b's near the junction, the same way: most of its
+// points within reach px of a's crossing lie within half b's arm's width (+3 px) of that arm's
+// points. The same junction found twice, b seeing more of it; two junctions on one line (an L
+// and the T at the line's other end) have that line's arms pointing at each other.
+bool armsAlong(const DetectedJunction &a, const DetectedJunction &b, double reach)
+{
+    for (const JunctionArm &arm : a.arms) {
+        bool along = false;
+        for (const JunctionArm &other : b.arms) {
+            if (other.points_px.empty() || arm.direction.dot(other.direction) < std::cos(kPi / 6.0))
+                continue;
+            const double tol = 0.5 * other.width_px + 3.0;
+            int near = 0, total = 0;
+            for (const Eigen::Vector2d &p : arm.points_px) {
+                if ((p - a.pixel).norm() > reach)
+                    continue;
+                ++total;
+                near += std::any_of(other.points_px.begin(), other.points_px.end(),
+                                    [&](const Eigen::Vector2d &q) { return (p - q).norm() <= tol; })
+                            ? 1
+                            : 0;
+            }
+            along = along || (total > 0 && 2 * near >= total);
+        }
+        if (!along)
+            return false;
+    }
+    return !a.arms.empty();
+}
+
 struct Candidate {
     Eigen::Vector2d x;
     std::array<Eigen::Vector2d, 2> dir; ///< line directions
@@ -600,7 +739,8 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
     cv::Mat grey8, grey;
     cv::cvtColor(bgr, grey8, cv::COLOR_BGR2GRAY);
     grey8.convertTo(grey, CV_32F);
-    const cv::Mat mask = paintMask(bgr, grey, options);
+    cv::Mat ridges;
+    const cv::Mat mask = paintMask(bgr, grey, options, &ridges);
     const cv::Mat skeleton = thin(mask);
 
     std::vector<cv::Vec4i> raw;
@@ -610,7 +750,8 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
         segments.push_back({Eigen::Vector2d(l[0], l[1]), Eigen::Vector2d(l[2], l[3])});
     const std::vector<LineGroup> lines = groupSegments(segments);
 
-    const std::vector<double> carpet = options.carpet_only ? carpetTop(bgr, mask) : std::vector<double>{};
+    const cv::Mat green = carpetGreen(bgr);
+    const std::vector<double> carpet = options.carpet_only ? carpetTop(green, mask) : std::vector<double>{};
     auto onCarpet = [&](const Eigen::Vector2d &x) {
         if (carpet.empty())
             return true;
@@ -749,6 +890,13 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                     lost = true;
                     break;
                 }
+                // Paint lies on the carpet, so carpet is beside it on both sides; a goal post
+                // or its base bar (the goal's net, the room behind) is not, even where the
+                // carpet's boundary, misled by a dark goal, passes above it.
+                if (!carpet.empty() && carpetBeside(bgr, arm, options.fit_length_px + s0, c.x) < 0.5) {
+                    lost = true;
+                    break;
+                }
                 arms_of[std::size_t(k)].push_back(std::move(arm));
             }
         }
@@ -799,6 +947,46 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
         const Eigen::Vector2d tan0 = fit[0].tangent(t[0]);
         const Eigen::Vector2d tan1 = fit[1].tangent(t[1]);
         dj.angle_rad = std::acos(std::clamp(std::abs(tan0.dot(tan1)), 0.0, 1.0));
+        // An arm the coarse crossing missed where the image border leaves only a few pixels of
+        // it (a thin line running on past a wide one to the border, 5-10 px away: point3 top of
+        // the real frames), tested again from the refined crossing. Too short to trace or to
+        // keep as a stroke, it counts when, from where the other line's paint ends along it up
+        // to the border, a ridge or paint runs all the way (at least kMinCutArmPx).
+        for (int k = 0; k < 2; ++k) {
+            const Eigen::Vector2d tan = k == 0 ? tan0 : tan1;
+            const Eigen::Vector2d across(-tan.y(), tan.x());
+            for (int s = 0; s < 2; ++s) {
+                if (c.arm[std::size_t(k)][std::size_t(s)])
+                    continue;
+                const Eigen::Vector2d d =
+                    (tan.dot(c.dir[std::size_t(k)]) >= 0.0 ? 1.0 : -1.0) * (s == 0 ? 1.0 : -1.0) * tan;
+                const double s0 = 0.5 * c.width[std::size_t(1 - k)] / sin_angle + 3.0;
+                if (insideImage(grey, dj.pixel + (s0 + 18.0) * d, 1.0))
+                    continue; // room to see it whole: the coarse test's verdict stands
+                // Out of the other line's paint: from a half width of a line 2 px wide on, to
+                // where the mask ends.
+                double q = 1.0 / sin_angle;
+                while (insideImage(grey, dj.pixel + q * d, 1.0) && maskAt(mask, dj.pixel + q * d))
+                    q += 1.0;
+                q += 1.0;
+                JunctionArm cut;
+                cut.direction = d;
+                cut.width_px = c.width[std::size_t(k)];
+                int total = 0, on = 0;
+                for (; insideImage(grey, dj.pixel + q * d, double(kRidgeOffsetPx)); q += 1.0) {
+                    const Eigen::Vector2d p = dj.pixel + q * d;
+                    ++total;
+                    bool hit = false;
+                    for (double o = -1.0; o <= 1.0 && !hit; o += 1.0)
+                        hit = maskAt(mask, p + o * across) || maskAt(ridges, p + o * across);
+                    on += hit ? 1 : 0;
+                    cut.points_px.push_back(p);
+                }
+                if (total < kMinCutArmPx || on < 0.8 * total)
+                    continue;
+                arms_of[std::size_t(k)].push_back(std::move(cut));
+            }
+        }
         // Order: for a T the through line first.
         int through = arms_of[0].size() >= arms_of[1].size() ? 0 : 1;
         for (int kk = 0; kk < 2; ++kk) {
@@ -823,11 +1011,21 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
     // none: crossings with the centre circle, thin far lines the Hough segments miss.
     if (!options.skeleton_junctions)
         return out;
+    // Where both find the same one, the straight-line candidate's stands, except a T the skeleton
+    // sees as an X: it follows a curve (the centre circle crossing a line), where the straight-line
+    // test beside a curving arm finds paint on one side only and takes the X for a T, placed up to
+    // ~15 px off where the crossing is shallow. (Near the border the skeleton's cut arms
+    // (borderJunction) can take an L for a T; the straight-line stage's L stands there.)
     for (DetectedJunction &sj : detail::skeletonJunctions(mask, skeleton, onCarpet, options)) {
-        const bool known = std::any_of(out.begin(), out.end(), [&](const DetectedJunction &d) {
+        const auto near = std::find_if(out.begin(), out.end(), [&](const DetectedJunction &d) {
             return (d.pixel - sj.pixel).norm() < 10.0;
         });
-        if (!known)
+        const auto seen = std::find_if(out.begin(), out.end(), [&](const DetectedJunction &d) {
+            return d.type == JunctionType::T && sj.type == JunctionType::X && armsAlong(d, sj, options.fit_length_px);
+        });
+        if (seen != out.end())
+            *seen = std::move(sj);
+        else if (near == out.end())
             out.push_back(std::move(sj));
     }
     return out;

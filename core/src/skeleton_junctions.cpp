@@ -760,7 +760,12 @@ skeletonJunctions(const cv::Mat &mask, const cv::Mat &skeleton,
                     t_dir = d.dot(arms[i].dir) >= 0.0 ? d : Eigen::Vector2d(-d);
                 }
             }
-        if (ti < 0 || best_rms > std::max(1.0, 0.15 * w))
+        // Straight within a fraction of the lines' width at the junction (the paths' own median
+        // width can come from a thin line far along one of them).
+        std::vector<double> arm_widths;
+        for (const Arm &a : arms)
+            arm_widths.push_back(a.width);
+        if (ti < 0 || best_rms > std::max(1.0, 0.15 * median(arm_widths)))
             continue;
         // The others: for an X one on each side of the through line, for a T one stem.
         const Eigen::Vector2d n(-t_dir.y(), t_dir.x());

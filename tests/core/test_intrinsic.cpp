@@ -163,6 +163,60 @@ TEST(CornerDetector, FindsWideJunctionsCutByTheImageBorder)
         EXPECT_LT((dets[0].pixel - x).norm(), 2.0) << "variant " << variant;
     }
 }
+
+TEST(CornerDetector, FindsAThinFarLineRunningOnPastAWideOneToTheBorder)
+{
+    // A far touch line 1 px wide, too thin for the paint mask, across the whole view, and a
+    // nearer halfway line 8 px wide ending on it 16 px from the right border, at 35 deg: a T whose
+    // through line runs on only ~10 px past the wide line's paint before leaving the image. With
+    // the thin line stopping at the wide one it is an L, and stays one.
+    for (const bool runs_on : {true, false}) {
+        cv::Mat img(480, 640, CV_8UC3);
+        cv::randn(img, cv::Scalar(40, 140, 40), cv::Scalar(4, 4, 4));
+        const Eigen::Vector2d x(624.0, 200.0);
+        cv::line(img, cv::Point(0, 200), cv::Point(runs_on ? 639 : 624, 200), cv::Scalar(200, 200, 200), 1,
+                 cv::LINE_AA);
+        const Eigen::Vector2d d(-std::cos(degToRad(35.0)), std::sin(degToRad(35.0)));
+        const Eigen::Vector2d b = x + 400.0 * d;
+        cv::line(img, cv::Point(624, 200), cv::Point(int(std::lround(b.x())), int(std::lround(b.y()))),
+                 cv::Scalar(235, 235, 235), 8, cv::LINE_AA);
+        cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
+        const std::vector<DetectedJunction> dets = detectJunctions(img);
+        ASSERT_EQ(dets.size(), 1u) << (runs_on ? "T" : "L");
+        EXPECT_EQ(dets[0].type, runs_on ? JunctionType::T : JunctionType::L);
+        EXPECT_EQ(dets[0].arms.size(), runs_on ? 3u : 2u);
+        EXPECT_LT((dets[0].pixel - x).norm(), 2.0) << (runs_on ? "T" : "L");
+    }
+}
+
+TEST(CornerDetector, RejectsAGoalPostStandingOnItsBaseBar)
+{
+    // A goal seen from the field: a post 8 px wide standing on the base bar (3 px) that runs along
+    // the carpet, with the net and the room behind them in shade, dark and faintly green, as the
+    // carpet is in shade (point1 top of the real frames). The field's boundary takes that for
+    // carpet, so the post's foot is on the carpet by the boundary alone; but a field line has the
+    // carpet's clear green on both sides and the post and the bar have not. The same shape
+    // painted on the carpet is an L.
+    cv::Mat img(480, 640, CV_8UC3);
+    cv::randn(img, cv::Scalar(40, 140, 40), cv::Scalar(4, 4, 4));
+    cv::Mat room = img(cv::Rect(0, 0, 640, 150));
+    cv::randn(room, cv::Scalar(70, 70, 70), cv::Scalar(4, 4, 4));
+    cv::Mat net = img(cv::Rect(300, 150, 200, 94));
+    cv::randn(net, cv::Scalar(22, 42, 36), cv::Scalar(2, 2, 2));
+    const cv::Scalar white(235, 235, 235);
+    cv::line(img, cv::Point(500, 60), cv::Point(500, 245), white, 8, cv::LINE_AA);
+    cv::line(img, cv::Point(300, 245), cv::Point(500, 245), white, 3, cv::LINE_AA);
+    cv::line(img, cv::Point(200, 420), cv::Point(200, 300), white, 8, cv::LINE_AA);
+    cv::line(img, cv::Point(40, 420), cv::Point(200, 420), white, 3, cv::LINE_AA);
+    cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
+    const std::vector<DetectedJunction> dets = detectJunctions(img);
+    auto near = [&](const Eigen::Vector2d &p) {
+        return std::any_of(dets.begin(), dets.end(), [&](const DetectedJunction &j) { return (j.pixel - p).norm() < 6.0; });
+    };
+    EXPECT_FALSE(near({500, 245})) << "the goal post's foot";
+    EXPECT_TRUE(near({200, 420})) << "the same shape painted on the carpet";
+}
+
 TEST(CornerDetector, TracksTheSweepCornerThroughRenderedViews)
 {
     const FieldModel field = spl2012();
@@ -318,9 +372,9 @@ TEST(CornerDetector, FindsTheLabelledJunctionsOfRealNaoFrames)
     std::cout << "real frames: " << labelled << " labelled junctions, " << found << " found within "
               << kHitPx << " px, " << right_type << " with the right type; " << detections
               << " detections, " << false_dets << " false\n";
-    // Measured: 8 of 9 found with the right type, 0 false (docs/intrinsic.md).
+    // Measured: 9 of 9 found with the right type, 0 false (docs/intrinsic.md).
     ASSERT_EQ(labelled, 9);
-    EXPECT_GE(right_type, 8) << "labelled junctions found within " << kHitPx << " px, right type";
+    EXPECT_EQ(right_type, 9) << "labelled junctions found within " << kHitPx << " px, right type";
     EXPECT_EQ(false_dets, 0) << "detections where no junction is labelled";
 }
 

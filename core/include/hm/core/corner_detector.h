@@ -58,9 +58,11 @@ struct CornerDetectorOptions {
 };
 
 /// Finds L, T and X junctions of painted field lines in a BGR image: paint mask (white, brighter
-/// than its surroundings), skeleton, line segments, then for every pair of lines that meet, the
-/// arms present around the meeting point decide L / T / X; areas too wide or too white around the
-/// meeting point (robots, goals, balls) are rejected. Each junction is refined to sub-pixel
+/// than its surroundings, with far lines 1-2 px wide as bright ridges), skeleton, line segments,
+/// then for every pair of lines that meet, the arms present around the meeting point decide
+/// L / T / X (an arm the image border cuts to a few pixels counts where a ridge or paint runs on
+/// to the border); areas too wide or too white around the meeting point (robots, goals, balls)
+/// and arms without carpet on both sides (goal posts and bars) are rejected. Each junction is refined to sub-pixel
 /// accuracy by tracing the paint's centre line along every arm with perpendicular edge profiles
 /// and intersecting the two fitted (quadratic, so lens curvature does not bias it) centre lines.
 /// Where those candidates found nothing, T and X junctions are also read off the skeleton's branch
@@ -69,7 +71,7 @@ std::vector<DetectedJunction> detectJunctions(const cv::Mat &bgr,
                                               const CornerDetectorOptions &options = {});
 
 /// The paint mask detectJunctions works on (0/255): white top-hat above the adaptive threshold,
-/// unsaturated, opened by 2 px.
+/// unsaturated, opened by 2 px, with the strokes of thin far lines' ridges the opening removed.
 cv::Mat linePaintMask(const cv::Mat &bgr, const CornerDetectorOptions &options = {});
 
 /// Zhang-Suen thinning of a 0/255 mask into a one-pixel skeleton (0/255).
