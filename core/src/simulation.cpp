@@ -18,6 +18,17 @@ namespace {
 
 // Pitch step of the validation plan's held-out sweeps (the calibration sweep's default step).
 constexpr double kSweepStepRad = degToRad(1.0);
+// For a radial sweep the team clears the view of the corner: no other robot or ball within this
+// of the sight line from the robot to just past the corner (beyond their own half size; a robot
+// standing off the line still hides the ground behind it where the camera looks down).
+constexpr double kSightClearanceMm = 300.0;
+
+double distanceToSegment(const Eigen::Vector2d &p, const Eigen::Vector2d &a, const Eigen::Vector2d &b)
+{
+    const Eigen::Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-9), 0.0, 1.0);
+    return (p - (a + t * ab)).norm();
+}
 
 } // namespace
 
@@ -73,7 +84,19 @@ Result<SimTruth> truthForPlan(Plan plan, const SimTruth &truth)
     Placement facing = truth.nominal_placement;
     const Eigen::Vector2d to = best->position - spot;
     facing.heading_rad = std::atan2(to.y(), to.x());
-    return truth.putDownAt(facing);
+    SimTruth standing = truth.putDownAt(facing);
+    // Nothing between the robot and the corner (random robot 7 had another robot there, and
+    // every view lost the corner).
+    const Eigen::Vector2d from(standing.placement.x_mm, standing.placement.y_mm);
+    const Eigen::Vector2d past = best->position + kSightClearanceMm * (best->position - from).normalized();
+    auto &d = standing.distractors;
+    d.erase(std::remove_if(d.begin(), d.end(),
+                           [&](const Distractor &o) {
+                               return distanceToSegment(o.field_xy_mm, from, past) <
+                                      0.5 * o.size_mm + kSightClearanceMm;
+                           }),
+            d.end());
+    return standing;
 }
 
 SimTruth stationTruth(const SimTruth &truth, int station)

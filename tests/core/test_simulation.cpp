@@ -118,6 +118,33 @@ TEST(Simulation, RadialSweepTurnsTheRobotToAnLCornerKeepingItsPutDownError)
     EXPECT_TRUE(centred);
 }
 
+TEST(Simulation, RadialSweepClearsTheSightLineToTheCorner)
+{
+    // A team clears the view of the corner for a radial sweep: another robot halfway to it, or a
+    // ball beside the sight line, goes; a robot well off to the side stays. (Random robot 7 had
+    // another robot 1.24 m out, 10 deg off the corner's bearing, and every view lost the corner.)
+    auto field = FieldModel::preset("spl2012");
+    ASSERT_TRUE(field.ok());
+    SimTruth robot = SimTruth::random(21, *field);
+    auto bare = truthForPlan(Plan::RadialSweep, robot);
+    ASSERT_TRUE(bare.ok()) << bare.message();
+    const Eigen::Vector2d from(bare->placement.x_mm, bare->placement.y_mm);
+    const Placement &p = bare->placement;
+    const Eigen::Vector2d ahead(std::cos(p.heading_rad), std::sin(p.heading_rad));
+    const Eigen::Vector2d side(-ahead.y(), ahead.x());
+    robot.distractors = {{Distractor::Kind::Robot, from + 800.0 * ahead, 275.0},
+                         {Distractor::Kind::Ball, from + 1200.0 * ahead + 250.0 * side, 100.0},
+                         {Distractor::Kind::Robot, from + 1000.0 * ahead - 1200.0 * side, 275.0}};
+    auto t = truthForPlan(Plan::RadialSweep, robot);
+    ASSERT_TRUE(t.ok()) << t.message();
+    ASSERT_EQ(t->distractors.size(), 1u);
+    EXPECT_LT((t->distractors[0].field_xy_mm - robot.distractors[2].field_xy_mm).norm(), 1e-9);
+    // The other plans keep them all.
+    auto sweep = truthForPlan(Plan::PitchSweep, robot);
+    ASSERT_TRUE(sweep.ok());
+    EXPECT_EQ(sweep->distractors.size(), 3u);
+}
+
 TEST(Simulation, SuggestedRadialPlacementFacesAnLCornerInReachOnBothFields)
 {
     for (const char *name : {"spl2012", "spl2020"}) {

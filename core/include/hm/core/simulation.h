@@ -33,7 +33,9 @@ SimTruth stationTruth(const SimTruth &truth, int station);
 
 /// The robot as it stands for a plan. The radial sweep needs an L corner in view, so the robot is
 /// turned on its spot to face the nearest L corner 0.8-3.5 m away; the true placement keeps the
-/// same put-down error relative to the new nominal one. Other plans use the truth as it is.
+/// same put-down error relative to the new nominal one, and the team has cleared the view: other
+/// robots and balls within 300 mm (beyond their half size) of the sight line to the corner are
+/// taken off. Other plans use the truth as it is.
 Result<SimTruth> truthForPlan(Plan plan, const SimTruth &truth);
 
 /// The head angles a plan commands for this robot (uses only the nominal placement and the field;
