@@ -49,22 +49,25 @@ std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera)
     return c;
 }
 
+// Arguments: the robot's seed, and the camera (0 bottom, 1 top).
 void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
 {
     const auto seed = std::uint64_t(state.range(0));
-    auto c = makeCase(seed, hm::CameraId::Bottom);
+    const hm::CameraId camera = state.range(1) == 1 ? hm::CameraId::Top : hm::CameraId::Bottom;
+    auto c = makeCase(seed, camera);
     if (!c) {
         state.SkipWithError("no case");
         return;
     }
-    const hm::CameraModel truth = c->truth.bottom.model();
+    const hm::CameraModel truth = c->truth.camera(camera).model();
     hm::FieldError ours;
     hm::FieldErrorOpenCv theirs;
     hm::RadialFit fit;
     for (auto _ : state) {
-        const auto obs = hm::simulateRadialObservations(c->truth, c->field, hm::CameraId::Bottom,
+        const auto obs = hm::simulateRadialObservations(c->truth, c->field, camera,
                                                         c->corner, c->commands, 0.5, seed);
         hm::RadialFitOptions o;
+        o.camera = camera;
         o.initial = hm::naoV6NominalIntrinsics();
         auto f = hm::fitRadialDistortion(obs, o);
         if (!f) {
@@ -90,7 +93,7 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     state.counters["opencv_max_px"] = theirs.max_px;
     state.counters["uncalibrated_rms_px"] =
         hm::distortionFieldError(hm::CameraModel(hm::naoV6NominalIntrinsics()), truth).rms_px;
-    if (const char *dir = std::getenv("HM_DOC_IMAGES"); dir && seed == 3) {
+    if (const char *dir = std::getenv("HM_DOC_IMAGES"); dir && seed == 3 && camera == hm::CameraId::Bottom) {
         cv::imwrite(std::string(dir) + "/intrinsic-field-truth.png",
                     hm::plotDistortionField(truth, "true distortion, simulated robot 3, bottom camera"));
         cv::imwrite(std::string(dir) + "/intrinsic-field-fit.png",
@@ -98,7 +101,10 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
         cv::imwrite(std::string(dir) + "/intrinsic-residuals.png", hm::plotRadialResiduals(fit));
     }
 }
-BENCHMARK(BM_FieldErrorOursVsOpenCv)->DenseRange(1, 6)->DenseRange(21, 28)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FieldErrorOursVsOpenCv)
+    ->ArgsProduct({{1, 2, 3, 4, 5, 6, 21, 22, 23, 24, 25, 26, 27, 28}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 void BM_DetectJunctions(benchmark::State &state)
 {
