@@ -115,6 +115,15 @@ cv::Mat thin(const cv::Mat &mask)
     return img(cv::Rect(1, 1, mask.cols, mask.rows)) * 255;
 }
 
+// White as paint is, in sun or in shade: the channels' spread small for the brightness (not the
+// yellow of a goal or the green of the carpet).
+bool paintWhite(const cv::Vec3b &c)
+{
+    const int hi = std::max({c[0], c[1], c[2]});
+    const int lo = std::min({c[0], c[1], c[2]});
+    return hi - lo < 40 + hi / 4;
+}
+
 // Bright ridges: pixels brighter than the grey image kRidgeOffsetPx to both sides, across one of
 // four directions, by half the paint threshold, and white as paint is. A line 1-2 px wide, which
 // the paint mask's opening (against speckle) removes, is one; inside a wider line's paint no
@@ -131,9 +140,7 @@ cv::Mat ridgePixels(const cv::Mat &bgr, const cv::Mat &grey, double threshold)
     for (int y = m; y < grey.rows - m; ++y) {
         const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
         for (int x = m; x < grey.cols - m; ++x) {
-            const int hi = std::max({c[x][0], c[x][1], c[x][2]});
-            const int lo = std::min({c[x][0], c[x][1], c[x][2]});
-            if (hi - lo >= 40 + hi / 4)
+            if (!paintWhite(c[x]))
                 continue;
             const float g = grey.at<float>(y, x);
             for (const cv::Point &o : across) {
@@ -212,11 +219,7 @@ cv::Mat paintMask(const cv::Mat &bgr, const cv::Mat &grey, const CornerDetectorO
         const cv::Vec3b *c = bgr.ptr<cv::Vec3b>(y);
         std::uint8_t *m = mask.ptr<std::uint8_t>(y);
         for (int x = 0; x < grey.cols; ++x) {
-            const int hi = std::max({c[x][0], c[x][1], c[x][2]});
-            const int lo = std::min({c[x][0], c[x][1], c[x][2]});
-            // White paint in shade stays white: judge the spread relative to the brightness.
-            const bool unsaturated = hi - lo < 40 + hi / 4;
-            m[x] = (t[x] > threshold && unsaturated) ? 255 : 0;
+            m[x] = (t[x] > threshold && paintWhite(c[x])) ? 255 : 0;
         }
     }
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN,

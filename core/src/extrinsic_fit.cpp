@@ -1205,20 +1205,24 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
     // The lens is taken as given, but its fy, v0 and u0 are known only to their standard
     // errors: each, moved by its error, moves its camera's observations (the depressions; for
     // u0 the rays' bearing, where lines are met obliquely) and so the solution, by bread A^T
-    // (the residuals' shift). Those moves, independent, add.
+    // (the residuals' shift). Those moves, independent, add; except the two cameras' fy, which
+    // the sweep ties (Problem::lens_fy_cov): their moves M per pixel add as M C M^T.
     for (int c = 0; c < 2; ++c)
-        for (int j = 0; j < 3; ++j) {
+        for (int j = 1; j < 3; ++j) {
             const double sd = pb.lens_std[std::size_t(c)][std::size_t(j)];
             if (!(sd > 0.0))
                 continue;
             const Vec move = bread * (A.transpose() * (sd * consider_cols.col(3 * c + j)));
             lens += move * move.transpose();
         }
-    // The two fy errors' covariance, where the sweep has tied them (Problem::lens_fy_cov).
-    if (pb.lens_fy_cov != 0.0) {
-        const Vec move0 = bread * (A.transpose() * consider_cols.col(0));
-        const Vec move1 = bread * (A.transpose() * consider_cols.col(3));
-        lens += pb.lens_fy_cov * (move0 * move1.transpose() + move1 * move0.transpose());
+    Eigen::Matrix2d fy_cov;
+    fy_cov << pb.lens_std[0][0] * pb.lens_std[0][0], pb.lens_fy_cov, pb.lens_fy_cov,
+        pb.lens_std[1][0] * pb.lens_std[1][0];
+    if (fy_cov.cwiseAbs().maxCoeff() > 0.0) {
+        Mat fy_move(cols, 2);
+        for (int c = 0; c < 2; ++c)
+            fy_move.col(c) = bread * (A.transpose() * consider_cols.col(3 * c));
+        lens += fy_move * fy_cov * fy_move.transpose();
     }
     if (lens_part)
         *lens_part = lens;
@@ -1871,8 +1875,9 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // refined again with fy there, and the combination's standard error is what the lens's fy
     // then adds to the covariance. Through lenses fitted from L-corner sweeps, robots 12-18 with
     // three noise draws each: both cameras' centre rays within 0.1 deg of the truth in 14 of 21
-    // fits, against 6 of 21 with the lens's fy as given, and 17 of 21 with the tilts split as
-    // well (docs/extrinsic.md).
+    // fits, against 6 of 21 with the lens's fy as given, 17 of 21 with the tilts split as well,
+    // and 15 of 21 with the two cameras combined jointly (below; fy itself a fifth better,
+    // docs/extrinsic.md).
     if (options.refine_lens_fy && best_fit.cost < std::numeric_limits<double>::infinity()) {
         if (fyRefinable(pb, 0) || fyRefinable(pb, 1)) {
             fillCrossings(pb, best_fit.est.placements, framesOf(pb, all_rows), cache);
