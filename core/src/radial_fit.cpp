@@ -590,31 +590,48 @@ Eigen::MatrixXd normalMatrix(const Problem &pb, const Jacobian &J, const Eigen::
     return A;
 }
 
-// Covariance of the estimate from its spread over the views: the delete-one-view jackknife,
-// linearised at the solution (the CR3 cluster-robust estimator). Leaving out view v moves the
-// estimate by delta_v = (A - M_v)^-1 g_v, with M_v = B_v^T B_v and g_v = B_v^T r_v the view's
-// information and score on its own columns U; by Woodbury delta_v = A^-1 U (I - M_v S_v)^-1 g_v,
-// S_v = U^T A^-1 U. Everything a view's rows share -- its head-angle error (the corner and every
-// arm point move together with it), the detector's error along one traced line (neighbouring
-// points on a rendered edge are far from independent), a lens or pose misfit local to that part
-// of the image -- is in its delta_v; the textbook (J^T J)^-1 s^2 takes the ~100 arm points of a
-// view as ~100 independent draws. The priors are not resampled: a view's head corrections keep
-// their prior when its data are left out, so A - M_v stays positive definite. Empty when there
-// are too few views for the spread to say anything (fewer than twice the lens and pinhole terms).
-Eigen::MatrixXd viewJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
-                                        const Eigen::MatrixXd &A_inv)
+// Covariance of the estimate from its spread over groups of views: the delete-one-group
+// jackknife, linearised at the solution (the CR3 cluster-robust estimator). Leaving out group g
+// moves the estimate by delta_g = (A - M_g)^-1 s_g, with M_g = B_g^T B_g and s_g = B_g^T r_g the
+// group's information and score on its own columns U (the union of its views'); by Woodbury
+// delta_g = A^-1 U (I - M_g S_g)^-1 s_g, S_g = U^T A^-1 U. Whatever the rows of one group share
+// is in its delta_g; the textbook (J^T J)^-1 s^2 takes every row as an independent draw. The
+// priors are not resampled: a view's head corrections keep their prior when its data are left
+// out, so A - M_g stays positive definite. Empty when there are fewer than `min_groups` groups
+// (too few for the spread to say anything) or a step is not finite.
+Eigen::MatrixXd groupJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
+                                         const Eigen::MatrixXd &A_inv,
+                                         const std::vector<std::vector<int>> &groups, int min_groups)
 {
-    const int views = int(J.blocks.size());
     const long n = A_inv.rows();
-    if (views < 2 * (kPinholeParams + pb.nk))
+    const int count = int(groups.size());
+    if (count < std::max(2, min_groups))
         return {};
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
-    for (int v = 0; v < views; ++v) {
-        const Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
-        const std::vector<int> &cols = J.cols[std::size_t(v)];
+    for (const std::vector<int> &group : groups) {
+        std::vector<int> cols; // the union of the group's columns, ascending
+        for (int v : group)
+            cols.insert(cols.end(), J.cols[std::size_t(v)].begin(), J.cols[std::size_t(v)].end());
+        std::sort(cols.begin(), cols.end());
+        cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
         const long m = long(cols.size());
-        const Eigen::VectorXd g = B.transpose() * r.segment(pb.row_of[std::size_t(v)], B.rows());
-        const Eigen::MatrixXd M = B.transpose() * B;
+        Eigen::MatrixXd M = Eigen::MatrixXd::Zero(m, m);
+        Eigen::VectorXd sg = Eigen::VectorXd::Zero(m);
+        std::vector<long> at;
+        for (int v : group) {
+            const Eigen::MatrixXd &B = J.blocks[std::size_t(v)];
+            const std::vector<int> &vc = J.cols[std::size_t(v)];
+            at.resize(vc.size());
+            for (std::size_t k = 0; k < vc.size(); ++k)
+                at[k] = long(std::lower_bound(cols.begin(), cols.end(), vc[k]) - cols.begin());
+            const Eigen::MatrixXd Mv = B.transpose() * B;
+            const Eigen::VectorXd gv = B.transpose() * r.segment(pb.row_of[std::size_t(v)], B.rows());
+            for (std::size_t a = 0; a < vc.size(); ++a) {
+                sg[at[a]] += gv[long(a)];
+                for (std::size_t b = 0; b < vc.size(); ++b)
+                    M(at[a], at[b]) += Mv(long(a), long(b));
+            }
+        }
         Eigen::MatrixXd S(m, m), AU(n, m);
         for (long a = 0; a < m; ++a) {
             AU.col(a) = A_inv.col(cols[std::size_t(a)]);
@@ -622,12 +639,46 @@ Eigen::MatrixXd viewJackknifeCovariance(const Problem &pb, const Jacobian &J, co
                 S(a, b) = A_inv(cols[std::size_t(a)], cols[std::size_t(b)]);
         }
         const Eigen::MatrixXd I_MS = Eigen::MatrixXd::Identity(m, m) - M * S;
-        const Eigen::VectorXd delta = AU * I_MS.partialPivLu().solve(g);
+        const Eigen::VectorXd delta = AU * I_MS.partialPivLu().solve(sg);
         if (!delta.allFinite())
             return {};
         cov.noalias() += delta * delta.transpose();
     }
-    return cov * (double(views - 1) / double(views));
+    return cov * (double(count - 1) / double(count));
+}
+
+// Per view: everything its rows share -- its head-angle error (the corner and every arm point
+// move together with it), the detector's error along one traced line (neighbouring points on a
+// rendered edge are far from independent), a misfit local to that part of the image. Needs twice
+// as many views as lens and pinhole terms.
+Eigen::MatrixXd viewJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
+                                        const Eigen::MatrixXd &A_inv)
+{
+    std::vector<std::vector<int>> groups(J.blocks.size());
+    for (std::size_t v = 0; v < groups.size(); ++v)
+        groups[v] = {int(v)};
+    return groupJackknifeCovariance(pb, J, r, A_inv, groups, 2 * (kPinholeParams + pb.nk));
+}
+
+// Per region of the image: views whose corner lands near each other share what one view's
+// jackknife cannot see -- the detector's error for a corner drawn at that place, angle and blur,
+// and what is left of the servo's error at that head pitch (a sweep's rows are pitches). The
+// image is cut into cols x rows cells of the corner's pixel; needs min_cells occupied cells.
+Eigen::MatrixXd regionJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
+                                          const Eigen::MatrixXd &A_inv, const Intrinsics &in,
+                                          int cols, int rows, int min_cells)
+{
+    std::map<int, std::vector<int>> cells;
+    for (int v = 0; v < int(pb.views->size()); ++v) {
+        const Eigen::Vector2d &c = (*pb.views)[std::size_t(v)].corner_px;
+        const int col = std::clamp(int(std::floor(c.x() * cols / std::max(1, in.width))), 0, cols - 1);
+        const int row = std::clamp(int(std::floor(c.y() * rows / std::max(1, in.height))), 0, rows - 1);
+        cells[row * cols + col].push_back(v);
+    }
+    std::vector<std::vector<int>> groups;
+    for (auto &[cell, views] : cells)
+        groups.push_back(std::move(views));
+    return groupJackknifeCovariance(pb, J, r, A_inv, groups, min_cells);
 }
 
 struct LmResult {
@@ -1053,13 +1104,21 @@ Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
     const Eigen::MatrixXd A_inv = A.ldlt().solve(Eigen::MatrixXd::Identity(pb.n(), pb.n()));
     const Eigen::MatrixXd cov_iid = A_inv * s2;
     const Eigen::MatrixXd cov_view = viewJackknifeCovariance(pb, J, e.r, A_inv);
-    fit.std_error_basis = cov_view.size() > 0 ? "view-jackknife" : "iid";
-    // Reported: per term the larger of the two. The jackknife is itself an estimate from ~40
-    // views (its standard error scatters by ~10 %); where a view's rows really are independent
-    // the textbook error is the better-determined one.
-    auto sd = [](const Eigen::MatrixXd &c, int i) { return std::sqrt(std::max(0.0, c(i, i))); };
+    // Regions at two scales: an error shared over a third of the image is spread over several
+    // of the small cells, and the large ones are too few to estimate a small error well.
+    const Eigen::MatrixXd cov_region = regionJackknifeCovariance(pb, J, e.r, A_inv, model.intrinsics(), 4, 3, 6);
+    const Eigen::MatrixXd cov_halves = regionJackknifeCovariance(pb, J, e.r, A_inv, model.intrinsics(), 3, 2, 5);
+    fit.std_error_basis = cov_view.size() == 0     ? "iid"
+                          : cov_region.size() == 0 && cov_halves.size() == 0 ? "view-jackknife"
+                                                   : "view-and-region-jackknife";
+    // Reported: per term the largest. Each jackknife is itself an estimate (from ~40 views, or
+    // ~8 regions: its standard error scatters by ~10 % and ~25 %); where a view's rows really
+    // are independent the textbook error is the better-determined one.
+    auto sd = [](const Eigen::MatrixXd &c, int i) {
+        return c.size() > 0 ? std::sqrt(std::max(0.0, c(i, i))) : 0.0;
+    };
     auto reported = [&](int i) {
-        return cov_view.size() > 0 ? std::max(sd(cov_view, i), sd(cov_iid, i)) : sd(cov_iid, i);
+        return std::max({sd(cov_view, i), sd(cov_region, i), sd(cov_halves, i), sd(cov_iid, i)});
     };
     for (int i = 0; i < kPinholeParams; ++i) {
         fit.intrinsics_std[std::size_t(i)] = reported(i);

@@ -91,7 +91,7 @@ ZStats measure(const FieldModel &field, int robots, double arm_offset_px)
         const auto truth = pinhole(s.truth.bottom.intrinsics);
         const RadialFit a = fitObservations(observe(s, field, std::uint64_t(seed), arm_offset_px));
         const RadialFit b = fitObservations(observe(s, field, std::uint64_t(seed + 1000), arm_offset_px));
-        EXPECT_EQ(a.std_error_basis, "view-jackknife");
+        EXPECT_EQ(a.std_error_basis, "view-and-region-jackknife");
         const auto pa = pinhole(a.intrinsics), pb = pinhole(b.intrinsics);
         std::array<double, 4> ta{}, tb{}, ia{}, ib{}, d{}, di{};
         for (std::size_t i = 0; i < 4; ++i) {
@@ -130,8 +130,9 @@ const ZStats &twelveRobots()
 TEST(LensUncertainty, TwoNoiseDrawsOfOneRobotDifferByWhatTheReportedErrorsSay)
 {
     // |Delta| / sqrt(sd_a^2 + sd_b^2) per parameter. With honest errors it is N(0, 1): RMS about
-    // 1 (12 pairs: 0.6-1.4 at 95 %), all under ~3. Measured: RMS 0.88-0.99, max 2.44; with the
-    // textbook errors RMS 1.12-1.80, max 4.15 (fy).
+    // 1 (12 pairs: 0.6-1.4 at 95 %), all under ~3. Measured: RMS 0.63-0.78, max 1.89 (0.88-0.99,
+    // max 2.44, with the view jackknife alone: the region jackknife errs large where nothing is
+    // shared); with the textbook errors RMS 1.12-1.80, max 4.15 (fy).
     const ZStats &z = twelveRobots();
     for (std::size_t i = 0; i < 4; ++i) {
         EXPECT_LT(rmsOf(z.pair, i), 1.5) << kNames[i];
@@ -145,11 +146,65 @@ TEST(LensUncertainty, TheFittedPinholeLiesWithinTheReportedErrorsOfTheTruth)
 {
     // The same fits against the truth: the errors also carry what the robot's pose terms and the
     // lens priors trade against the pinhole (fy against the servo's pitch scale above all).
-    // Measured over the 24 fits: RMS 0.89-0.98, max 2.34; textbook errors RMS 1.15-1.76, max 3.60.
+    // Measured over the 24 fits: RMS 0.70-0.73, max 1.71; textbook errors RMS 1.15-1.76, max 3.60.
     const ZStats &z = twelveRobots();
     for (std::size_t i = 0; i < 4; ++i) {
         EXPECT_LT(rmsOf(z.truth, i), 1.5) << kNames[i];
         EXPECT_LT(maxOf(z.truth, i), 3.5) << kNames[i];
+    }
+}
+
+// A detector's error that depends on where in the image the corner is drawn (blur, vignetting,
+// the angle the lines meet at): a smooth field over the image, the same for every view whose
+// corner lands near the same place, averaging out over the whole image. Each view's corner, arm
+// points and landmarks are moved by it; its phases are drawn per robot.
+std::vector<RadialObservation> observeWithPlaceBias(const Sweep &s, const FieldModel &field,
+                                                    std::uint64_t seed, double amplitude_px)
+{
+    auto obs = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner, s.commands,
+                                          0.5, seed);
+    std::mt19937_64 rng(seed ^ 0x51ed270b27d1f3a5ull);
+    std::uniform_real_distribution<double> phase(0.0, 2.0 * 3.14159265358979323846);
+    const double k = 2.0 * 3.14159265358979323846 / 420.0; // one wave over two thirds of the width
+    const double a = phase(rng), b = phase(rng), c = phase(rng), d = phase(rng);
+    auto bias = [&](const Eigen::Vector2d &p) -> Eigen::Vector2d {
+        return amplitude_px * Eigen::Vector2d(std::sin(k * p.x() + a) * std::cos(k * p.y() + b),
+                                              std::cos(k * p.x() + c) * std::sin(k * p.y() + d));
+    };
+    for (RadialObservation &o : obs) {
+        const Eigen::Vector2d shift = bias(o.corner_px); // the whole junction moves together
+        o.corner_px += shift;
+        for (auto &arm : o.arm_px)
+            for (Eigen::Vector2d &q : arm)
+                q += bias(q);
+        for (RadialLandmark &l : o.landmarks)
+            l.px += bias(l.px);
+    }
+    return obs;
+}
+
+TEST(LensUncertainty, AnErrorSharedByViewsAtOnePlaceOfTheImageIsInTheReportedErrors)
+{
+    // Views whose corner lands near one place share the detector's error there; leaving out one
+    // view at a time cannot see it, leaving out a region of the image can. 16 robots, a 0.4 px
+    // bias field on top of 0.5 px noise: z of the fitted pinhole against the truth. Measured:
+    // RMS 0.74-1.27, max 2.78; with the view jackknife alone RMS 1.59-2.31, max 4.93 (fy).
+    const FieldModel field = spl2012();
+    std::vector<std::array<double, 4>> z;
+    for (int seed = 1; seed <= 16; ++seed) {
+        const Sweep s = radialSweep(std::uint64_t(seed), field, CameraId::Bottom);
+        const RadialFit f = fitObservations(observeWithPlaceBias(s, field, std::uint64_t(seed), 0.4));
+        EXPECT_EQ(f.std_error_basis, "view-and-region-jackknife");
+        const auto p = pinhole(f.intrinsics), t = pinhole(s.truth.bottom.intrinsics);
+        std::array<double, 4> zi{};
+        for (std::size_t i = 0; i < 4; ++i)
+            zi[i] = (p[i] - t[i]) / f.intrinsics_std[i];
+        z.push_back(zi);
+    }
+    for (std::size_t i = 0; i < 4; ++i) {
+        std::cout << kNames[i] << ": z RMS " << rmsOf(z, i) << " max " << maxOf(z, i) << "\n";
+        EXPECT_LT(rmsOf(z, i), 1.5) << kNames[i];
+        EXPECT_LT(maxOf(z, i), 3.5) << kNames[i];
     }
 }
 

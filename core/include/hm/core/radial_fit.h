@@ -102,15 +102,18 @@ struct RadialFit {
     DistortionModel model = DistortionModel::PerAxisRadial;
     Intrinsics intrinsics;
     Distortion distortion;
-    /// Standard errors of fx, fy, u0, v0 and the distortion terms: from the delete-one-view
-    /// jackknife (linearised, cluster-robust by view), so that whatever a view's rows share -- its
-    /// head-angle error, the detector's correlated error along a traced line, a local misfit --
-    /// counts once per view, not once per row; per term the larger of that and the textbook
-    /// error below. They include what the jointly estimated pose terms (servo profile, mounts,
-    /// placement, per-view head corrections) trade against the lens. They cover the noise of the
-    /// data (pixels and head readings) given the model; not a bias common to all views (a
-    /// detector bias, a model error), nor the pull of the lens priors where the data are weak.
-    /// std_error_basis says which was used ("view-jackknife", or "iid" with too few views).
+    /// Standard errors of fx, fy, u0, v0 and the distortion terms: per term the largest of the
+    /// delete-one-view jackknife (linearised, cluster-robust by view: whatever a view's rows share
+    /// -- its head-angle error, the detector's correlated error along a traced line -- counts once
+    /// per view, not once per row), the delete-one-region jackknife (views whose corner lands in
+    /// one cell of a 4 x 3 and of a 3 x 2 grid over the image left out together: the detector's
+    /// error at that place and the servo's at that pitch, which neighbouring views share) and the
+    /// textbook error below. They include what the jointly estimated pose terms (servo profile,
+    /// mounts, placement, per-view head corrections) trade against the lens. Not covered: a bias
+    /// common to the whole image (a detector bias, a model error), nor the pull of the lens
+    /// priors where the data are weak. std_error_basis says which were used
+    /// ("view-and-region-jackknife"; "view-jackknife" when the corner fell in too few cells;
+    /// "iid" with too few views).
     std::array<double, 4> intrinsics_std{0, 0, 0, 0}; ///< fx, fy, u0, v0
     std::array<double, 3> k_u_std{0, 0, 0};
     std::array<double, 3> k_v_std{0, 0, 0}; ///< equals k_u_std for Brown
