@@ -432,6 +432,24 @@ TEST(RadialSweepPlan, SimulatorPlanBringsTheCornerToTheImageEdgesDespiteTheRobot
     }
 }
 
+TEST(RadialSweepPlan, TheTopCameraTakesTheRowsBetweenToMakeUpForThoseItCannotReach)
+{
+    // The pitch limit keeps the top camera from a near corner's upper rows, so with the bottom
+    // camera's grid alone it saw the corner in two thirds of the views and fitted its lens worse
+    // (docs/intrinsic.md). With the rows halfway between it sees it in at least as many as the
+    // bottom camera does.
+    const FieldModel field = spl2012();
+    for (std::uint64_t seed : {31u, 32u, 33u}) {
+        std::array<std::size_t, 2> views{};
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+            const Sweep s = radialSweep(seed, field, cam);
+            views[cam == CameraId::Top] =
+                simulateRadialObservations(s.truth, field, cam, s.corner, s.commands, 0.0, seed).size();
+        }
+        EXPECT_GE(views[1], views[0]) << "seed " << seed << ": top " << views[1] << ", bottom " << views[0];
+    }
+}
+
 TEST(RadialSweepPlan, WarnsWhenOnlyTheCentreIsCovered)
 {
     const Intrinsics in = naoV6NominalIntrinsics();
