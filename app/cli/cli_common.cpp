@@ -1,7 +1,12 @@
 #include "cli_common.h"
 
+#include "hm/core/field_model.h"
+#include "hm/core/nao_head.h"
+#include "hm/core/units.h"
+
 #include <QJsonDocument>
 
+#include <cmath>
 #include <cstdio>
 #include <unistd.h>
 
@@ -84,6 +89,33 @@ void Progress::finish()
 {
     if (!m_quiet && m_tty)
         std::fputs("\n", stderr);
+}
+
+std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
+                                            const QString &option, QString &error)
+{
+    const QStringList parts = text.split(',');
+    if (parts.size() == 3) {
+        bool ok[3] = {false, false, false};
+        const double x = parts[0].trimmed().toDouble(&ok[0]);
+        const double y = parts[1].trimmed().toDouble(&ok[1]);
+        const double heading = parts[2].trimmed().toDouble(&ok[2]);
+        if (!ok[0] || !ok[1] || !ok[2] || !std::isfinite(x) || !std::isfinite(y) ||
+            !std::isfinite(heading)) {
+            error = option + " " + text + ": expected X_MM,Y_MM,HEADING_DEG";
+            return std::nullopt;
+        }
+        return hm::Placement{x, y, hm::degToRad(heading)};
+    }
+    QStringList names;
+    for (const hm::FieldMark &m : field.marks()) {
+        if (qstr(m.name) == text)
+            return hm::Placement{m.centre.x(), m.centre.y(), 0.0};
+        names << qstr(m.name);
+    }
+    error = option + " " + text + ": neither X_MM,Y_MM,HEADING_DEG nor a mark of the field (" +
+            names.join(", ") + ")";
+    return std::nullopt;
 }
 
 } // namespace hmcli

@@ -6,7 +6,13 @@
 #include <QString>
 #include <QStringList>
 
+#include <optional>
 #include <string>
+
+namespace hm {
+class FieldModel;
+struct Placement;
+} // namespace hm
 
 namespace hmcli {
 
@@ -24,6 +30,11 @@ int usage(const QString &command, const QString &message);
 
 /// Prints a JSON object on stdout, indented.
 void printJson(const QJsonObject &object);
+
+/// Where a robot is put down: NAME, a mark of the field file, facing the opponent goal (heading
+/// 0); or X_MM,Y_MM,HEADING_DEG in the field frame. `option` names the option in the error.
+std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
+                                            const QString &option, QString &error);
 
 /// A progress indicator on stderr: a bar that redraws itself on a terminal, plain lines otherwise.
 class Progress

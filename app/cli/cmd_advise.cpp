@@ -17,23 +17,6 @@ namespace hmcli {
 
 namespace {
 
-// "X_MM,Y_MM,HEADING_DEG" in the field frame.
-bool parsePlacement(const QString &text, hm::Placement &out)
-{
-    const QStringList parts = text.split(',');
-    if (parts.size() != 3)
-        return false;
-    double v[3];
-    for (int i = 0; i < 3; ++i) {
-        bool ok = false;
-        v[i] = parts[i].trimmed().toDouble(&ok);
-        if (!ok || !std::isfinite(v[i]))
-            return false;
-    }
-    out = {v[0], v[1], hm::degToRad(v[2])};
-    return true;
-}
-
 QJsonObject pitchRangeJson(double lo_rad, double hi_rad)
 {
     QJsonObject o;
@@ -80,8 +63,9 @@ int runAdvise(const QStringList &args)
                                                "(default spl2012).", "F", "spl2012");
     const QCommandLineOption placementOpt(
         "placement", "Score this placement instead of searching the field: x and y in mm (field "
-                     "frame), heading in degrees. May be given several times.",
-        "X,Y,HEADING");
+                     "frame), heading in degrees, or a mark of the field (facing the opponent "
+                     "goal). May be given several times.",
+        "X,Y,HEADING|NAME");
     const QCommandLineOption countOpt("count", "How many advised placements to print when "
                                                "searching (default 5).", "N", "5");
     const QCommandLineOption jsonOpt("json", "Print the advice as one JSON object.");
@@ -108,9 +92,11 @@ int runAdvise(const QStringList &args)
 
     std::vector<hm::Placement> given;
     for (const QString &text : parser.values(placementOpt)) {
-        hm::Placement p;
-        if (!parsePlacement(text, p))
-            return usage("advise", "--placement needs X_MM,Y_MM,HEADING_DEG, got '" + text + "'");
+        QString error;
+        const auto parsed = parsePlacement(text, *field, "--placement", error);
+        if (!parsed)
+            return usage("advise", error);
+        const hm::Placement p = *parsed;
         if (!field->onCarpet({p.x_mm, p.y_mm}))
             return fail("advise", "placement '" + text + "' is off the carpet of field '" +
                                       qstr(field->name()) + "' (" +

@@ -60,34 +60,6 @@ bool parseRobot(const QString &text, QString &host, quint16 &port, QString &erro
     return true;
 }
 
-// NAME: a mark of the field file, facing the opponent goal (heading 0); or X,Y,HEADING (mm, mm,
-// degrees).
-std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
-                                            QString &error)
-{
-    const QStringList parts = text.split(',');
-    if (parts.size() == 3) {
-        bool ok[3] = {false, false, false};
-        const double x = parts[0].trimmed().toDouble(&ok[0]);
-        const double y = parts[1].trimmed().toDouble(&ok[1]);
-        const double heading = parts[2].trimmed().toDouble(&ok[2]);
-        if (!ok[0] || !ok[1] || !ok[2]) {
-            error = "--placement " + text + ": expected X_MM,Y_MM,HEADING_DEG";
-            return std::nullopt;
-        }
-        return hm::Placement{x, y, hm::degToRad(heading)};
-    }
-    QStringList names;
-    for (const hm::FieldMark &m : field.marks()) {
-        if (qstr(m.name) == text)
-            return hm::Placement{m.centre.x(), m.centre.y(), 0.0};
-        names << qstr(m.name);
-    }
-    error = "--placement " + text + ": neither X,Y,HEADING nor a mark of the field (" +
-            names.join(", ") + ")";
-    return std::nullopt;
-}
-
 // Saves every frame it is shown into the image set, as the purpose currently being captured.
 class SetRecorder
 {
@@ -215,14 +187,14 @@ int runCalibrate(const QStringList &args)
     auto field = hm::FieldModel::preset(str(parser.value(fieldOpt)));
     if (!field)
         return usage(kCmd, qstr(field.message()));
-    const auto nominal = parsePlacement(parser.value(placementOpt), *field, error);
+    const auto nominal = parsePlacement(parser.value(placementOpt), *field, "--placement", error);
     if (!nominal)
         return usage(kCmd, error);
     std::optional<hm::Placement> radial_nominal = nominal;
     if (parser.isSet(radialOpt)) {
-        radial_nominal = parsePlacement(parser.value(radialOpt), *field, error);
+        radial_nominal = parsePlacement(parser.value(radialOpt), *field, "--radial-placement", error);
         if (!radial_nominal)
-            return usage(kCmd, "--radial-placement: " + error);
+            return usage(kCmd, error);
     }
     const bool move_for_radial = radial_nominal->x_mm != nominal->x_mm ||
                                  radial_nominal->y_mm != nominal->y_mm ||

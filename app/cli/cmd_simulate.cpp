@@ -48,11 +48,17 @@ int runSimulate(const QStringList &args)
     const QCommandLineOption seedOpt("seed", "Seed of the sensor noise (default 1).", "N", "1");
     const QCommandLineOption formatOpt("format", "Frame format: png, jpeg or yuyv (default png).",
                                        "FORMAT", "png");
+    const QCommandLineOption placementOpt(
+        "placement",
+        "Put the robot down here instead of the truth's nominal placement, with the truth's "
+        "put-down error (a second radial sweep from another spot, say): X_MM,Y_MM,HEADING_DEG or "
+        "a mark of the field. The radial-sweep plan then turns it to face the nearest L corner.",
+        "X,Y,HEADING|NAME");
     const QCommandLineOption overwriteOpt("overwrite", "Replace an existing image set in DIR.");
     const QCommandLineOption jsonOpt("json", "Print the written set's summary as JSON.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
     parser.addOptions({truthOpt, randomOpt, fieldOpt, planOpt, outOpt, seedOpt, formatOpt,
-                       overwriteOpt, jsonOpt, quietOpt});
+                       placementOpt, overwriteOpt, jsonOpt, quietOpt});
     int exit = kOk;
     if (!parseCommand(parser, args, "simulate",
                       "Render the image set a robot with the given truth produces for a plan.", exit))
@@ -92,6 +98,19 @@ int runSimulate(const QStringList &args)
         if (!field)
             return fail("simulate", qstr(field.message()));
         truth = hm::SimTruth::random(truthSeed, *field);
+    }
+    if (parser.isSet(placementOpt)) {
+        auto field = hm::FieldModel::preset(truth.field_preset);
+        if (!field)
+            return fail("simulate", qstr(field.message()));
+        QString error;
+        const auto at = parsePlacement(parser.value(placementOpt), *field, "--placement", error);
+        if (!at)
+            return usage("simulate", error);
+        if (!field->onCarpet({at->x_mm, at->y_mm}))
+            return usage("simulate", "--placement " + parser.value(placementOpt) +
+                                         " is off the carpet of field '" + qstr(field->name()) + "'");
+        truth = truth.putDownAt(*at);
     }
 
     Progress progress("rendering " + qstr(hm::toString(*plan)), parser.isSet(quietOpt));

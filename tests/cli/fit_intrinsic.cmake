@@ -98,4 +98,27 @@ run(FALSE ${CLI} fit intrinsic ${few_dir} --camera top --out ${WORK}/few.xml --q
 expect_error_mentioning("top camera")
 run(FALSE ${CLI} fit intrinsic ${few_dir} --camera left --out ${WORK}/few.xml --quiet)
 expect_error_mentioning("--camera")
+# A second radial sweep of the same robot from another spot (simulate --placement; the plan faces
+# the nearest L corner there, the field corner beside the own goal): fit intrinsic takes both sets
+# together, one sweep each, and the top camera gets the views of both.
+set(second_dir "${WORK}/radial-2")
+run(TRUE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement=-2140,770,0
+    --out ${second_dir} --seed 4 --quiet)
+file(READ "${second_dir}/truth.xml" second_truth)
+require_contains("${second_truth}" "x_mm=\"-2140\"" "the second set's truth (its nominal placement)")
+run(TRUE ${CLI} fit intrinsic ${set_dir} --camera top --out ${WORK}/top-1.xml --json --quiet)
+string(JSON views_one GET "${last_out}" views)
+run(TRUE ${CLI} fit intrinsic ${set_dir} ${second_dir} --camera top --out ${WORK}/top-2.xml --json --quiet)
+string(JSON views_two GET "${last_out}" views)
+string(JSON field_two GET "${last_out}" distortion_field_rms_px)
+if(NOT views_two GREATER views_one OR field_two GREATER 0.3)
+    message(FATAL_ERROR "two radial sweeps, top camera: ${views_two} views (one sweep: ${views_one}), "
+                        "distortion-field RMS ${field_two} px\n${last_out}")
+endif()
+message(STATUS "two sweeps, top camera: ${views_two} views (one: ${views_one}), field RMS ${field_two} px")
+run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement 1,2 --out ${WORK}/bad --quiet)
+expect_error_mentioning("X_MM,Y_MM,HEADING_DEG")
+run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement=9000,0,0 --out ${WORK}/bad --quiet)
+expect_error_mentioning("off the carpet")
+
 message(STATUS "fit intrinsic CLI checks passed")
