@@ -27,13 +27,18 @@ struct Case {
     hm::Junction corner;
 };
 
-std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera)
+// put_down: where the team puts the robot down for the sweep (nullptr: the truth's own spot).
+std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera,
+                             const hm::Placement *put_down = nullptr)
 {
     setenv("HMANAGER_RESOURCES", HM_SOURCE_RESOURCE_DIR, 0);
     auto field = hm::FieldModel::preset("spl2012");
     if (!field)
         return std::nullopt;
-    Case c{*field, *hm::truthForPlan(hm::Plan::RadialSweep, hm::SimTruth::random(seed, *field)), {}, {}};
+    hm::SimTruth robot = hm::SimTruth::random(seed, *field);
+    if (put_down)
+        robot = robot.putDownAt(*put_down);
+    Case c{*field, *hm::truthForPlan(hm::Plan::RadialSweep, robot), {}, {}};
     auto shots = hm::planShots(hm::Plan::RadialSweep, c.truth);
     if (!shots)
         return std::nullopt;
@@ -49,13 +54,17 @@ std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera)
     return c;
 }
 
-// Arguments: the robot's seed, and the camera (0 bottom, 1 top).
+// Arguments: the robot's seed, the camera (0 bottom, 1 top) and the radial sweeps (1, or 2: the
+// same robot put down again in front of the field corner beside its own goal, as
+// `simulate --placement=-2140,770,0` does, and both sweeps fitted together).
 void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
 {
     const auto seed = std::uint64_t(state.range(0));
     const hm::CameraId camera = state.range(1) == 1 ? hm::CameraId::Top : hm::CameraId::Bottom;
+    const hm::Placement second_spot{-2140.0, 770.0, 0.0};
     auto c = makeCase(seed, camera);
-    if (!c) {
+    auto c2 = state.range(2) == 2 ? makeCase(seed, camera, &second_spot) : std::nullopt;
+    if (!c || (state.range(2) == 2 && !c2)) {
         state.SkipWithError("no case");
         return;
     }
@@ -64,8 +73,15 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     hm::FieldErrorOpenCv theirs;
     hm::RadialFit fit;
     for (auto _ : state) {
-        const auto obs = hm::simulateRadialObservations(c->truth, c->field, camera,
-                                                        c->corner, c->commands, 0.5, seed);
+        auto obs = hm::simulateRadialObservations(c->truth, c->field, camera, c->corner,
+                                                  c->commands, 0.5, seed);
+        if (c2) {
+            auto more = hm::simulateRadialObservations(c2->truth, c2->field, camera, c2->corner,
+                                                       c2->commands, 0.5, seed + 777);
+            for (hm::RadialObservation &o : more)
+                o.sweep = 1;
+            obs.insert(obs.end(), more.begin(), more.end());
+        }
         hm::RadialFitOptions o;
         o.camera = camera;
         o.initial = hm::naoV6NominalIntrinsics();
@@ -93,7 +109,7 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     state.counters["opencv_max_px"] = theirs.max_px;
     state.counters["uncalibrated_rms_px"] =
         hm::distortionFieldError(hm::CameraModel(hm::naoV6NominalIntrinsics()), truth).rms_px;
-    if (const char *dir = std::getenv("HM_DOC_IMAGES"); dir && seed == 3 && camera == hm::CameraId::Bottom) {
+    if (const char *dir = std::getenv("HM_DOC_IMAGES"); dir && seed == 3 && camera == hm::CameraId::Bottom && !c2) {
         cv::imwrite(std::string(dir) + "/intrinsic-field-truth.png",
                     hm::plotDistortionField(truth, "true distortion, simulated robot 3, bottom camera"));
         cv::imwrite(std::string(dir) + "/intrinsic-field-fit.png",
@@ -102,7 +118,7 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     }
 }
 BENCHMARK(BM_FieldErrorOursVsOpenCv)
-    ->ArgsProduct({{1, 2, 3, 4, 5, 6, 21, 22, 23, 24, 25, 26, 27, 28}, {0, 1}})
+    ->ArgsProduct({{1, 2, 3, 4, 5, 6, 21, 22, 23, 24, 25, 26, 27, 28}, {0, 1}, {1, 2}})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -29,6 +30,7 @@ namespace hm {
 namespace {
 
 using hmtest::radialSweep;
+using hmtest::secondRadialSweep;
 using hmtest::spl2012;
 using hmtest::Sweep;
 
@@ -514,6 +516,38 @@ TEST(RadialFit, DistortionFieldErrorAtHalfPixelNoiseOnRandomRobots)
     }
     // Issue 4's target is 0.3 px; see docs/intrinsic.md for the per-seed numbers.
     EXPECT_LT(std::sqrt(sum_sq / n), 0.3);
+}
+
+TEST(RadialFit, TwoSweepsFromTwoPlacementsMeetTheTargetOnBothCameras)
+{
+    // One sweep leaves the top camera of robot 24 at 0.37 px (docs/intrinsic.md): a second sweep
+    // of another corner from another spot brings new views and decorrelates what one placement's
+    // views share. Issue 4's target, 0.3 px at 0.5 px noise, for each camera of each robot.
+    const FieldModel field = spl2012();
+    for (std::uint64_t seed : {1u, 24u}) {
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top}) {
+            const Sweep a = radialSweep(seed, field, cam);
+            const Sweep b = secondRadialSweep(seed, field, cam);
+            ASSERT_GT((a.corner.position - b.corner.position).norm(), 500.0);
+            auto obs = simulateRadialObservations(a.truth, field, cam, a.corner, a.commands, 0.5, seed);
+            auto more = simulateRadialObservations(b.truth, field, cam, b.corner, b.commands, 0.5, seed + 777);
+            for (RadialObservation &o : more)
+                o.sweep = 1;
+            RadialFitOptions o;
+            o.camera = cam;
+            o.initial = naoV6NominalIntrinsics();
+            auto one = fitRadialDistortion(obs, o);
+            obs.insert(obs.end(), more.begin(), more.end());
+            auto both = fitRadialDistortion(obs, o);
+            ASSERT_TRUE(one.ok()) << one.message();
+            ASSERT_TRUE(both.ok()) << both.message();
+            const double e1 = distortionFieldError(one->cameraModel(), a.truth.camera(cam).model()).rms_px;
+            const double e2 = distortionFieldError(both->cameraModel(), a.truth.camera(cam).model()).rms_px;
+            std::printf("[ measured ] robot %d %s camera: one sweep %.3f px, two %.3f px\n", int(seed),
+                        toString(cam).c_str(), e1, e2);
+            EXPECT_LT(e2, 0.3) << "robot " << seed << " " << toString(cam) << " (one sweep: " << e1 << ")";
+        }
+    }
 }
 
 TEST(RadialFit, CrossValidationPrefersThePerAxisModelWhenTheAxesDiffer)
