@@ -359,7 +359,6 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
             continue;
         o.corner_px = *c + sigma_px * Eigen::Vector2d(noise(rng), noise(rng));
         o.corner_sigma_px = sigma_px;
-        bool ok = true;
         for (int k = 0; k < 2; ++k) {
             Eigen::Vector2d last = *c;
             for (double s = 5.0; s < 8000.0; s += 5.0) {
@@ -388,9 +387,7 @@ std::vector<RadialObservation> simulateRadialObservations(const SimTruth &truth,
             o.landmarks.push_back({j.position, *px + sigma_px * Eigen::Vector2d(noise(rng), noise(rng)),
                                    sigma_px});
         }
-        ok = true;
-        if (ok)
-            out.push_back(std::move(o));
+        out.push_back(std::move(o));
     }
     return out;
 }
