@@ -40,6 +40,10 @@ constexpr double kPriorNeckMm = 30.0;
 // Floor of the arm point noise: the scatter estimate of a short, clean arm can be tiny.
 constexpr double kMinArmSigmaPx = 0.05;
 constexpr double kMinCornerSigmaPx = 0.1;
+// A junction's own standard error (two long lines intersected) is a few hundredths of a pixel and
+// says nothing of another junction taken for it: until the misplaced landmarks are out, none counts
+// for more than this, so that a few of them cannot bend the lens until every residual looks alike.
+constexpr double kProvisionalLandmarkSigmaPx = 1.0;
 // Length along a field arm used to build the arm's image line.
 constexpr double kArmProbeMm = 250.0;
 // A prediction that falls behind the camera or off the lens gets this residual (px); the step
@@ -63,6 +67,10 @@ struct Problem {
     std::vector<std::array<double, 2>> arm_sigma;
     /// Per arm point 1, or 0 once rejected as an outlier (a trace that left its line).
     std::vector<std::array<std::vector<double>, 2>> arm_weight;
+    /// Per view and landmark: the standard error its residual is whitened by, and 1, or 0 once
+    /// rejected as an outlier (another junction taken for it, or one the border cut).
+    std::vector<std::vector<double>> landmark_sigma;
+    std::vector<std::vector<double>> landmark_weight;
     std::vector<int> row_of; // first residual row of each view: corner, landmarks, arms
     std::vector<int> arm_row; // first arm row of each view, relative to row_of
     int view_rows = 0;       // rows of all views
@@ -301,10 +309,10 @@ void viewResiduals(const Problem &pb, const Eigen::VectorXd &p, const CameraMode
             out[i] = out[i + 1] = kInvalidResidual;
             continue;
         }
-        const double sl = std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+        const double w = pb.landmark_weight[std::size_t(v)][l] / pb.landmark_sigma[std::size_t(v)][l];
         const Eigen::Vector2d rl = o.landmarks[l].px - model.distort(ideal);
-        out[i] = rl.x() / sl;
-        out[i + 1] = rl.y() / sl;
+        out[i] = rl.x() * w;
+        out[i + 1] = rl.y() * w;
     }
     for (int k = 0; k < 2; ++k) {
         const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
@@ -478,8 +486,8 @@ Jacobian jacobian(const Problem &pb, const Eigen::VectorXd &p, const Evaluation 
             dcorner = -distortJacobianPx(at.model, pr0.corner) / pb.corner_sigma[std::size_t(v)];
             for (std::size_t l = 0; l < nl; ++l)
                 if (std::isfinite(pr0.landmarks[l].x()))
-                    dland[l] = -distortJacobianPx(at.model, pr0.landmarks[l]) /
-                               std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+                    dland[l] = -distortJacobianPx(at.model, pr0.landmarks[l]) *
+                               (pb.landmark_weight[std::size_t(v)][l] / pb.landmark_sigma[std::size_t(v)][l]);
             for (int k = 0; k < 2; ++k) {
                 const double sa = pb.arm_sigma[std::size_t(v)][std::size_t(k)];
                 const auto &pts = pb.arms[std::size_t(v)][std::size_t(k)];
@@ -770,9 +778,9 @@ void solveDistortionLinear(const Problem &pb, Eigen::VectorXd &p, const Undistor
         }
         for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
             const Eigen::Vector2d &ideal = pr.landmarks[l];
-            if (!std::isfinite(ideal.x()))
+            if (!std::isfinite(ideal.x()) || pb.landmark_weight[std::size_t(v)][l] == 0.0)
                 continue;
-            const double sl = std::max(kMinCornerSigmaPx, o.landmarks[l].sigma_px);
+            const double sl = pb.landmark_sigma[std::size_t(v)][l];
             const Eigen::Vector3d pl = powers(ideal);
             for (int axis = 0; axis < 2; ++axis) {
                 Eigen::VectorXd row = Eigen::VectorXd::Zero(pb.nk);
@@ -929,6 +937,11 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
         pb.arms.push_back(std::move(arms));
         pb.arm_sigma.push_back(sig);
         pb.corner_sigma.push_back(std::max(kMinCornerSigmaPx, o.corner_sigma_px));
+        std::vector<double> sl;
+        for (const RadialLandmark &l : o.landmarks)
+            sl.push_back(std::max(kMinCornerSigmaPx, l.sigma_px));
+        pb.landmark_sigma.push_back(std::move(sl));
+        pb.landmark_weight.emplace_back(o.landmarks.size(), 1.0);
     }
     pb.view_rows = row;
     pb.rows = row + pb.priorCount() + pb.nk;
@@ -965,6 +978,47 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
                 }
             }
     }
+    return rejected;
+}
+
+// The landmarks' standard errors: provisional (at least kProvisionalLandmarkSigmaPx) while the
+// misplaced ones are sought, else the detector's (floored).
+void setLandmarkSigmas(Problem &pb, bool provisional)
+{
+    for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
+        for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l) {
+            const double own = std::max(kMinCornerSigmaPx, (*pb.views)[v].landmarks[l].sigma_px);
+            pb.landmark_sigma[v][l] = provisional ? std::max(own, kProvisionalLandmarkSigmaPx) : own;
+        }
+}
+
+// Rejects landmarks whose residual is far beyond the landmarks' robust spread (MAD), as
+// rejectArmOutliers does for arm points: another junction taken for the landmark, or one the border
+// cut. Returns how many were rejected.
+int rejectLandmarkOutliers(Problem &pb, const Evaluation &e)
+{
+    auto rowOf = [&](std::size_t v, std::size_t l) { return pb.row_of[v] + 2 + 2 * int(l); };
+    auto residualPx = [&](std::size_t v, std::size_t l) {
+        const int i = rowOf(v, l);
+        return std::max(std::abs(e.r[i]), std::abs(e.r[i + 1])) * pb.landmark_sigma[v][l];
+    };
+    std::vector<double> abs_px;
+    for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
+        for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l)
+            if (pb.landmark_weight[v][l] > 0.0 && e.r[rowOf(v, l)] != kInvalidResidual)
+                abs_px.push_back(residualPx(v, l));
+    if (abs_px.size() < 5)
+        return 0;
+    std::nth_element(abs_px.begin(), abs_px.begin() + long(abs_px.size() / 2), abs_px.end());
+    const double limit = std::max(1.0, 5.0 * 1.4826 * abs_px[abs_px.size() / 2]);
+    int rejected = 0;
+    for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
+        for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l)
+            if (pb.landmark_weight[v][l] > 0.0 && e.r[rowOf(v, l)] != kInvalidResidual &&
+                residualPx(v, l) > limit) {
+                pb.landmark_weight[v][l] = 0.0;
+                ++rejected;
+            }
     return rejected;
 }
 
@@ -1034,6 +1088,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
     auto evaluateHere = [&] { return evaluateFromHint(pb, p, hint); };
     if (start && start->size() == p.size()) {
         p = *start;
+        rejectLandmarkOutliers(pb, evaluateHere());
         const int rejected = rejectArmOutliers(pb, evaluateHere());
         if (rejected > 0)
             fit.warnings.push_back(std::to_string(rejected) +
@@ -1041,6 +1096,7 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
         fit.cost_after_alternation = evaluateHere().cost;
         return finishSolve(pb, p, hint, all, std::move(fit), options);
     }
+    setLandmarkSigmas(pb, true);
     (void)levenbergMarquardt(pb, p, no_k, 20, &hint);
     double cost = evaluateHere().cost;
     int alternations = 0;
@@ -1055,10 +1111,9 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
             break;
         }
     }
-    // With the lens roughly known, traces that left their line stand out; drop them and let the
-    // alternation settle again.
-    const int rejected = rejectArmOutliers(pb, evaluateHere());
-    if (rejected > 0) {
+    // With the lens roughly known, traces that left their line and misplaced landmarks stand out;
+    // drop them and let the alternation settle again.
+    auto realternate = [&] {
         cost = evaluateHere().cost;
         for (int extra = 0; extra < options.max_alternations; ++extra, ++alternations) {
             solveDistortionLinear(pb, p, &hint);
@@ -1069,9 +1124,29 @@ Result<Solution> solve(const std::vector<RadialObservation> &views, const Radial
             if (!falling)
                 break;
         }
+    };
+    const bool any_landmark = std::any_of(views.begin(), views.end(),
+                                          [](const RadialObservation &o) { return !o.landmarks.empty(); });
+    int landmarks_rejected = rejectLandmarkOutliers(pb, evaluateHere());
+    const int rejected = rejectArmOutliers(pb, evaluateHere());
+    // The landmarks left count with their own errors from here; the fit they sharpen shows any
+    // misplaced one the provisional errors hid.
+    setLandmarkSigmas(pb, false);
+    if (rejected > 0 || any_landmark)
+        realternate();
+    if (any_landmark) {
+        const int more = rejectLandmarkOutliers(pb, evaluateHere());
+        landmarks_rejected += more;
+        if (more > 0)
+            realternate();
+    }
+    if (rejected > 0)
         fit.warnings.push_back(std::to_string(rejected) +
                                " arm points rejected as outliers (traces off their line)");
-    }
+    if (landmarks_rejected > 0)
+        fit.warnings.push_back(std::to_string(landmarks_rejected) +
+                               " landmark junctions rejected as outliers (another junction, or cut "
+                               "by the border)");
     fit.alternation_iterations = alternations;
     fit.cost_after_alternation = cost;
     return finishSolve(pb, p, hint, all, std::move(fit), options);

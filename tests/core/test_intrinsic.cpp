@@ -518,6 +518,60 @@ TEST(RadialFit, DistortionFieldErrorAtHalfPixelNoiseOnRandomRobots)
     EXPECT_LT(std::sqrt(sum_sq / n), 0.3);
 }
 
+TEST(RadialFit, MisplacedLandmarksAreRejected)
+{
+    // Now and then the junction taken for a landmark is another one, or one the border cut: a
+    // rendered sweep of robot 7's bottom camera from (-2140, 770) had one 24 px off. The detector
+    // gives a junction's standard error from two long lines intersected, a few hundredths of a
+    // pixel, so it pulled u0 10 px off and the field error to 0.78 px (0.06 px without it).
+    // Here: exact observations at 0.5 px noise, every landmark claiming 0.04 px as the detector's
+    // do, and the first landmark of three views 11-22 px off. The fit must come within a little of
+    // the same sweep's fit without them, reject every misplaced landmark (and few others) and say
+    // so.
+    const FieldModel field = spl2012();
+    for (std::uint64_t seed : {1u, 7u}) {
+        const Sweep s = radialSweep(seed, field, CameraId::Bottom);
+        auto clean = simulateRadialObservations(s.truth, field, CameraId::Bottom, s.corner,
+                                                s.commands, 0.5, seed);
+        int landmarks = 0, misplaced = 0;
+        for (RadialObservation &o : clean)
+            for (RadialLandmark &l : o.landmarks) {
+                l.sigma_px = 0.04;
+                ++landmarks;
+            }
+        auto bad = clean;
+        for (std::size_t v = 0; v < bad.size(); ++v) {
+            if (misplaced < 3 && v % 7 == 3 && !bad[v].landmarks.empty()) {
+                bad[v].landmarks.front().px += Eigen::Vector2d(-22.0, 9.0) * (0.5 + 0.25 * misplaced);
+                ++misplaced;
+            }
+        }
+        ASSERT_GT(landmarks, 10) << "seed " << seed << ": the sweep should see other junctions";
+        ASSERT_EQ(misplaced, 3);
+        RadialFitOptions o;
+        o.camera = CameraId::Bottom;
+        o.initial = naoV6NominalIntrinsics();
+        auto a = fitRadialDistortion(clean, o);
+        auto b = fitRadialDistortion(bad, o);
+        ASSERT_TRUE(a.ok()) << a.message();
+        ASSERT_TRUE(b.ok()) << b.message();
+        const double ea = distortionFieldError(a->cameraModel(), s.truth.bottom.model()).rms_px;
+        const double eb = distortionFieldError(b->cameraModel(), s.truth.bottom.model()).rms_px;
+        std::printf("[ measured ] robot %d bottom camera, %d landmarks, %d misplaced: clean %.3f px, "
+                    "three misplaced %.3f px, u0 %+.2f -> %+.2f px off\n",
+                    int(seed), landmarks, misplaced, ea, eb, a->intrinsics.u0 - s.truth.bottom.intrinsics.u0,
+                    b->intrinsics.u0 - s.truth.bottom.intrinsics.u0);
+        EXPECT_LT(eb, ea + 0.05) << "seed " << seed;
+        // Every misplaced one rejected, and few honest ones with them.
+        int rejected = 0;
+        for (const std::string &w : b->warnings)
+            if (w.find(" landmark junctions rejected") != std::string::npos)
+                rejected = std::stoi(w);
+        EXPECT_GE(rejected, misplaced) << "seed " << seed;
+        EXPECT_LE(rejected, misplaced + landmarks / 20) << "seed " << seed;
+    }
+}
+
 TEST(RadialFit, TwoSweepsFromTwoPlacementsMeetTheTargetOnBothCameras)
 {
     // One sweep leaves the top camera of robot 24 at 0.37 px (docs/intrinsic.md): a second sweep
