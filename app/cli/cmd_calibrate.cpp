@@ -1,13 +1,15 @@
 // hmanager-cli calibrate --robot HOST[:PORT] --placement NAME|X,Y,HEADING --out CONFIG.xml
 // [--json] [--save-set DIR] [--field PRESET] [--config EXISTING.xml] [--pitch-step DEG]
-// [--radial-placement NAME|X,Y,HEADING]
+// [--radial-placement NAME|X,Y,HEADING]...
 //
 // The extrinsic adjust against a live robot, headless: the pitch sweep with the head driven over
 // the robot protocol, the top/bottom offset by closed-loop centring of a field mark (core's
 // centreAndMeasureOffset through LinkCameraHead), the radial sweep of an L corner when one is in
-// reach (or from --radial-placement, where the robot is put down for it: a simulator over the
-// link, a real robot by hand while calibrate waits at the terminal); every frame is saved with the robot's readings into one image set, which is then fitted
-// exactly as `fit intrinsic` and `fit extrinsic` would fit it.
+// reach (or from each --radial-placement in turn, where the robot is put down for it: a simulator
+// over the link, a real robot by hand while calibrate waits at the terminal; each placement is one
+// sweep, and two from two spots roughly halve the lens error); every frame is saved with the
+// robot's readings and placement into one image set, which is then fitted exactly as
+// `fit intrinsic` and `fit extrinsic` would fit it.
 #include "cli_common.h"
 #include "extrinsic_json.h"
 
@@ -58,6 +60,18 @@ bool parseRobot(const QString &text, QString &host, quint16 &port, QString &erro
         return false;
     }
     return true;
+}
+
+// One radial sweep: where the robot stands for it, as given, and the planned shots.
+struct RadialSweepSpot {
+    QString text;
+    hm::Placement placement;
+    std::vector<hm::PlannedShot> shots;
+};
+
+bool samePlace(const hm::Placement &a, const hm::Placement &b)
+{
+    return a.x_mm == b.x_mm && a.y_mm == b.y_mm && a.heading_rad == b.heading_rad;
 }
 
 // Saves every frame it is shown into the image set, as the purpose currently being captured.
@@ -158,10 +172,11 @@ int runCalibrate(const QStringList &args)
                                                    "Coarser is faster, with fewer profile points.",
                                      "DEG", "0.5");
     const QCommandLineOption radialOpt(
-        "radial-placement", "Where to put the robot down for the radial sweep (as --placement) when "
-                            "--placement has no L corner in reach: a simulator is moved over the "
-                            "link; for a real robot calibrate waits at the terminal until it stands "
-                            "there.", "NAME|X,Y,HEADING");
+        "radial-placement", "Where to put the robot down for a radial sweep (as --placement), instead "
+                            "of sweeping from --placement: a simulator is moved over the link; for "
+                            "a real robot calibrate waits at the terminal until it stands there. "
+                            "Repeat it for a sweep from each spot (two spots roughly halve the lens "
+                            "error).", "NAME|X,Y,HEADING");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
     parser.addOptions({robotOpt, placementOpt, outOpt, saveOpt, overwriteOpt, fieldOpt, configOpt,
@@ -190,15 +205,20 @@ int runCalibrate(const QStringList &args)
     const auto nominal = parsePlacement(parser.value(placementOpt), *field, "--placement", error);
     if (!nominal)
         return usage(kCmd, error);
-    std::optional<hm::Placement> radial_nominal = nominal;
-    if (parser.isSet(radialOpt)) {
-        radial_nominal = parsePlacement(parser.value(radialOpt), *field, "--radial-placement", error);
-        if (!radial_nominal)
+    // The radial sweeps: one from each --radial-placement, else one from --placement.
+    constexpr int kMaxRadialSweeps = 4;
+    std::vector<RadialSweepSpot> spots;
+    for (const QString &text : parser.values(radialOpt)) {
+        auto p = parsePlacement(text, *field, "--radial-placement", error);
+        if (!p)
             return usage(kCmd, error);
+        spots.push_back({text, *p, {}});
     }
-    const bool move_for_radial = radial_nominal->x_mm != nominal->x_mm ||
-                                 radial_nominal->y_mm != nominal->y_mm ||
-                                 radial_nominal->heading_rad != nominal->heading_rad;
+    if (int(spots.size()) > kMaxRadialSweeps)
+        return usage(kCmd, QStringLiteral("at most %1 --radial-placement").arg(kMaxRadialSweeps));
+    const bool given_spots = !spots.empty();
+    if (!given_spots)
+        spots.push_back({parser.value(placementOpt), *nominal, {}});
     std::optional<hm::RobotConfig> existing;
     if (parser.isSet(configOpt)) {
         auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
@@ -256,18 +276,26 @@ int runCalibrate(const QStringList &args)
                                  plan_options);
     if (!sweep)
         return fail(kCmd, qstr(sweep.message()));
-    auto radial = hm::planCapture(hm::Plan::RadialSweep, *field, *radial_nominal, geometry, size[0], size[1]);
-    if (!radial && move_for_radial)
-        return fail(kCmd, "--radial-placement " + parser.value(radialOpt) + ": " + qstr(radial.message()));
-    if (!radial) {
+    bool move_for_radial = false;
+    for (RadialSweepSpot &spot : spots) {
+        auto plan = hm::planCapture(hm::Plan::RadialSweep, *field, spot.placement, geometry, size[0], size[1]);
+        if (plan) {
+            spot.shots = std::move(*plan);
+            move_for_radial = move_for_radial || !samePlace(spot.placement, *nominal);
+            continue;
+        }
+        if (given_spots)
+            return fail(kCmd, "--radial-placement " + spot.text + ": " + qstr(plan.message()));
         std::string hint;
-        if (auto spot = hm::suggestRadialPlacement(*field, *nominal, geometry, size[0], size[1]))
-            hint = "; for a lens calibration give --radial-placement " + hm::placementArgument(*spot);
-        warnings.push_back(radial.message() + ": radial sweep skipped, the lens of --config (else "
-                                              "the nominal Nao V6 lens) is used" + hint);
+        if (auto s = hm::suggestRadialPlacement(*field, *nominal, geometry, size[0], size[1]))
+            hint = "; for a lens calibration give --radial-placement " + hm::placementArgument(*s);
+        warnings.push_back(plan.message() + ": radial sweep skipped, the lens of --config (else "
+                                            "the nominal Nao V6 lens) is used" + hint);
+        spots.clear(); // the one spot, --placement's
+        break;
     }
     const bool can_place = (hello->capabilities & hm::net::CapPlace) != 0;
-    if (radial && move_for_radial && !can_place && !isatty(fileno(stdin)))
+    if (move_for_radial && !can_place && !isatty(fileno(stdin)))
         return fail(kCmd, QStringLiteral("--radial-placement: robot %1 has to be moved by hand "
                                          "between the sweeps, and calibrate has no terminal to wait "
                                          "at; run it at a terminal")
@@ -322,30 +350,37 @@ int runCalibrate(const QStringList &args)
         }
     }
 
-    // 3. Radial sweep of an L corner, for the intrinsic fit; the robot is put down for it first
-    //    when it has to stand elsewhere.
-    if (radial && move_for_radial) {
-        const std::string where = hm::placementArgument(*radial_nominal);
-        if (can_place) {
-            note(QStringLiteral("putting the robot down at %1 for the radial sweep").arg(qstr(where)));
-            const hm::Status placed = link.placeRobot(*radial_nominal, kConnectTimeoutMs);
-            if (!placed)
-                return fail(kCmd, "radial sweep: " + qstr(placed.message()));
-        } else {
-            std::fprintf(stderr, "calibrate: put the robot down at %s (field frame), then press Enter ",
-                         where.c_str());
-            std::fflush(stderr);
-            std::string line;
-            if (!std::getline(std::cin, line))
-                return fail(kCmd, "radial sweep: no answer on the terminal; the robot was not moved");
+    // 3. Radial sweeps of an L corner, for the intrinsic fit; the robot is put down for each
+    //    first when it has to stand elsewhere. Every frame records where, so the fit tells the
+    //    sweeps apart.
+    hm::Placement standing = *nominal;
+    for (std::size_t i = 0; i < spots.size(); ++i) {
+        const RadialSweepSpot &spot = spots[i];
+        const QString label = spots.size() == 1 ? QStringLiteral("radial sweep")
+                                                : QStringLiteral("radial sweep %1 of %2").arg(i + 1).arg(spots.size());
+        if (!samePlace(spot.placement, standing)) {
+            const std::string where = hm::placementArgument(spot.placement);
+            if (can_place) {
+                note(QStringLiteral("putting the robot down at %1 for the %2").arg(qstr(where), label));
+                const hm::Status placed = link.placeRobot(spot.placement, kConnectTimeoutMs);
+                if (!placed)
+                    return fail(kCmd, label + ": " + qstr(placed.message()));
+            } else {
+                std::fprintf(stderr, "calibrate: put the robot down at %s (field frame) for the %s, "
+                                     "then press Enter ",
+                             where.c_str(), qPrintable(label));
+                std::fflush(stderr);
+                std::string line;
+                if (!std::getline(std::cin, line))
+                    return fail(kCmd, label + ": no answer on the terminal; the robot was not moved");
+            }
+            standing = spot.placement;
+            recorder.setPlacement(standing);
         }
-        recorder.setPlacement(*radial_nominal);
-    }
-    if (radial) {
         recorder.setPurpose(hm::Purpose::RadialSweep);
-        st = captureShots(head, *radial, recorder, "calibrate: radial sweep", quiet);
+        st = captureShots(head, spot.shots, recorder, "calibrate: " + label, quiet);
         if (!st)
-            return fail(kCmd, "radial sweep: " + qstr(st.message()));
+            return fail(kCmd, label + ": " + qstr(st.message()));
     }
     auto set = writer->finish();
     if (!set)
@@ -403,13 +438,17 @@ int runCalibrate(const QStringList &args)
         o["frames"] = frames;
         o["pitch_step_deg"] = step_deg;
         o["intrinsic"] = intrinsic;
-        if (radial) {
+        QJsonArray radial_placements;
+        for (const RadialSweepSpot &spot : spots) {
             QJsonObject rp;
-            rp["x_mm"] = radial_nominal->x_mm;
-            rp["y_mm"] = radial_nominal->y_mm;
-            rp["heading_deg"] = hm::radToDeg(radial_nominal->heading_rad);
-            o["radial_placement"] = rp;
+            rp["x_mm"] = spot.placement.x_mm;
+            rp["y_mm"] = spot.placement.y_mm;
+            rp["heading_deg"] = hm::radToDeg(spot.placement.heading_rad);
+            if (radial_placements.isEmpty())
+                o["radial_placement"] = rp; // the first, as before there could be more
+            radial_placements.append(rp);
         }
+        o["radial_placements"] = radial_placements;
         if (live_offset) {
             // The loop's own estimate, with the nominal placement and no profile (the written
             // offset is re-measured from the same views with the fitted ones).
@@ -424,9 +463,10 @@ int runCalibrate(const QStringList &args)
         printJson(o);
     } else {
         std::printf("wrote %s (frames in %s)\n", qPrintable(parser.value(outOpt)), qPrintable(set_dir));
-        std::printf("frames: %d pitch sweep, %d offset, %d radial sweep; intrinsic fit %s\n",
+        std::printf("frames: %d pitch sweep, %d offset, %d radial sweep (%d sweep%s); intrinsic fit %s\n",
                     recorder.count(hm::Purpose::PitchSweep), recorder.count(hm::Purpose::Offset),
-                    recorder.count(hm::Purpose::RadialSweep),
+                    recorder.count(hm::Purpose::RadialSweep), int(spots.size()),
+                    spots.size() == 1 ? "" : "s",
                     qPrintable(intrinsic["status"].toString()));
         printExtrinsicSummary(*cal);
     }

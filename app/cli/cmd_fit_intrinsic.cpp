@@ -158,6 +158,7 @@ int runFitIntrinsic(const QStringList &args)
         o["per_axis"] = fitJson(r.choice.per_axis);
         o["brown"] = fitJson(r.choice.brown);
         o["frames"] = r.frames;
+        o["sweeps"] = r.sweeps;
         o["problems"] = strings(r.problems);
         double max_px = 0.0;
         if (auto e = fieldErrorAgainstTruth(set_dirs.front(), r.camera, fit, &max_px)) {
@@ -195,9 +196,15 @@ int runFitIntrinsic(const QStringList &args)
     std::printf("wrote %s\n", qPrintable(parser.value(outOpt)));
     for (const hm::CameraIntrinsicResult &r : cal->cameras) {
         const hm::RadialFit &f = r.choice.chosen;
-        std::printf("%s camera: %s model (held-out RMS %.3f px; per-axis %.3f, Brown %.3f), %d views\n",
-                    hm::toString(r.camera).c_str(), hm::toString(f.model).c_str(), f.cv_rms_px,
-                    r.choice.per_axis.cv_rms_px, r.choice.brown.cv_rms_px, f.views);
+        // A model that failed (see the warnings) or could not be cross-validated has no held-out RMS.
+        auto held = [](const hm::RadialFit &m) {
+            return m.cv_rms_px < 0.0 ? std::string("failed") : QString::number(m.cv_rms_px, 'f', 3).toStdString();
+        };
+        std::printf("%s camera: %s model (held-out RMS %s px; per-axis %s, Brown %s), %d views "
+                    "from %d sweep%s\n",
+                    hm::toString(r.camera).c_str(), hm::toString(f.model).c_str(), held(f).c_str(),
+                    held(r.choice.per_axis).c_str(), held(r.choice.brown).c_str(), f.views, r.sweeps,
+                    r.sweeps == 1 ? "" : "s");
         std::printf("  fx %.2f±%.2f fy %.2f±%.2f u0 %.2f±%.2f v0 %.2f±%.2f px\n", f.intrinsics.fx,
                     f.intrinsics_std[0], f.intrinsics.fy, f.intrinsics_std[1], f.intrinsics.u0,
                     f.intrinsics_std[2], f.intrinsics.v0, f.intrinsics_std[3]);

@@ -1,6 +1,7 @@
 #include "hm/core/radial_sweep.h"
 
 #include "hm/core/parallel.h"
+#include "hm/core/units.h"
 
 #include <algorithm>
 #include <chrono>
@@ -189,6 +190,14 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
 
 namespace {
 
+// Frames recorded at one nominal placement (the same put-down) are one sweep. A manifest may have
+// rounded the numbers; two placements this close are one in any case.
+bool samePlacement(const Placement &a, const Placement &b)
+{
+    return std::abs(a.x_mm - b.x_mm) < 1.0 && std::abs(a.y_mm - b.y_mm) < 1.0 &&
+           std::abs(std::remainder(a.heading_rad - b.heading_rad, 2.0 * kPi)) < 1e-3;
+}
+
 struct CentredJunction {
     Junction junction;
     double distance_px = 0.0; ///< of its nominal prediction from the image centre
@@ -215,6 +224,22 @@ std::optional<CentredJunction> centredL(const FieldModel &field, const CameraVie
 
 } // namespace
 
+Result<std::vector<Placement>> radialSweepPlacements(const ImageSet &set, CameraId camera)
+{
+    std::vector<Placement> out;
+    for (const FrameInfo &f : set.frames) {
+        if (f.camera != camera || f.purpose != Purpose::RadialSweep)
+            continue;
+        if (!f.placement)
+            return makeError(set.dir + "/" + f.file +
+                             ": a radial-sweep frame must record the robot's placement");
+        const Placement &p = f.placement->placement;
+        if (std::none_of(out.begin(), out.end(), [&](const Placement &q) { return samePlacement(p, q); }))
+            out.push_back(p);
+    }
+    return out;
+}
+
 std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &first_view,
                                     const Placement &placement)
 {
@@ -225,12 +250,14 @@ std::optional<Junction> sweepTarget(const FieldModel &field, const CameraView &f
 Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
-                                            const HeadGeometry &geometry)
+                                            const HeadGeometry &geometry,
+                                            const std::optional<Placement> &from)
 {
     RadialSweepMeasurement m;
     std::vector<const FrameInfo *> frames;
     for (const FrameInfo &f : set.frames)
-        if (f.camera == camera && f.purpose == Purpose::RadialSweep)
+        if (f.camera == camera && f.purpose == Purpose::RadialSweep &&
+            (!from || (f.placement && samePlacement(f.placement->placement, *from))))
             frames.push_back(&f);
     m.frames = int(frames.size());
     if (frames.empty())
@@ -478,6 +505,7 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
         res.camera = cam;
         std::vector<RadialObservation> views;
         std::optional<Intrinsics> start;
+        int sweep_id = 0;
         for (std::size_t i = 0; i < sets.size(); ++i) {
             const ImageSet &set = sets[i];
             auto field = FieldModel::preset(set.field_preset);
@@ -496,17 +524,25 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
                 nominal = lens->intrinsics;
             if (!start)
                 start = nominal;
-            auto m = measureRadialSweep(set, cam, *field, int(i), nominal);
-            if (!m)
-                return m.error();
-            res.frames += m->frames;
-            done += m->frames;
-            if (progress && m->frames > 0)
-                progress(done, total);
-            for (auto &p : m->problems)
-                res.problems.push_back(set.dir + "/" + p);
-            for (auto &v : m->views)
-                views.push_back(std::move(v));
+            auto placements = radialSweepPlacements(set, cam);
+            if (!placements)
+                return placements.error();
+            // Each placement of each set is its own sweep: its own corner and put-down error.
+            for (const Placement &from : *placements) {
+                auto m = measureRadialSweep(set, cam, *field, sweep_id++, nominal,
+                                            HeadGeometry::naoNominal(), from);
+                if (!m)
+                    return m.error();
+                res.frames += m->frames;
+                ++res.sweeps;
+                done += m->frames;
+                if (progress && m->frames > 0)
+                    progress(done, total);
+                for (auto &p : m->problems)
+                    res.problems.push_back(set.dir + "/" + p);
+                for (auto &v : m->views)
+                    views.push_back(std::move(v));
+            }
         }
         if (res.frames == 0)
             continue;

@@ -116,6 +116,31 @@ if(NOT views_two GREATER views_one OR field_two GREATER 0.3)
                         "distortion-field RMS ${field_two} px\n${last_out}")
 endif()
 message(STATUS "two sweeps, top camera: ${views_two} views (one: ${views_one}), field RMS ${field_two} px")
+string(JSON sweeps_two GET "${last_out}" sweeps)
+# The same two sweeps in one set, as `calibrate --radial-placement A --radial-placement B` records
+# them: the frames tell their sweeps apart by the placement they record, and the fit is the one of
+# the two sets.
+set(both_dir "${WORK}/radial-both")
+file(MAKE_DIRECTORY "${both_dir}")
+file(COPY "${set_dir}/frames" DESTINATION "${both_dir}")
+file(COPY "${second_dir}/frames/" DESTINATION "${both_dir}/frames-2")
+file(COPY "${set_dir}/truth.xml" DESTINATION "${both_dir}")
+file(READ "${second_dir}/manifest.xml" second_manifest)
+string(REGEX MATCHALL "<frame [^>]*>[^<]*<placement [^>]*/>[^<]*</frame>" second_frames "${second_manifest}")
+string(JOIN "\n" first_text ${frames})
+string(JOIN "\n" second_text ${second_frames})
+string(REPLACE "file=\"frames/" "file=\"frames-2/" second_text "${second_text}")
+file(WRITE "${both_dir}/manifest.xml" "${head}${first_text}\n${second_text}\n</imageset>\n")
+run(TRUE ${CLI} fit intrinsic ${both_dir} --camera top --out ${WORK}/top-both.xml --json --quiet)
+string(JSON views_both GET "${last_out}" views)
+string(JSON sweeps_both GET "${last_out}" sweeps)
+string(JSON field_both GET "${last_out}" distortion_field_rms_px)
+if(NOT sweeps_two EQUAL 2 OR NOT sweeps_both EQUAL 2 OR NOT views_both EQUAL views_two
+   OR NOT field_both EQUAL field_two)
+    message(FATAL_ERROR "two sweeps in one set: ${sweeps_both} sweeps, ${views_both} views, field RMS "
+                        "${field_both} px; as two sets: ${sweeps_two} sweeps, ${views_two} views, "
+                        "${field_two} px\n${last_out}")
+endif()
 run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement 1,2 --out ${WORK}/bad --quiet)
 expect_error_mentioning("X_MM,Y_MM,HEADING_DEG")
 run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement=9000,0,0 --out ${WORK}/bad --quiet)

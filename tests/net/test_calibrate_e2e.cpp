@@ -4,18 +4,21 @@
 // fitted values match the hidden truth.
 //
 // The robot stands on its own penalty mark for the pitch sweep and the offset, where no L corner is
-// in reach; for the radial sweep calibrate puts it down (over the link, the simulator has the
-// place capability) 1.5 m in front of the own goal area's left corner, facing it. That is the
-// spot calibrate itself suggests for the other corner; the left one is taken because this truth's
-// distractor robot stands in front of the right one. Nothing of the truth reaches calibrate: the
-// lens is fitted from the live radial sweep, then the extrinsic fit uses it.
+// in reach; for the radial sweeps calibrate puts it down (over the link, the simulator has the
+// place capability) twice: 1.5 m in front of the own goal area's left corner, facing it (the spot
+// calibrate itself suggests for the other corner; the left one is taken because this truth's
+// distractor robot stands in front of the right one), then near the field corner beside the own
+// goal, facing it (-2140, 770, 125 deg). One image set holds both sweeps, each frame with the
+// placement it was taken from. Nothing of the truth reaches calibrate: the lens is fitted from the
+// live radial sweeps, then the extrinsic fit uses it.
 //
 // Tolerances and why: the simulated robot runs in real time (its servo settles on a clock, its
 // encoder noise is drawn per status, its renders fill a cache in the background), so no two runs
 // see the same frames. Lens fits from rendered sweeps reach 0.04-0.3 px distortion-field RMS
 // (docs/intrinsic.md; the target is 0.3 px, pinned on fixed sets by the core tests); here
-// repeated runs gave 0.06-0.34 px (the 0.34 at the start of 2026-12-18 as well, before that
-// day's changes), so the test allows 0.4 px. The pinhole came out 0.2-5 px off the truth here
+// repeated runs with one sweep gave 0.06-0.34 px, so the test allows 0.4 px. With the second sweep
+// two runs gave 0.035-0.074 px (a first one, before misplaced landmarks were rejected, 0.32 px on
+// the bottom camera: the second spot's sweep sees a T junction cut by the image corner). The pinhole came out 0.2-5 px off the truth here
 // over runs (fy the worst: the sweep's vertical extent trades it against the servo's pitch
 // error), so the test allows 1 % on fx, fy and 3 px on u0, v0; the reported
 // standard errors follow (fy 5 px off at 4.0 px reported; at most 2.1 of them in three runs), and the
@@ -28,7 +31,9 @@
 // principal point error (up to 0.8°) and a 0.15° bound would not hold.
 #include "net_test_util.h"
 
+#include "hm/core/imageset.h"
 #include "hm/core/radial_fit.h"
+#include "hm/core/radial_sweep.h"
 #include "hm/core/robot_config.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
@@ -36,6 +41,7 @@
 
 #include <QDir>
 #include <QFile>
+#include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
@@ -146,6 +152,7 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     const QString set_dir = work.filePath("set");
     const CliRun cal = runCli({"calibrate", "--robot", QStringLiteral("127.0.0.1:%1").arg(sim.port),
                             "--placement", "own-penalty-mark", "--radial-placement=-1340,40,135",
+                            "--radial-placement=-2140,770,125",
                             "--out", config_file, "--save-set", set_dir, "--pitch-step", "2",
                             "--json", "--quiet"},
                            360000);
@@ -157,9 +164,21 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     const QJsonObject frames = r["frames"].toObject();
     EXPECT_GT(frames["pitch_sweep"].toInt(), 40);
     EXPECT_GE(frames["offset"].toInt(), 16); // 8 settled readings per camera at least
-    EXPECT_GT(frames["radial_sweep"].toInt(), 60);
+    EXPECT_GT(frames["radial_sweep"].toInt(), 240); // two sweeps, about 180 frames each
     EXPECT_EQ(r["intrinsic"].toObject()["status"].toString(), "fitted") << cal.out.toStdString();
-    EXPECT_EQ(r["radial_placement"].toObject()["heading_deg"].toDouble(), 135.0);
+    const QJsonArray radial_placements = r["radial_placements"].toArray();
+    ASSERT_EQ(radial_placements.size(), 2) << cal.out.toStdString();
+    EXPECT_EQ(radial_placements[0].toObject()["heading_deg"].toDouble(), 135.0);
+    EXPECT_EQ(radial_placements[1].toObject()["x_mm"].toDouble(), -2140.0);
+    // The set holds both sweeps, each frame with the placement it was taken from.
+    auto saved = ImageSet::read(set_dir.toStdString());
+    ASSERT_TRUE(saved.ok()) << saved.message();
+    for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
+        auto spots = radialSweepPlacements(*saved, c);
+        ASSERT_TRUE(spots.ok()) << spots.message();
+        ASSERT_EQ(spots->size(), 2u) << toString(c);
+        EXPECT_EQ((*spots)[1].x_mm, -2140.0);
+    }
     EXPECT_TRUE(r.contains("closed_loop")) << "the closed loop did not centre the mark";
 
     // 2. The fitted values against the hidden truth.

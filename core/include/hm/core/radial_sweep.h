@@ -37,7 +37,10 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
 
 /// The radial-sweep views of one camera in an image set, measured: detection, tracking, arms
 /// matched to the field arms. Problems (lost corner, unreadable frame) are listed by frame and the
-/// view is left out.
+/// view is left out. A set may hold sweeps from several placements (the robot put down again
+/// elsewhere): `from` then picks the frames of one nominal placement, which are one sweep (one
+/// corner, one put-down error); without it every radial-sweep frame of the camera is measured as
+/// one sweep.
 struct RadialSweepMeasurement {
     std::vector<RadialObservation> views;
     std::vector<std::string> problems;
@@ -48,7 +51,12 @@ struct RadialSweepMeasurement {
 Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
-                                            const HeadGeometry &geometry = HeadGeometry::naoNominal());
+                                            const HeadGeometry &geometry = HeadGeometry::naoNominal(),
+                                            const std::optional<Placement> &from = std::nullopt);
+
+/// The nominal placements the radial-sweep frames of one camera in a set were taken from, in the
+/// order first seen: each is one sweep. Fails naming the first frame that records no placement.
+Result<std::vector<Placement>> radialSweepPlacements(const ImageSet &set, CameraId camera);
 
 /// Exact observations of a simulated sweep with Gaussian pixel noise sigma_px (corner and each
 /// arm point across the line), from the truth's true view; readings carry the truth's encoder
@@ -70,11 +78,12 @@ struct CameraIntrinsicResult {
     CameraId camera = CameraId::Bottom;
     RadialModelChoice choice;
     int frames = 0;                    ///< radial-sweep frames of this camera
+    int sweeps = 0;                    ///< nominal placements they were taken from, over all sets
     std::vector<std::string> problems; ///< lost corners, unreadable frames
 };
 
 /// The intrinsic adjust from image sets: every radial-sweep frame of each camera measured
-/// (each set one sweep), both models fitted and cross-validated per camera, the chosen lens
+/// (each nominal placement of each set one sweep), both models fitted and cross-validated per camera, the chosen lens
 /// written into the configuration (over `existing`, keeping everything else). Starts from the
 /// existing configuration's pinhole when it has one for the frame size, else the nominal Nao V6.
 struct IntrinsicCalibration {
