@@ -7,7 +7,7 @@
 // centreAndMeasureOffset through LinkCameraHead), the radial sweep of an L corner when one is in
 // reach (or from each --radial-placement in turn, where the robot is put down for it: a simulator
 // over the link, a real robot by hand while calibrate waits at the terminal; each placement is one
-// sweep, and two from two spots roughly halve the lens error); every frame is saved with the
+// sweep, and two from two spots fit the lens better than one); every frame is saved with the
 // robot's readings and placement into one image set, which is then fitted exactly as
 // `fit intrinsic` and `fit extrinsic` would fit it.
 #include "cli_common.h"
@@ -175,8 +175,8 @@ int runCalibrate(const QStringList &args)
         "radial-placement", "Where to put the robot down for a radial sweep (as --placement), instead "
                             "of sweeping from --placement: a simulator is moved over the link; for "
                             "a real robot calibrate waits at the terminal until it stands there. "
-                            "Repeat it for a sweep from each spot (two spots roughly halve the lens "
-                            "error).", "NAME|X,Y,HEADING");
+                            "Repeat it for a sweep from each spot (two spots fit the lens better "
+                            "than one).", "NAME|X,Y,HEADING");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
     parser.addOptions({robotOpt, placementOpt, outOpt, saveOpt, overwriteOpt, fieldOpt, configOpt,
