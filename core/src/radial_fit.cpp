@@ -689,6 +689,19 @@ Eigen::MatrixXd regionJackknifeCovariance(const Problem &pb, const Jacobian &J, 
     return groupJackknifeCovariance(pb, J, r, A_inv, groups, min_cells);
 }
 
+// Per sweep, when there are several: what all views of one sweep share -- the robot's put-down
+// error and servo as its pose terms leave them, the corner it swept, the noise draw -- and two
+// sweeps of one robot do not. With two sweeps the spread is half their disagreement, one degree of
+// freedom; it is one of the estimates the reported error takes the largest of.
+Eigen::MatrixXd sweepJackknifeCovariance(const Problem &pb, const Jacobian &J, const Eigen::VectorXd &r,
+                                         const Eigen::MatrixXd &A_inv)
+{
+    std::vector<std::vector<int>> groups(std::size_t(pb.sweeps));
+    for (int v = 0; v < int(pb.views->size()); ++v)
+        groups[std::size_t(pb.sweep_of[std::size_t(v)])].push_back(v);
+    return groupJackknifeCovariance(pb, J, r, A_inv, groups, 2);
+}
+
 struct LmResult {
     int iterations = 0;
     std::string stop;
@@ -1183,9 +1196,12 @@ Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
     // of the small cells, and the large ones are too few to estimate a small error well.
     const Eigen::MatrixXd cov_region = regionJackknifeCovariance(pb, J, e.r, A_inv, model.intrinsics(), 4, 3, 6);
     const Eigen::MatrixXd cov_halves = regionJackknifeCovariance(pb, J, e.r, A_inv, model.intrinsics(), 3, 2, 5);
+    const Eigen::MatrixXd cov_sweep = sweepJackknifeCovariance(pb, J, e.r, A_inv);
     fit.std_error_basis = cov_view.size() == 0     ? "iid"
                           : cov_region.size() == 0 && cov_halves.size() == 0 ? "view-jackknife"
                                                    : "view-and-region-jackknife";
+    if (cov_view.size() > 0 && cov_sweep.size() > 0)
+        fit.std_error_basis += "-and-sweep";
     // Reported: per term the largest. Each jackknife is itself an estimate (from ~40 views, or
     // ~8 regions: its standard error scatters by ~10 % and ~25 %); where a view's rows really
     // are independent the textbook error is the better-determined one.
@@ -1193,7 +1209,7 @@ Result<Solution> finishSolve(Problem &pb, Eigen::VectorXd &p, Undistorted &hint,
         return c.size() > 0 ? std::sqrt(std::max(0.0, c(i, i))) : 0.0;
     };
     auto reported = [&](int i) {
-        return std::max({sd(cov_view, i), sd(cov_region, i), sd(cov_halves, i), sd(cov_iid, i)});
+        return std::max({sd(cov_view, i), sd(cov_region, i), sd(cov_halves, i), sd(cov_sweep, i), sd(cov_iid, i)});
     };
     for (int i = 0; i < kPinholeParams; ++i) {
         fit.intrinsics_std[std::size_t(i)] = reported(i);

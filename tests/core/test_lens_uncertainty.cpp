@@ -208,6 +208,57 @@ TEST(LensUncertainty, AnErrorSharedByViewsAtOnePlaceOfTheImageIsInTheReportedErr
     }
 }
 
+TEST(LensUncertainty, TwoSweepsThatDisagreeReportErrorsThatSaySo)
+{
+    // Two sweeps of one robot from two spots share the lens, not what the views of each sweep
+    // share with each other: the corner drawn at its own distance, angles and blur, the put-down,
+    // the servo as the sweep's pose terms leave it. Rendered robots 12-18 fitted from two sweeps
+    // had pinhole z against the truth up to 4.0 (top fy 3.1 px off at 0.78 px reported; RMS 1.30)
+    // until the sweeps were also left out one at a time (max 2.8, RMS 0.98). Here the detector
+    // errs differently for the two corners: every pixel of one sweep 0.3 % farther from the image
+    // centre, of the other 0.3 % nearer, on top of 0.5 px noise; 12 robots, bottom camera. Without
+    // the sweep jackknife z RMS was 1.92 (fx) and 1.64 (fy), max 3.25; with it 0.59-1.02, max 2.0.
+    const FieldModel field = spl2012();
+    auto scale = [](std::vector<RadialObservation> &views, double k) {
+        const Eigen::Vector2d c(320.0, 240.0);
+        auto at = [&](Eigen::Vector2d &x) { x = c + k * (x - c); };
+        for (RadialObservation &o : views) {
+            at(o.corner_px);
+            for (auto &arm : o.arm_px)
+                for (Eigen::Vector2d &x : arm)
+                    at(x);
+            for (RadialLandmark &l : o.landmarks)
+                at(l.px);
+        }
+    };
+    std::vector<std::array<double, 4>> z;
+    for (int seed = 1; seed <= 12; ++seed) {
+        const Sweep a = radialSweep(std::uint64_t(seed), field, CameraId::Bottom);
+        const Sweep b = hmtest::secondRadialSweep(std::uint64_t(seed), field, CameraId::Bottom);
+        auto obs = simulateRadialObservations(a.truth, field, CameraId::Bottom, a.corner, a.commands,
+                                              0.5, std::uint64_t(seed));
+        auto more = simulateRadialObservations(b.truth, field, CameraId::Bottom, b.corner, b.commands,
+                                               0.5, std::uint64_t(seed) + 100);
+        for (RadialObservation &o : more)
+            o.sweep = 1;
+        scale(obs, 1.003);
+        scale(more, 0.997);
+        obs.insert(obs.end(), more.begin(), more.end());
+        const RadialFit f = fitObservations(obs);
+        EXPECT_EQ(f.std_error_basis, "view-and-region-jackknife-and-sweep");
+        const auto p = pinhole(f.intrinsics), t = pinhole(a.truth.bottom.intrinsics);
+        std::array<double, 4> zi{};
+        for (std::size_t i = 0; i < 4; ++i)
+            zi[i] = (p[i] - t[i]) / f.intrinsics_std[i];
+        z.push_back(zi);
+    }
+    for (std::size_t i = 0; i < 4; ++i) {
+        std::cout << kNames[i] << ": z RMS " << rmsOf(z, i) << " max " << maxOf(z, i) << "\n";
+        EXPECT_LT(rmsOf(z, i), 1.3) << kNames[i];
+        EXPECT_LT(maxOf(z, i), 3.0) << kNames[i];
+    }
+}
+
 TEST(LensUncertainty, DISABLED_MeasureZ)
 {
     // HM_Z_SEEDS robots, HM_Z_ARM_OFFSET px of shift per arm (0: independent pixel noise only).
