@@ -183,6 +183,26 @@ std::vector<RadialObservation> observeWithPlaceBias(const Sweep &s, const FieldM
     return obs;
 }
 
+// z of a fitted pinhole against the truth, per term in its reported standard errors.
+std::array<double, 4> pinholeZ(const RadialFit &f, const Intrinsics &truth)
+{
+    const auto p = pinhole(f.intrinsics), t = pinhole(truth);
+    std::array<double, 4> z{};
+    for (std::size_t i = 0; i < 4; ++i)
+        z[i] = (p[i] - t[i]) / f.intrinsics_std[i];
+    return z;
+}
+
+// Honest errors over robots: per term z RMS and max |z| under the limits (printed either way).
+void expectHonest(const std::vector<std::array<double, 4>> &z, double rms_limit, double max_limit)
+{
+    for (std::size_t i = 0; i < 4; ++i) {
+        std::cout << kNames[i] << ": z RMS " << rmsOf(z, i) << " max " << maxOf(z, i) << "\n";
+        EXPECT_LT(rmsOf(z, i), rms_limit) << kNames[i];
+        EXPECT_LT(maxOf(z, i), max_limit) << kNames[i];
+    }
+}
+
 TEST(LensUncertainty, AnErrorSharedByViewsAtOnePlaceOfTheImageIsInTheReportedErrors)
 {
     // Views whose corner lands near one place share the detector's error there; leaving out one
@@ -195,17 +215,9 @@ TEST(LensUncertainty, AnErrorSharedByViewsAtOnePlaceOfTheImageIsInTheReportedErr
         const Sweep s = radialSweep(std::uint64_t(seed), field, CameraId::Bottom);
         const RadialFit f = fitObservations(observeWithPlaceBias(s, field, std::uint64_t(seed), 0.4));
         EXPECT_EQ(f.std_error_basis, "view-and-region-jackknife");
-        const auto p = pinhole(f.intrinsics), t = pinhole(s.truth.bottom.intrinsics);
-        std::array<double, 4> zi{};
-        for (std::size_t i = 0; i < 4; ++i)
-            zi[i] = (p[i] - t[i]) / f.intrinsics_std[i];
-        z.push_back(zi);
+        z.push_back(pinholeZ(f, s.truth.bottom.intrinsics));
     }
-    for (std::size_t i = 0; i < 4; ++i) {
-        std::cout << kNames[i] << ": z RMS " << rmsOf(z, i) << " max " << maxOf(z, i) << "\n";
-        EXPECT_LT(rmsOf(z, i), 1.5) << kNames[i];
-        EXPECT_LT(maxOf(z, i), 3.5) << kNames[i];
-    }
+    expectHonest(z, 1.5, 3.5);
 }
 
 TEST(LensUncertainty, TwoSweepsThatDisagreeReportErrorsThatSaySo)
@@ -246,17 +258,9 @@ TEST(LensUncertainty, TwoSweepsThatDisagreeReportErrorsThatSaySo)
         obs.insert(obs.end(), more.begin(), more.end());
         const RadialFit f = fitObservations(obs);
         EXPECT_EQ(f.std_error_basis, "view-and-region-jackknife-and-sweep");
-        const auto p = pinhole(f.intrinsics), t = pinhole(a.truth.bottom.intrinsics);
-        std::array<double, 4> zi{};
-        for (std::size_t i = 0; i < 4; ++i)
-            zi[i] = (p[i] - t[i]) / f.intrinsics_std[i];
-        z.push_back(zi);
+        z.push_back(pinholeZ(f, a.truth.bottom.intrinsics));
     }
-    for (std::size_t i = 0; i < 4; ++i) {
-        std::cout << kNames[i] << ": z RMS " << rmsOf(z, i) << " max " << maxOf(z, i) << "\n";
-        EXPECT_LT(rmsOf(z, i), 1.3) << kNames[i];
-        EXPECT_LT(maxOf(z, i), 3.0) << kNames[i];
-    }
+    expectHonest(z, 1.3, 3.0);
 }
 
 TEST(LensUncertainty, DISABLED_MeasureZ)
