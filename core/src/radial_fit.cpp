@@ -899,6 +899,17 @@ std::vector<double> lensPriorSigma(const RadialFitOptions &options)
     return sigma;
 }
 
+// The landmarks' standard errors: provisional (at least kProvisionalLandmarkSigmaPx) while the
+// misplaced ones are sought, else the detector's (floored).
+void setLandmarkSigmas(Problem &pb, bool provisional)
+{
+    for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
+        for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l) {
+            const double own = std::max(kMinCornerSigmaPx, (*pb.views)[v].landmarks[l].sigma_px);
+            pb.landmark_sigma[v][l] = provisional ? std::max(own, kProvisionalLandmarkSigmaPx) : own;
+        }
+}
+
 Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
                             const RadialFitOptions &options)
 {
@@ -950,16 +961,22 @@ Result<Problem> makeProblem(const std::vector<RadialObservation> &views,
         pb.arms.push_back(std::move(arms));
         pb.arm_sigma.push_back(sig);
         pb.corner_sigma.push_back(std::max(kMinCornerSigmaPx, o.corner_sigma_px));
-        std::vector<double> sl;
-        for (const RadialLandmark &l : o.landmarks)
-            sl.push_back(std::max(kMinCornerSigmaPx, l.sigma_px));
-        pb.landmark_sigma.push_back(std::move(sl));
+        pb.landmark_sigma.emplace_back(o.landmarks.size(), 0.0);
         pb.landmark_weight.emplace_back(o.landmarks.size(), 1.0);
     }
+    setLandmarkSigmas(pb, false);
     pb.view_rows = row;
     pb.rows = row + pb.priorCount() + pb.nk;
     pb.lens_prior = lensPriorSigma(options);
     return pb;
+}
+
+// The outlier rule of the fit (arm points, landmarks, held-out residuals): beyond five robust
+// standard deviations (1.4826 MADs) of the absolute residuals given, and at least 1 px.
+double outlierLimitPx(std::vector<double> abs_px)
+{
+    std::nth_element(abs_px.begin(), abs_px.begin() + long(abs_px.size() / 2), abs_px.end());
+    return std::max(1.0, 5.0 * 1.4826 * abs_px[abs_px.size() / 2]);
 }
 
 // Rejects arm points whose residual is far beyond the arms' robust spread (MAD): traces that ran
@@ -976,9 +993,7 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
     }
     if (abs_px.size() < 10)
         return 0;
-    std::nth_element(abs_px.begin(), abs_px.begin() + long(abs_px.size() / 2), abs_px.end());
-    const double mad = abs_px[abs_px.size() / 2];
-    const double limit = std::max(1.0, 5.0 * 1.4826 * mad);
+    const double limit = outlierLimitPx(std::move(abs_px));
     int rejected = 0;
     for (std::size_t v = 0; v < pb.arms.size(); ++v) {
         int i = pb.row_of[v] + pb.arm_row[v];
@@ -992,17 +1007,6 @@ int rejectArmOutliers(Problem &pb, const Evaluation &e)
             }
     }
     return rejected;
-}
-
-// The landmarks' standard errors: provisional (at least kProvisionalLandmarkSigmaPx) while the
-// misplaced ones are sought, else the detector's (floored).
-void setLandmarkSigmas(Problem &pb, bool provisional)
-{
-    for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
-        for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l) {
-            const double own = std::max(kMinCornerSigmaPx, (*pb.views)[v].landmarks[l].sigma_px);
-            pb.landmark_sigma[v][l] = provisional ? std::max(own, kProvisionalLandmarkSigmaPx) : own;
-        }
 }
 
 // Rejects landmarks whose residual is far beyond the landmarks' robust spread (MAD), as
@@ -1022,8 +1026,7 @@ int rejectLandmarkOutliers(Problem &pb, const Evaluation &e)
                 abs_px.push_back(residualPx(v, l));
     if (abs_px.size() < 5)
         return 0;
-    std::nth_element(abs_px.begin(), abs_px.begin() + long(abs_px.size() / 2), abs_px.end());
-    const double limit = std::max(1.0, 5.0 * 1.4826 * abs_px[abs_px.size() / 2]);
+    const double limit = outlierLimitPx(std::move(abs_px));
     int rejected = 0;
     for (std::size_t v = 0; v < pb.landmark_sigma.size(); ++v)
         for (std::size_t l = 0; l < pb.landmark_sigma[v].size(); ++l)
@@ -1342,8 +1345,7 @@ double heldOutRms(const std::vector<RadialObservation> &train,
         res_px.push_back(e.r[0] * sc);
         res_px.push_back(e.r[1] * sc);
         int i = 2;
-        for (const RadialLandmark &l : o.landmarks) {
-            const double sl = std::max(kMinCornerSigmaPx, l.sigma_px);
+        for (const double sl : pb->landmark_sigma[0]) {
             res_px.push_back(e.r[i++] * sl);
             res_px.push_back(e.r[i++] * sl);
         }
@@ -1358,8 +1360,7 @@ double heldOutRms(const std::vector<RadialObservation> &train,
     std::vector<double> a;
     for (double r : res_px)
         a.push_back(std::abs(r));
-    std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
-    const double limit = std::max(1.0, 5.0 * 1.4826 * a[a.size() / 2]);
+    const double limit = outlierLimitPx(std::move(a));
     double sum = 0.0;
     int n = 0;
     for (double r : res_px)

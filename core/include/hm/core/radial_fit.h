@@ -107,13 +107,15 @@ struct RadialFit {
     /// -- its head-angle error, the detector's correlated error along a traced line -- counts once
     /// per view, not once per row), the delete-one-region jackknife (views whose corner lands in
     /// one cell of a 4 x 3 and of a 3 x 2 grid over the image left out together: the detector's
-    /// error at that place and the servo's at that pitch, which neighbouring views share) and the
-    /// textbook error below. They include what the jointly estimated pose terms (servo profile,
+    /// error at that place and the servo's at that pitch, which neighbouring views share), with
+    /// two or more sweeps the delete-one-sweep jackknife (what all views of one sweep share: its
+    /// corner's appearance, the put-down, the servo as its terms leave it) and the textbook error
+    /// below. They include what the jointly estimated pose terms (servo profile,
     /// mounts, placement, per-view head corrections) trade against the lens. Not covered: a bias
     /// common to the whole image (a detector bias, a model error), nor the pull of the lens
     /// priors where the data are weak. std_error_basis says which were used
-    /// ("view-and-region-jackknife"; "view-jackknife" when the corner fell in too few cells;
-    /// "iid" with too few views).
+    /// ("view-and-region-jackknife", with "-and-sweep" appended for several sweeps;
+    /// "view-jackknife" when the corner fell in too few cells; "iid" with too few views).
     std::array<double, 4> intrinsics_std{0, 0, 0, 0}; ///< fx, fy, u0, v0
     std::array<double, 3> k_u_std{0, 0, 0};
     std::array<double, 3> k_v_std{0, 0, 0}; ///< equals k_u_std for Brown
