@@ -36,6 +36,10 @@ void printJson(const QJsonObject &object);
 std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
                                             const QString &option, QString &error);
 
+/// The most radial sweeps from separate spots one set takes (calibrate --radial-placement,
+/// simulate --placement).
+constexpr int kMaxRadialSweepSpots = 4;
+
 /// A progress indicator on stderr: a bar that redraws itself on a terminal, plain lines otherwise.
 class Progress
 {

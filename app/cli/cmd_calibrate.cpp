@@ -206,7 +206,6 @@ int runCalibrate(const QStringList &args)
     if (!nominal)
         return usage(kCmd, error);
     // The radial sweeps: one from each --radial-placement, else one from --placement.
-    constexpr int kMaxRadialSweeps = 4;
     std::vector<RadialSweepSpot> spots;
     for (const QString &text : parser.values(radialOpt)) {
         auto p = parsePlacement(text, *field, "--radial-placement", error);
@@ -214,8 +213,8 @@ int runCalibrate(const QStringList &args)
             return usage(kCmd, error);
         spots.push_back({text, *p, {}});
     }
-    if (int(spots.size()) > kMaxRadialSweeps)
-        return usage(kCmd, QStringLiteral("at most %1 --radial-placement").arg(kMaxRadialSweeps));
+    if (int(spots.size()) > kMaxRadialSweepSpots)
+        return usage(kCmd, QStringLiteral("at most %1 --radial-placement").arg(kMaxRadialSweepSpots));
     const bool given_spots = !spots.empty();
     if (!given_spots)
         spots.push_back({parser.value(placementOpt), *nominal, {}});

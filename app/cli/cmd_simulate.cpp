@@ -51,8 +51,10 @@ int runSimulate(const QStringList &args)
     const QCommandLineOption placementOpt(
         "placement",
         "Put the robot down here instead of the truth's nominal placement, with the truth's "
-        "put-down error (a second radial sweep from another spot, say): X_MM,Y_MM,HEADING_DEG or "
-        "a mark of the field. The radial-sweep plan then turns it to face the nearest L corner.",
+        "put-down error: X_MM,Y_MM,HEADING_DEG or a mark of the field. The radial-sweep plan then "
+        "turns it to face the nearest L corner, and takes the option up to four times: a sweep "
+        "from each spot in turn, all in the one set (as calibrate --radial-placement records "
+        "them).",
         "X,Y,HEADING|NAME");
     const QCommandLineOption overwriteOpt("overwrite", "Replace an existing image set in DIR.");
     const QCommandLineOption jsonOpt("json", "Print the written set's summary as JSON.");
@@ -99,18 +101,27 @@ int runSimulate(const QStringList &args)
             return fail("simulate", qstr(field.message()));
         truth = hm::SimTruth::random(truthSeed, *field);
     }
-    if (parser.isSet(placementOpt)) {
+    const QStringList placements = parser.values(placementOpt);
+    if (placements.size() > 1 && *plan != hm::Plan::RadialSweep)
+        return usage("simulate", "--placement is given " + QString::number(placements.size()) +
+                                     " times; only the radial-sweep plan takes several spots");
+    if (placements.size() > kMaxRadialSweepSpots)
+        return usage("simulate", "--placement is given " + QString::number(placements.size()) +
+                                     " times; at most " + QString::number(kMaxRadialSweepSpots));
+    if (!placements.isEmpty()) {
         auto field = hm::FieldModel::preset(truth.field_preset);
         if (!field)
             return fail("simulate", qstr(field.message()));
-        QString error;
-        const auto at = parsePlacement(parser.value(placementOpt), *field, "--placement", error);
-        if (!at)
-            return usage("simulate", error);
-        if (!field->onCarpet({at->x_mm, at->y_mm}))
-            return usage("simulate", "--placement " + parser.value(placementOpt) +
-                                         " is off the carpet of field '" + qstr(field->name()) + "'");
-        truth = truth.putDownAt(*at);
+        for (const QString &text : placements) {
+            QString error;
+            const auto at = parsePlacement(text, *field, "--placement", error);
+            if (!at)
+                return usage("simulate", error);
+            if (!field->onCarpet({at->x_mm, at->y_mm}))
+                return usage("simulate", "--placement " + text + " is off the carpet of field '" +
+                                             qstr(field->name()) + "'");
+            options.put_downs.push_back(*at);
+        }
     }
 
     Progress progress("rendering " + qstr(hm::toString(*plan)), parser.isSet(quietOpt));

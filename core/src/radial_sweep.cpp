@@ -190,7 +190,7 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
 
 namespace {
 
-// Frames recorded at one nominal placement (the same put-down) are one sweep. A manifest may have
+// Consecutive frames recorded at one nominal placement are one put-down. A manifest may have
 // rounded the numbers; two placements this close are one in any case.
 bool samePlacement(const Placement &a, const Placement &b)
 {
@@ -224,18 +224,32 @@ std::optional<CentredJunction> centredL(const FieldModel &field, const CameraVie
 
 } // namespace
 
-Result<std::vector<Placement>> radialSweepPlacements(const ImageSet &set, CameraId camera)
+Result<std::vector<RadialSweepFrames>> radialSweeps(const ImageSet &set, CameraId camera)
 {
-    std::vector<Placement> out;
-    for (const FrameInfo &f : set.frames) {
-        if (f.camera != camera || f.purpose != Purpose::RadialSweep)
-            continue;
-        if (!f.placement)
+    std::vector<RadialSweepFrames> out;
+    // Put-downs are counted over every frame that records a placement, whatever its camera and
+    // purpose: the robot moved whenever the placement changes from one such frame to the next.
+    const Placement *last = nullptr;
+    int put_down = -1, out_put_down = -1;
+    for (std::size_t i = 0; i < set.frames.size(); ++i) {
+        const FrameInfo &f = set.frames[i];
+        const bool ours = f.camera == camera && f.purpose == Purpose::RadialSweep;
+        if (ours && !f.placement)
             return makeError(set.dir + "/" + f.file +
                              ": a radial-sweep frame must record the robot's placement");
+        if (!f.placement)
+            continue;
         const Placement &p = f.placement->placement;
-        if (std::none_of(out.begin(), out.end(), [&](const Placement &q) { return samePlacement(p, q); }))
-            out.push_back(p);
+        if (!last || !samePlacement(*last, p))
+            ++put_down;
+        last = &p;
+        if (!ours)
+            continue;
+        if (out.empty() || out_put_down != put_down) {
+            out.push_back(RadialSweepFrames{p, {}});
+            out_put_down = put_down;
+        }
+        out.back().frames.push_back(i);
     }
     return out;
 }
@@ -251,14 +265,23 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
                                             const HeadGeometry &geometry,
-                                            const std::optional<Placement> &from)
+                                            const std::vector<std::size_t> &only)
 {
     RadialSweepMeasurement m;
     std::vector<const FrameInfo *> frames;
-    for (const FrameInfo &f : set.frames)
-        if (f.camera == camera && f.purpose == Purpose::RadialSweep &&
-            (!from || (f.placement && samePlacement(f.placement->placement, *from))))
-            frames.push_back(&f);
+    if (only.empty()) {
+        for (const FrameInfo &f : set.frames)
+            if (f.camera == camera && f.purpose == Purpose::RadialSweep)
+                frames.push_back(&f);
+    } else {
+        for (std::size_t i : only) {
+            if (i >= set.frames.size())
+                return makeError(set.dir + ": radial sweep frame index " + std::to_string(i) +
+                                 " is beyond the set's " + std::to_string(set.frames.size()) +
+                                 " frames");
+            frames.push_back(&set.frames[i]);
+        }
+    }
     m.frames = int(frames.size());
     if (frames.empty())
         return m;
@@ -524,13 +547,13 @@ Result<IntrinsicCalibration> calibrateIntrinsics(const std::vector<std::string> 
                 nominal = lens->intrinsics;
             if (!start)
                 start = nominal;
-            auto placements = radialSweepPlacements(set, cam);
-            if (!placements)
-                return placements.error();
-            // Each placement of each set is its own sweep: its own corner and put-down error.
-            for (const Placement &from : *placements) {
+            auto sweeps = radialSweeps(set, cam);
+            if (!sweeps)
+                return sweeps.error();
+            // Each put-down of each set is its own sweep: its own corner and put-down error.
+            for (const RadialSweepFrames &sweep : *sweeps) {
                 auto m = measureRadialSweep(set, cam, *field, sweep_id++, nominal,
-                                            HeadGeometry::naoNominal(), from);
+                                            HeadGeometry::naoNominal(), sweep.frames);
                 if (!m)
                     return m.error();
                 res.frames += m->frames;

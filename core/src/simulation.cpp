@@ -143,18 +143,37 @@ Result<std::vector<PlannedShot>> planShots(Plan plan, const SimTruth &truth)
 Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::string &dir,
                                   const SimulateOptions &options)
 {
-    auto standing = truthForPlan(plan, robot);
-    if (!standing)
-        return standing.error();
-    const SimTruth &truth = *standing;
-    auto field = FieldModel::preset(truth.field_preset);
+    if (options.put_downs.size() > 1 && plan != Plan::RadialSweep)
+        return makeError(toString(plan) +
+                         ": one placement per set (only radial sweeps from several spots share a set)");
+    // Each put-down in turn, with the plan's shots from there.
+    struct PutDown {
+        SimTruth truth;
+        std::vector<PlannedShot> shots;
+    };
+    std::vector<PutDown> put_downs;
+    std::vector<SimTruth> robots;
+    for (const Placement &p : options.put_downs)
+        robots.push_back(robot.putDownAt(p));
+    if (robots.empty())
+        robots.push_back(robot);
+    std::size_t total_shots = 0;
+    for (const SimTruth &r : robots) {
+        auto standing = truthForPlan(plan, r);
+        if (!standing)
+            return standing.error();
+        auto shots = planShots(plan, *standing);
+        if (!shots)
+            return Error{toString(plan) + ": " + shots.message()};
+        total_shots += shots->size();
+        put_downs.push_back(PutDown{*standing, std::move(*shots)});
+    }
+    const SimTruth &first = put_downs.front().truth;
+    auto field = FieldModel::preset(first.field_preset);
     if (!field)
         return field.error();
-    auto shots = planShots(plan, truth);
-    if (!shots)
-        return Error{toString(plan) + ": " + shots.message()};
 
-    auto writer = ImageSetWriter::create(dir, truth.field_preset, truth.robot_id, options.overwrite);
+    auto writer = ImageSetWriter::create(dir, first.field_preset, first.robot_id, options.overwrite);
     if (!writer)
         return writer.error();
 
@@ -177,44 +196,47 @@ Result<ImageSet> simulateImageSet(const SimTruth &robot, Plan plan, const std::s
         return Purpose::Free;
     }();
 
-    const int total = int(shots->size());
-    for (int i = 0; i < total; ++i) {
-        const PlannedShot &shot = (*shots)[std::size_t(i)];
-        // The servo settles on the command as its own sensor reads it; the recorded reading
-        // carries the encoder's noise. The picture comes from the true angles.
-        const HeadAngles reading = shot.command;
-        HeadAngles recorded = reading;
-        recorded.yaw_rad += truth.encoder_noise_rad * encoder(rng);
-        recorded.pitch_rad += truth.encoder_noise_rad * encoder(rng);
+    const int total = int(total_shots);
+    int i = 0;
+    for (const PutDown &put_down : put_downs) {
+        const SimTruth &truth = put_down.truth;
+        for (const PlannedShot &shot : put_down.shots) {
+            // The servo settles on the command as its own sensor reads it; the recorded reading
+            // carries the encoder's noise. The picture comes from the true angles.
+            const HeadAngles reading = shot.command;
+            HeadAngles recorded = reading;
+            recorded.yaw_rad += truth.encoder_noise_rad * encoder(rng);
+            recorded.pitch_rad += truth.encoder_noise_rad * encoder(rng);
 
-        const SimTruth at = stationTruth(truth, shot.station);
-        const RenderedFrame frame =
-            renderer.render(at, shot.camera, reading, options.seed * 1000003ULL + std::uint64_t(i));
+            const SimTruth at = stationTruth(truth, shot.station);
+            const RenderedFrame frame = renderer.render(at, shot.camera, reading,
+                                                        options.seed * 1000003ULL + std::uint64_t(i));
 
-        FrameInfo info;
-        info.camera = shot.camera;
-        info.head = recorded;
-        info.camera_height_mm = cameraHeightMm(truth.nominal_geometry, shot.camera, recorded);
-        info.timestamp_s = 0.1 * i;
-        info.robot_id = truth.robot_id;
-        info.purpose = purpose;
-        info.format = options.format;
-        // Calibration sweeps know only where the robot was meant to stand; validation frames
-        // carry the tape-measured placement (exact in simulation).
-        if (plan == Plan::Validation)
-            info.placement = FramePlacement{at.placement, PlacementKind::Measured};
-        else
-            info.placement = FramePlacement{at.nominal_placement, PlacementKind::Nominal};
+            FrameInfo info;
+            info.camera = shot.camera;
+            info.head = recorded;
+            info.camera_height_mm = cameraHeightMm(truth.nominal_geometry, shot.camera, recorded);
+            info.timestamp_s = 0.1 * i;
+            info.robot_id = truth.robot_id;
+            info.purpose = purpose;
+            info.format = options.format;
+            // Calibration sweeps know only where the robot was meant to stand; validation frames
+            // carry the tape-measured placement (exact in simulation).
+            if (plan == Plan::Validation)
+                info.placement = FramePlacement{at.placement, PlacementKind::Measured};
+            else
+                info.placement = FramePlacement{at.nominal_placement, PlacementKind::Nominal};
 
-        const Status saved =
-            writer->addFrame(info, options.format == ImageFormat::Yuyv ? frame.yuyv : frame.bgr);
-        if (!saved)
-            return Error{saved.message()};
-        if (options.progress)
-            options.progress(i + 1, total);
+            const Status saved =
+                writer->addFrame(info, options.format == ImageFormat::Yuyv ? frame.yuyv : frame.bgr);
+            if (!saved)
+                return Error{saved.message()};
+            ++i;
+            if (options.progress)
+                options.progress(i, total);
+        }
     }
-    const Status truth_saved =
-        writeTruth((std::filesystem::path(dir) / "truth.xml").string(), truth);
+    const Status truth_saved = writeTruth((std::filesystem::path(dir) / "truth.xml").string(), first);
     if (!truth_saved)
         return Error{truth_saved.message()};
     return writer->finish();

@@ -141,6 +141,23 @@ if(NOT sweeps_two EQUAL 2 OR NOT sweeps_both EQUAL 2 OR NOT views_both EQUAL vie
                         "${field_both} px; as two sets: ${sweeps_two} sweeps, ${views_two} views, "
                         "${field_two} px\n${last_out}")
 endif()
+# simulate renders sweeps from several spots into one set, as calibrate records them; the robot
+# put down at the first spot again is a sweep of its own (A, B, A: three sweeps).
+set(aba_dir "${WORK}/radial-aba")
+run(TRUE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement=-2140,770,0
+    --placement=-1340,40,135 --placement=-2140,770,0 --out ${aba_dir} --seed 5 --quiet)
+run(TRUE ${CLI} fit intrinsic ${aba_dir} --camera top --out ${WORK}/top-aba.xml --json --quiet)
+string(JSON sweeps_aba GET "${last_out}" sweeps)
+string(JSON views_aba GET "${last_out}" views)
+string(JSON field_aba GET "${last_out}" distortion_field_rms_px)
+if(NOT sweeps_aba EQUAL 3 OR NOT views_aba GREATER views_two OR field_aba GREATER 0.3)
+    message(FATAL_ERROR "sweeps from A, B, A in one simulated set: ${sweeps_aba} sweeps (3 expected), "
+                        "${views_aba} views (two sweeps: ${views_two}), field RMS ${field_aba} px\n${last_out}")
+endif()
+message(STATUS "A, B, A in one set, top camera: ${sweeps_aba} sweeps, ${views_aba} views, field RMS ${field_aba} px")
+run(FALSE ${CLI} simulate --random-truth 5 --plan pitch-sweep --placement=-2140,770,0
+    --placement=-1340,40,135 --out ${WORK}/bad --quiet)
+expect_error_mentioning("only the radial-sweep plan")
 run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement 1,2 --out ${WORK}/bad --quiet)
 expect_error_mentioning("X_MM,Y_MM,HEADING_DEG")
 run(FALSE ${CLI} simulate --random-truth 5 --plan radial-sweep --placement=9000,0,0 --out ${WORK}/bad --quiet)

@@ -672,6 +672,53 @@ TEST(RadialSweep, AFailedFitSaysWhyTheFramesGaveNoViews)
     EXPECT_NE(why.find("frames/0000.png"), std::string::npos) << why;
 }
 
+TEST(RadialSweep, EachPutDownIsASweepOfItsOwnEvenAtASpotSweptBefore)
+{
+    // Frames of a session: bottom and top radial sweeps from A, a pitch sweep from P, sweeps from
+    // B, then A again (the robot put down there a second time, with a put-down error of its own),
+    // a top frame recording no other spot between two bottom frames at B.
+    const Placement A{-1340.0, 40.0, degToRad(135.0)}, B{-2140.0, 770.0, degToRad(125.0)},
+        P{-1200.0, 0.0, 0.0};
+    ImageSet set;
+    set.dir = "session";
+    auto add = [&](CameraId c, Purpose p, const Placement &at) {
+        FrameInfo f;
+        f.file = "frames/" + std::to_string(set.frames.size()) + ".png";
+        f.camera = c;
+        f.purpose = p;
+        f.placement = FramePlacement{at, PlacementKind::Nominal};
+        set.frames.push_back(f);
+    };
+    add(CameraId::Bottom, Purpose::RadialSweep, A); // 0
+    add(CameraId::Bottom, Purpose::RadialSweep, A); // 1
+    add(CameraId::Top, Purpose::RadialSweep, A);    // 2
+    add(CameraId::Bottom, Purpose::PitchSweep, P);  // 3
+    add(CameraId::Bottom, Purpose::RadialSweep, B); // 4
+    add(CameraId::Top, Purpose::RadialSweep, B);    // 5
+    add(CameraId::Bottom, Purpose::RadialSweep, B); // 6
+    add(CameraId::Bottom, Purpose::RadialSweep, A); // 7
+    add(CameraId::Top, Purpose::RadialSweep, A);    // 8
+    auto bottom = radialSweeps(set, CameraId::Bottom);
+    ASSERT_TRUE(bottom.ok()) << bottom.message();
+    ASSERT_EQ(bottom->size(), 3u);
+    EXPECT_EQ((*bottom)[0].frames, (std::vector<std::size_t>{0, 1}));
+    EXPECT_EQ((*bottom)[1].frames, (std::vector<std::size_t>{4, 6}));
+    EXPECT_EQ((*bottom)[2].frames, (std::vector<std::size_t>{7}));
+    EXPECT_EQ((*bottom)[2].placement.x_mm, A.x_mm);
+    auto top = radialSweeps(set, CameraId::Top);
+    ASSERT_TRUE(top.ok()) << top.message();
+    ASSERT_EQ(top->size(), 3u);
+    EXPECT_EQ((*top)[1].frames, (std::vector<std::size_t>{5}));
+    // A placement rounded in the manifest is the same put-down.
+    set.frames[1].placement->placement.x_mm += 0.4;
+    EXPECT_EQ(radialSweeps(set, CameraId::Bottom)->size(), 3u);
+    // A radial-sweep frame without a placement is named.
+    set.frames[6].placement.reset();
+    auto bad = radialSweeps(set, CameraId::Bottom);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.message().find("session/frames/6.png"), std::string::npos) << bad.message();
+}
+
 // --- the peer and the exports ------------------------------------------------------------------
 
 TEST(IntrinsicPeer, OursFromLCornersVersusOpenCvFromAChessboardOnTheSameCamera)

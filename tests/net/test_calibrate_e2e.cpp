@@ -174,10 +174,10 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     auto saved = ImageSet::read(set_dir.toStdString());
     ASSERT_TRUE(saved.ok()) << saved.message();
     for (CameraId c : {CameraId::Top, CameraId::Bottom}) {
-        auto spots = radialSweepPlacements(*saved, c);
+        auto spots = radialSweeps(*saved, c);
         ASSERT_TRUE(spots.ok()) << spots.message();
         ASSERT_EQ(spots->size(), 2u) << toString(c);
-        EXPECT_EQ((*spots)[1].x_mm, -2140.0);
+        EXPECT_EQ((*spots)[1].placement.x_mm, -2140.0);
     }
     EXPECT_TRUE(r.contains("closed_loop")) << "the closed loop did not centre the mark";
 

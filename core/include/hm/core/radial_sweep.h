@@ -37,26 +37,35 @@ std::vector<int> trackCorner(const std::vector<std::vector<DetectedJunction>> &d
 
 /// The radial-sweep views of one camera in an image set, measured: detection, tracking, arms
 /// matched to the field arms. Problems (lost corner, unreadable frame) are listed by frame and the
-/// view is left out. A set may hold sweeps from several placements (the robot put down again
-/// elsewhere): `from` then picks the frames of one nominal placement, which are one sweep (one
-/// corner, one put-down error); without it every radial-sweep frame of the camera is measured as
-/// one sweep.
+/// view is left out. A set may hold several sweeps (the robot put down again, elsewhere or at the
+/// same spot): `frames` then picks one sweep's frames (indices into set.frames, from
+/// radialSweeps); empty, every radial-sweep frame of the camera is measured as one sweep.
 struct RadialSweepMeasurement {
     std::vector<RadialObservation> views;
     std::vector<std::string> problems;
     Junction corner; ///< the field corner the sweep centred
-    int frames = 0;  ///< radial-sweep frames of that camera in the set
+    int frames = 0;  ///< radial-sweep frames measured (of that camera, of that sweep)
 };
 
 Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId camera,
                                             const FieldModel &field, int sweep_id,
                                             const Intrinsics &nominal,
                                             const HeadGeometry &geometry = HeadGeometry::naoNominal(),
-                                            const std::optional<Placement> &from = std::nullopt);
+                                            const std::vector<std::size_t> &frames = {});
 
-/// The nominal placements the radial-sweep frames of one camera in a set were taken from, in the
-/// order first seen: each is one sweep. Fails naming the first frame that records no placement.
-Result<std::vector<Placement>> radialSweepPlacements(const ImageSet &set, CameraId camera);
+/// One put-down of the robot for a radial sweep: the nominal placement it recorded and its
+/// frames of one camera (indices into set.frames, in set order).
+struct RadialSweepFrames {
+    Placement placement;
+    std::vector<std::size_t> frames;
+};
+
+/// The radial sweeps of one camera in a set, in the order taken. A sweep is that camera's
+/// radial-sweep frames from one put-down of the robot, so it has one put-down error. A put-down
+/// ends where a frame (of any camera or purpose) records another placement than the frame before
+/// it that records one: a later sweep at the same spot (A, B, A) is a sweep of its own. Fails
+/// naming the first radial-sweep frame that records no placement.
+Result<std::vector<RadialSweepFrames>> radialSweeps(const ImageSet &set, CameraId camera);
 
 /// Exact observations of a simulated sweep with Gaussian pixel noise sigma_px (corner and each
 /// arm point across the line), from the truth's true view; readings carry the truth's encoder

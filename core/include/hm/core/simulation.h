@@ -46,13 +46,20 @@ struct SimulateOptions {
     std::uint64_t seed = 1;
     ImageFormat format = ImageFormat::Png;
     bool overwrite = false;
+    /// Where the robot is put down, in turn, each time with the truth's put-down error
+    /// (SimTruth::putDownAt); every put-down's frames go into the one set, each recording its
+    /// nominal placement. Empty: the truth as it stands. More than one only for the radial sweep
+    /// (a sweep per spot, as `calibrate --radial-placement` records them); truth.xml then holds the
+    /// first put-down (its lens and servo are every put-down's).
+    std::vector<Placement> put_downs;
     /// Called after each frame with (done, total).
     std::function<void(int, int)> progress;
 };
 
 /// Renders the image set a robot with this truth produces for a plan and writes it to dir with the
 /// truth beside it (truth.xml). Sensor readings carry the truth's encoder noise; calibration plans
-/// record the nominal placement, validation records the measured (true) placement.
+/// record the nominal placement, validation records the measured (true) placement. Fails before
+/// writing anything when a plan cannot be made (no L corner in reach of a radial sweep's spot).
 Result<ImageSet> simulateImageSet(const SimTruth &truth, Plan plan, const std::string &dir,
                                   const SimulateOptions &options);
 
