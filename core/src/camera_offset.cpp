@@ -20,11 +20,20 @@ namespace {
 CameraView modelView(const OffsetModel &m, CameraId camera, const HeadAngles &reading)
 {
     if (m.bottom_profile && m.bottom_profile->form == PitchProfile::Form::AngleCorrection) {
-        // The bottom profile includes the bottom camera's own tilt error; for predicting where a
-        // mark appears that is close enough for either camera.
+        // The bottom profile includes the bottom camera's own tilt error (searchView looks for
+        // the mark in the top camera through the top's own profile).
         return adjustedView(m.nominal, camera, reading, m.lens(camera), *m.bottom_profile);
     }
     return CameraView(m.lens(camera), robotFromCamera(m.nominal, camera, reading));
+}
+
+// Where to look for the mark: through the camera's own profile where there is one.
+CameraView searchView(const OffsetModel &m, CameraId camera, const HeadAngles &reading)
+{
+    if (camera == CameraId::Top && m.top_profile &&
+        m.top_profile->form == PitchProfile::Form::AngleCorrection)
+        return adjustedView(m.nominal, camera, reading, m.lens(camera), *m.top_profile);
+    return modelView(m, camera, reading);
 }
 
 // Area in pixels a mark of the field covers when seen at a pixel: paint area in mm^2 divided by
@@ -165,6 +174,18 @@ std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2
     cv::threshold(grey, mask, threshold, 255, cv::THRESH_BINARY);
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    // The same at half the margin: a faint line (far away, thinner than a pixel) crosses the
+    // threshold only in pieces, each as compact as a mark, but at the lower threshold the pieces
+    // join into the line they are part of (random robot 38's top camera took a piece of the goal
+    // line 50 px above the penalty mark in 17 of 27 views).
+    cv::Mat low_mask, low_labels, low_stats, low_centroids;
+    cv::threshold(grey, low_mask, carpet + 0.5 * (threshold - carpet), 255, cv::THRESH_BINARY);
+    cv::connectedComponentsWithStats(low_mask, low_labels, low_stats, low_centroids, 8, CV_32S);
+    auto touchesBorder = [&roi](const cv::Mat &st, int i) {
+        const int bx = st.at<int>(i, cv::CC_STAT_LEFT), by = st.at<int>(i, cv::CC_STAT_TOP);
+        const int bw = st.at<int>(i, cv::CC_STAT_WIDTH), bh = st.at<int>(i, cv::CC_STAT_HEIGHT);
+        return bx == 0 || by == 0 || bx + bw >= roi.cols || by + bh >= roi.rows;
+    };
     std::optional<MarkDetection> best;
     double best_d = 1e18;
     for (int i = 1; i < n; ++i) {
@@ -174,9 +195,22 @@ std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2
         if (area < 3)
             continue;
         // Touching the window border: part of a longer line, not a mark.
+        if (touchesBorder(stats, i))
+            continue;
         const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), by = stats.at<int>(i, cv::CC_STAT_TOP);
         const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-        if (bx == 0 || by == 0 || bx + bw >= roi.cols || by + bh >= roi.rows)
+        // Its piece of the lower threshold's mask: a line's when that reaches the window border
+        // or covers far more than a mark would.
+        int low = 0;
+        for (int v = by; v < by + bh && low == 0; ++v)
+            for (int u = bx; u < bx + bw; ++u)
+                if (labels.at<int>(v, u) == i) {
+                    low = low_labels.at<int>(v, u);
+                    break;
+                }
+        const double low_area = low_stats.at<int>(low, cv::CC_STAT_AREA);
+        if (low == 0 || touchesBorder(low_stats, low) ||
+            low_area > 4.0 * std::max(area, expected_area_px))
             continue;
         // Intensity-weighted centre over the blob grown by a pixel (the anti-aliased rim).
         double sw = 0, su = 0, sv = 0;
@@ -362,7 +396,7 @@ Result<OffsetResult> offsetFromImageSet(const ImageSet &set, const FieldModel &f
         auto image = set.loadBgr(f);
         if (!image)
             return image.error();
-        const CameraView view = modelView(model, f.camera, f.head);
+        const CameraView view = searchView(model, f.camera, f.head);
         auto predicted = view.groundToPixel(model.placement.toRobot(*target));
         if (!predicted || !view.inImage(*predicted, -100.0)) {
             ++missed;
@@ -415,7 +449,7 @@ Result<OffsetResult> centreAndMeasureOffset(CameraHead &robot, const FieldModel 
             auto grab = robot.grab(cam);
             if (!grab)
                 return Error{"closed loop: no image from the " + toString(cam) + " camera: " + grab.message()};
-            const CameraView view = modelView(model, cam, grab->reading);
+            const CameraView view = searchView(model, cam, grab->reading);
             auto predicted = view.groundToPixel(p_robot);
             const Eigen::Vector2d guess = predicted ? *predicted : centre;
             const double area = expectedMarkArea(view, guess, mark ? mark->size_mm : 100.0, field.lineWidthMm());

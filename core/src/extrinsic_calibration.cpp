@@ -147,6 +147,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         model.top_lens = configuredLens(&cfg, CameraId::Top, w, h);
         model.bottom_lens = configuredLens(&cfg, CameraId::Bottom, w, h);
         model.bottom_profile = out.fit.bottom_angle;
+        model.top_profile = out.fit.top_angle;
         model.placement = *spot;
         for (std::size_t k = 0; k < sweeps.size(); ++k)
             if (samePlace(sweeps[k].nominal_placement, *spot))

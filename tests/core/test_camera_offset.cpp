@@ -6,6 +6,7 @@
 
 #include "hm/core/field_model.h"
 #include "hm/core/imageset.h"
+#include "hm/core/renderer.h"
 #include "hm/core/sim_truth.h"
 #include "hm/core/simulation.h"
 #include "hm/core/units.h"
@@ -14,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -174,6 +176,40 @@ TEST(CameraOffset, ARolledMountDoesNotBiasTheOffsetFromRenderedFrames)
     EXPECT_NEAR(radToDeg(r->yaw_rad),
                 radToDeg(t.offsetYawRad(r->centred_readings[0], r->centred_readings[1])), 0.02);
     EXPECT_LT(r->pitch_std_rad, degToRad(0.02));
+}
+
+TEST(CameraOffset, AFaintLineNearerThePredictionIsNotTakenForTheMark)
+{
+    // Random robot 38 looks at the opponent penalty mark 2.5 m ahead. Its top camera's mount is
+    // tilted 2.6 degrees from the bottom's beyond the nominal, so through the bottom profile the
+    // mark was predicted 25-50 px above where it appears, near the far goal line and goal-area
+    // line. Those are thinner than a pixel there and cross the detector's threshold only in
+    // compact pieces: 17 of the 27 top views took one for the mark, and the offset came out 4.9
+    // degrees off. Here each top view of the plan, predicted 35 px above the mark.
+    const SimTruth t = SimTruth::random(38, field());
+    auto shots = planShots(Plan::Offset, t);
+    ASSERT_TRUE(shots.ok()) << shots.message();
+    const auto target = offsetTargetMark(field(), t.nominal_placement);
+    ASSERT_TRUE(target.has_value());
+    const Renderer renderer(field());
+    int views = 0, found = 0;
+    for (const PlannedShot &shot : *shots) {
+        if (shot.camera != CameraId::Top)
+            continue;
+        const CameraView truth_view = t.trueView(CameraId::Top, shot.command);
+        const auto mark_px = truth_view.groundToPixel(t.placement.toRobot(*target));
+        ASSERT_TRUE(mark_px.has_value());
+        ++views;
+        const cv::Mat bgr = renderer.render(t, CameraId::Top, shot.command, 100 + views).bgr;
+        const auto det = detectMark(bgr, *mark_px - Eigen::Vector2d(0.0, 35.0), 150.0, 90.0);
+        if (det && (det->pixel - *mark_px).norm() < 1.5)
+            ++found;
+        else if (det)
+            ADD_FAILURE() << "view " << views << ": took (" << det->pixel.x() << ", " << det->pixel.y()
+                          << ") for the mark at (" << mark_px->x() << ", " << mark_px->y() << ")";
+    }
+    EXPECT_EQ(views, 27);
+    EXPECT_EQ(found, views);
 }
 
 } // namespace

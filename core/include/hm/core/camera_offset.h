@@ -22,7 +22,9 @@ struct MarkDetection {
 };
 
 /// Finds the white compact blob nearest to `predicted_px` within `search_radius_px` whose area is
-/// within a factor 4 of `expected_area_px` and that is surrounded by green.
+/// within a factor 4 of `expected_area_px` and that is surrounded by carpet: above the carpet by
+/// half its threshold's margin it still neither reaches the search window's border nor covers
+/// more than four times that area (the pieces of a faint line do both).
 std::optional<MarkDetection> detectMark(const cv::Mat &bgr, const Eigen::Vector2d &predicted_px,
                                         double search_radius_px, double expected_area_px);
 
@@ -49,6 +51,11 @@ struct OffsetModel {
     CameraModel top_lens;
     CameraModel bottom_lens;
     std::optional<PitchProfile> bottom_profile; ///< angle-correction form, from the sweep fit
+    /// The top camera's (angle-correction form, from the sweep fit), only to look for the mark in
+    /// its views: the bottom profile holds the bottom camera's tilt, and the top camera's mount
+    /// may be tilted degrees from it (random robot 38: 2.6 degrees, the mark 26 px off its
+    /// prediction through the bottom profile). The offset is measured against the bottom profile.
+    std::optional<PitchProfile> top_profile;
     Placement placement; ///< refined placement (from the sweep) or the nominal one
 
     const CameraModel &lens(CameraId id) const { return id == CameraId::Top ? top_lens : bottom_lens; }
