@@ -22,8 +22,12 @@ constexpr int kPinholeParams = 4;
 // pixels. The servo's pitch error is a smooth function of the reading (gear backlash, gravity
 // load: a slow wave over the range, not only a quadratic); a quartic follows it over a sweep's
 // range, so that views at the same pitch share one error and their corners keep their
-// information about the lens instead of being absorbed by free per-view corrections.
-constexpr int kSweepParams = 11;
+// information about the lens instead of being absorbed by free per-view corrections. Last, the
+// camera's mount tilt: the pitch offset turns the camera about the neck, a tilted mount about its
+// own centre, which stands 1-1.5 mm per degree elsewhere; without it the principal point took up
+// the difference (random robot 40's top camera, exact observations, tilted 1.6 degrees off its
+// nominal: v0 1.4 px and fy 0.5 px off).
+constexpr int kSweepParams = 12;
 constexpr int kViewParams = 2;  // yaw, pitch correction
 
 // Priors on the per-sweep corrections: what a standing Nao plausibly has. They only keep weakly
@@ -36,6 +40,7 @@ constexpr double kPriorPitchHigher = 1.0;    // rad/rad^3, rad/rad^4
 constexpr double kPriorRollRad = 0.05;
 constexpr double kPriorPlacementMm = 300.0;
 constexpr double kPriorNeckMm = 30.0;
+constexpr double kPriorTiltRad = 0.0175; // a Nao's mount tolerance: about a degree
 
 // Floor of the arm point noise: the scatter estimate of a short, clean arm can be tiny.
 constexpr double kMinArmSigmaPx = 0.05;
@@ -109,6 +114,8 @@ double priorSigma(const Problem &pb, int j)
     case 9:
     case 10:
         return kPriorPitchHigher;
+    case 11:
+        return kPriorTiltRad;
     default:
         return kPriorRollRad;
     }
@@ -152,6 +159,7 @@ Prediction predict(const Problem &pb, const Eigen::VectorXd &p, int v)
     g.neck_height_mm += sw[7];
     g.mount(o.camera).roll_rad += sw[4];
     g.mount(o.camera).yaw_rad += sw[8];
+    g.mount(o.camera).tilt_rad += sw[11];
     Placement pl = o.nominal_placement;
     pl.x_mm += sw[5];
     pl.y_mm += sw[6];
