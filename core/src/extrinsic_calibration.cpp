@@ -125,6 +125,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
     // Top/bottom offset from offset frames, with the refined placement of a sweep taken at the
     // same spot (else the offset set's own nominal placement).
     std::array<double, 2> lens_offset_var{0.0, 0.0}; // pitch, yaw (rad^2)
+    std::string offset_failure;
     for (const ImageSet &s : sets) {
         auto spot = placementOf(s, Purpose::Offset);
         if (!spot)
@@ -137,6 +138,7 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             }
         OffsetModel model;
         model.nominal = nominal;
+        lens_offset_var = {0.0, 0.0};
         // The offset is measured through both lenses: each principal point's error turns that
         // camera's view of the mark by about its error over the focal length.
         for (CameraId cam : {CameraId::Bottom, CameraId::Top})
@@ -153,14 +155,20 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
             if (samePlace(sweeps[k].nominal_placement, *spot))
                 model.placement = out.fit.placements[k];
         auto off = offsetFromImageSet(s, *field, model);
-        if (!off)
-            return off.error();
+        if (!off) {
+            // The profiles stand without it (random robot 42: another robot 0.5 m ahead hid the
+            // mark from the bottom camera in every view); the sweep's own offset takes its place.
+            offset_failure = off.message();
+            continue;
+        }
         out.offset = *off;
         for (const std::string &w2 : off->warnings)
             out.warnings.push_back(s.dir + ": " + w2);
         break;
     }
 
+    if (out.offset && !offset_failure.empty())
+        out.warnings.push_back(offset_failure + " (the offset comes from another set's frames)");
     if (cfg.robot_id.empty())
         cfg.robot_id = sets.front().robot_id;
     cfg.top.pitch_profile = out.fit.top;
@@ -205,8 +213,14 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         o.pitch_rad = *out.fit.offset_pitch_rad;
         o.pitch_std_rad = out.fit.offset_pitch_std_rad;
         cfg.offset = o;
-        out.warnings.push_back("no offset frames: the top/bottom pitch offset comes from the sweep "
-                               "alone and the yaw offset is not measured");
+        out.warnings.push_back((offset_failure.empty() ? std::string("no offset frames")
+                                                       : "the offset frames gave no offset (" +
+                                                             offset_failure + ")") +
+                               ": the top/bottom pitch offset comes from the sweep alone and the "
+                               "yaw offset is not measured");
+    } else if (!offset_failure.empty()) {
+        return Error{offset_failure + "; nor do the sweeps give the offset (both cameras must be "
+                                      "swept over common head pitches)"};
     }
     Provenance prov;
     prov.fit = "extrinsic";

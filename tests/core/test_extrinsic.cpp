@@ -373,6 +373,46 @@ TEST(ExtrinsicFit, OneServoTiesTheCamerasProfilesWhereTheirSweepsOverlap)
     EXPECT_NE(bad.message().find("servo tie"), std::string::npos) << bad.message();
 }
 
+TEST(ExtrinsicFit, OffsetFramesThatGiveNoOffsetLeaveTheProfilesAndTheSweepsOffset)
+{
+    // Another robot 0.5 m ahead hid the mark from the bottom camera in every offset view (random
+    // robot 42): the offset frames cannot give the offset, but the sweep still gives the
+    // profiles, and its own offset (the cameras' profiles where they overlap) takes the frames'
+    // place, with a warning that says why.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto offset = ImageSet::read((s.dir / "offset").string());
+    ASSERT_TRUE(offset.ok()) << offset.message();
+    const fs::path top_only = s.dir / "offset-top-only";
+    fs::remove_all(top_only);
+    fs::create_directories(top_only / "frames");
+    ImageSet kept = *offset;
+    kept.dir = top_only.string();
+    kept.frames.clear();
+    for (const FrameInfo &f : offset->frames)
+        if (f.camera == CameraId::Top) {
+            fs::copy_file(s.dir / "offset" / f.file, top_only / f.file);
+            kept.frames.push_back(f);
+        }
+    ASSERT_TRUE(kept.writeManifest().ok());
+    const RobotConfig lens = trueLenses(s.truth);
+    ExtrinsicRunOptions ro;
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    auto cal = calibrateExtrinsicFromSets({(s.dir / "pitch-sweep").string(), top_only.string()}, &lens, ro);
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    EXPECT_FALSE(cal->offset.has_value());
+    ASSERT_TRUE(cal->fit.offset_pitch_rad.has_value());
+    ASSERT_TRUE(cal->config.offset.has_value());
+    EXPECT_EQ(cal->config.offset->pitch_rad, *cal->fit.offset_pitch_rad);
+    EXPECT_EQ(cal->fit.bottom_angle->coefficients, s.calibration->fit.bottom_angle->coefficients);
+    bool said = false;
+    for (const std::string &w : cal->warnings)
+        said = said || (w.find("the offset frames gave no offset") != std::string::npos &&
+                        w.find("top camera only") != std::string::npos);
+    EXPECT_TRUE(said) << "no warning names the failed offset";
+    fs::remove_all(top_only);
+}
+
 TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
 {
     Scenario &s = scenario();
