@@ -33,6 +33,65 @@ constexpr double kMergeGapFraction = 0.05;
 
 } // namespace
 
+std::optional<LineCrossing> lineAtEstimate(const FieldModel &field, const Placement &ray, double est_mm)
+{
+    // Lines met at a grazing angle have no well-defined distance along the ray, and a crossing
+    // far from the estimate is not the line this pixel shows.
+    std::optional<LineCrossing> best;
+    bool ambiguous = false;
+    const auto crossings = field.crossingsAlongBearing(ray, 0.0, 8000.0);
+    for (const LineCrossing &lc : crossings) {
+        if (lc.incidence_rad < kMinIncidenceRad) {
+            // Paint the ray runs along: near the estimate it makes the sample ambiguous.
+            ambiguous = ambiguous || std::abs(lc.distance_mm - est_mm) < std::max(150.0, 0.15 * est_mm);
+            continue;
+        }
+        if (!best || std::abs(lc.distance_mm - est_mm) < std::abs(best->distance_mm - est_mm))
+            best = lc;
+    }
+    if (!best || ambiguous)
+        return std::nullopt;
+    // Two crossings close together (a ray near a circle's tangent, a junction) image as one
+    // merged band whose midpoint is neither: ambiguous.
+    for (const LineCrossing &lc : crossings)
+        if (lc.element != best->element || lc.distance_mm != best->distance_mm)
+            if (std::abs(lc.distance_mm - best->distance_mm) < std::max(150.0, 0.15 * best->distance_mm))
+                return std::nullopt;
+    // Other paint touching or close to the line's own (a circle's paint next to a line crossing
+    // it, where the ray passes just outside the circle's centre line; a line's end cap; a mark):
+    // the detector sees one band.
+    const double margin = std::max(kMergeGapMinMm, kMergeGapFraction * best->distance_mm);
+    const auto spans = field.paintAlongBearing(ray, 0.0, best->distance_mm + 1000.0);
+    const PaintSpan *own = nullptr;
+    for (const PaintSpan &p : spans)
+        if (p.element == best->element && p.from_mm <= best->distance_mm && best->distance_mm <= p.to_mm)
+            own = &p;
+    if (!own) // the crossing lies in its own paint; if not, trust nothing
+        return std::nullopt;
+    for (const PaintSpan &p : spans)
+        if (&p != own && p.from_mm < own->to_mm + margin && own->from_mm < p.to_mm + margin)
+            return std::nullopt;
+    if (std::abs(best->distance_mm - est_mm) > std::max(100.0, 0.08 * best->distance_mm))
+        return std::nullopt;
+    // Other paint the ray meets within the bearing's uncertainty that lies about as near the
+    // estimate as the line does: the pixel may show that instead (random robot 48 looked along
+    // the centre circle's tangent, just outside it by the measured heading, and its band there
+    // was taken for the centre line 180 mm behind: 7.8 % off with profiles within 0.06 deg).
+    const double explained = std::abs(best->distance_mm - est_mm) + margin;
+    for (double turn : {-kBearingToleranceRad, kBearingToleranceRad}) {
+        Placement turned = ray;
+        turned.heading_rad += turn;
+        for (const PaintSpan &p : field.paintAlongBearing(turned, 0.0, est_mm + explained + 1000.0)) {
+            if (p.element == best->element)
+                continue;
+            const double gap = est_mm < p.from_mm ? p.from_mm - est_mm : est_mm > p.to_mm ? est_mm - p.to_mm : 0.0;
+            if (gap < explained)
+                return std::nullopt;
+        }
+    }
+    return best;
+}
+
 std::string toString(ImagePosition position)
 {
     switch (position) {
@@ -124,50 +183,12 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
             const Eigen::Vector2d foot_field = measured.toField(foot);
             const Placement from{foot_field.x(), foot_field.y(),
                                  measured.heading_rad + std::atan2(dir.y(), dir.x())};
-            // Lines met at a grazing angle have no well-defined distance along the ray, and a
-            // crossing far from the estimate is not the line this pixel shows.
-            const LineCrossing *best = nullptr;
-            bool ambiguous = false;
-            const auto crossings = field.crossingsAlongBearing(from, 0.0, 8000.0);
-            for (const LineCrossing &lc : crossings) {
-                if (lc.incidence_rad < kMinIncidenceRad) {
-                    // Paint the ray runs along: near the estimate it makes the sample ambiguous.
-                    ambiguous = ambiguous || std::abs(lc.distance_mm - est) < std::max(150.0, 0.15 * est);
-                    continue;
-                }
-                if (!best || std::abs(lc.distance_mm - est) < std::abs(best->distance_mm - est))
-                    best = &lc;
-            }
-            // Two crossings close together (a ray near a circle's tangent, a junction) image as
-            // one merged band whose midpoint is neither: ambiguous.
-            if (best)
-                for (const LineCrossing &lc : crossings)
-                    ambiguous = ambiguous || (&lc != best && std::abs(lc.distance_mm - best->distance_mm) <
-                                                                 std::max(150.0, 0.15 * best->distance_mm));
-            // Other paint touching or close to the line's own (a circle's paint next to a line
-            // crossing it, where the ray passes just outside the circle's centre line; a line's
-            // end cap; a mark): the detector sees one band.
-            if (best && !ambiguous) {
-                const double margin = std::max(kMergeGapMinMm, kMergeGapFraction * best->distance_mm);
-                const auto spans = field.paintAlongBearing(from, 0.0, best->distance_mm + 1000.0);
-                const PaintSpan *own = nullptr;
-                for (const PaintSpan &p : spans)
-                    if (p.element == best->element && p.from_mm <= best->distance_mm && best->distance_mm <= p.to_mm)
-                        own = &p;
-                ambiguous = !own; // the crossing lies in its own paint; if not, trust nothing
-                if (own)
-                    for (const PaintSpan &p : spans)
-                        ambiguous = ambiguous || (&p != own && p.from_mm < own->to_mm + margin &&
-                                                  own->from_mm < p.to_mm + margin);
-            }
-            if (ambiguous) {
+            const auto line = lineAtEstimate(field, from, est);
+            if (!line) {
                 ++slot.unmatched;
                 continue;
             }
-            if (!best || std::abs(best->distance_mm - est) > std::max(100.0, 0.08 * best->distance_mm)) {
-                ++slot.unmatched;
-                continue;
-            }
+            const LineCrossing *best = &*line;
             DistanceSample s;
             s.frame = int(i);
             s.camera = f.camera;

@@ -931,6 +931,36 @@ TEST(DistanceEvaluation, ADegreeOfHeadingErrorMovesNoSamplesTruthByMoreThanTwoPe
     }
 }
 
+TEST(DistanceEvaluation, PaintWithinTheBearingsUncertaintyNearerTheEstimateMakesTheSampleAmbiguous)
+{
+    // A ray that passes 30 mm outside the centre circle's centre line (5 mm beyond its paint)
+    // along its tangent, 180 mm before it crosses the centre line: a pixel whose adjusted
+    // distance is the tangent point's shows the circle's band, though the ray as measured
+    // misses it (random robot 48: 7.8 % off, associated with the centre line). The ray is known
+    // to a degree only, and a degree turns it through the paint.
+    const FieldModel field = spl2012();
+    const double R = 600.0 + 30.0;
+    const double heading = std::atan2(-180.0, R);
+    const Eigen::Vector2d u(std::cos(heading), std::sin(heading)), n(std::sin(heading), -std::cos(heading));
+    const Eigen::Vector2d tangent = R * n;
+    const Eigen::Vector2d foot = tangent - 2150.0 * u;
+    const Placement ray{foot.x(), foot.y(), heading};
+    EXPECT_FALSE(lineAtEstimate(field, ray, 2150.0).has_value());
+    EXPECT_FALSE(lineAtEstimate(field, ray, 2330.0).has_value());
+    // The same ray 300 mm further out: the centre line alone, at 2150 + 180 / cos... mm.
+    const Eigen::Vector2d far_foot = foot + 270.0 * n;
+    const auto clear = lineAtEstimate(field, {far_foot.x(), far_foot.y(), heading}, 2300.0);
+    ASSERT_TRUE(clear.has_value());
+    EXPECT_EQ(clear->element, "centre-line");
+    // A line met squarely with nothing near it.
+    const auto square = lineAtEstimate(field, {-2000.0, -1500.0, 0.0}, 2030.0);
+    ASSERT_TRUE(square.has_value());
+    EXPECT_EQ(square->element, "centre-line");
+    EXPECT_NEAR(square->distance_mm, 2000.0, 1e-6);
+    // Too far from the estimate to be the line it shows.
+    EXPECT_FALSE(lineAtEstimate(field, {-2000.0, -1500.0, 0.0}, 2300.0).has_value());
+}
+
 TEST(DistanceEvaluation, RefusesASetWithoutMeasuredPlacement)
 {
     Scenario &s = scenario();

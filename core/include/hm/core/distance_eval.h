@@ -6,6 +6,7 @@
 #include "hm/core/result.h"
 #include "hm/core/robot_config.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,14 @@ struct DistanceEvaluation {
     int frames = 0;
     std::vector<std::string> warnings;
 };
+
+/// The field line a pixel shows, for the evaluation's truth: `ray` starts at the camera's foot
+/// point and looks along the adjusted ray's ground track, `est_mm` is the adjusted distance along
+/// it. The crossing nearest the estimate, met at 41 degrees or more, within 8 % (at least
+/// 100 mm) of it; nullopt where that is ambiguous: paint the ray grazes near the estimate, two
+/// crossings or other paint close enough to image as one band, or other paint about as near the
+/// estimate along the ray turned by the bearing's uncertainty (1 degree) either way.
+std::optional<LineCrossing> lineAtEstimate(const FieldModel &field, const Placement &ray, double est_mm);
 
 /// Distance bins of the evaluation: 500, 1000, ..., 3000 mm, each +-250 mm.
 std::vector<double> evaluationBinsMm();
