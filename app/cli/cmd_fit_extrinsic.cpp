@@ -195,6 +195,8 @@ void printExtrinsicSummary(const hm::ExtrinsicCalibration &cal)
                     hm::radToDeg(cal.config.offset->pitch_std_rad),
                     hm::radToDeg(cal.config.offset->yaw_rad),
                     hm::radToDeg(cal.config.offset->yaw_std_rad));
+    else
+        std::printf("top/bottom offset: not measured (see the warnings)\n");
     std::printf("residuals: %.1f mm RMS over %d points, %d outliers\n", f.rms_residual_mm,
                 f.points, f.outliers);
     for (hm::CameraId cam : {hm::CameraId::Bottom, hm::CameraId::Top})
@@ -224,6 +226,10 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
         o["offset_yaw_deg"] = hm::radToDeg(calibration.config.offset->yaw_rad);
         o["offset_pitch_std_deg"] = hm::radToDeg(calibration.config.offset->pitch_std_rad);
         o["offset_yaw_std_deg"] = hm::radToDeg(calibration.config.offset->yaw_std_rad);
+    } else {
+        // Neither the offset frames nor the sweep gave it (the warnings say why).
+        o["offset_pitch_deg"] = QJsonValue::Null;
+        o["offset_yaw_deg"] = QJsonValue::Null;
     }
     if (f.offset_pitch_rad)
         o["sweep_offset_pitch_deg"] = hm::radToDeg(*f.offset_pitch_rad);

@@ -219,8 +219,12 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
                                ": the top/bottom pitch offset comes from the sweep alone and the "
                                "yaw offset is not measured");
     } else if (!offset_failure.empty()) {
-        return Error{offset_failure + "; nor do the sweeps give the offset (both cameras must be "
-                                      "swept over common head pitches)"};
+        // The profiles are good without it (each camera's own profile triangulates its pixels).
+        out.warnings.push_back(offset_failure + "; nor does the sweep give the offset (its cameras' "
+                               "profiles do not overlap): the configuration " +
+                               std::string(cfg.offset ? "keeps its earlier top/bottom offset"
+                                                      : "has no top/bottom offset") +
+                               "; take offset frames with the mark in view of both cameras");
     }
     Provenance prov;
     prov.fit = "extrinsic";

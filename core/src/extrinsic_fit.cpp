@@ -1473,6 +1473,11 @@ std::size_t SweepMeasurement::points() const
     return n;
 }
 
+// More pitch-sweep frames than this without a line on the centre column fail the measurement
+// (good stations leave out 5-30 %: the steepest views of the feet and the ones above the far
+// lines).
+constexpr double kMaxBlindFrameFraction = 0.6;
+
 Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLenses &lenses,
                                            const HeadGeometry &nominal,
                                            const std::function<void(int, int)> &progress)
@@ -1593,6 +1598,15 @@ Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLense
         else
             m.frames.push_back(std::move(slot.frame));
     }
+    // Most frames blind: the view ahead is blocked (random robot 42 had another robot 0.5 m in
+    // front: 397 of 451 frames showed no line, and the profile came out known to +-5 deg), or the
+    // placement looks at bare carpet. A fit from the rest would be written as if it were one.
+    if (m.frames_without_lines > kMaxBlindFrameFraction * double(indices.size()))
+        return makeError(set.dir + ": " + std::to_string(m.frames_without_lines) + " of " +
+                         std::to_string(indices.size()) +
+                         " pitch-sweep frames show no field line on the centre column: is the view "
+                         "ahead blocked (another robot, a person) or the robot facing bare carpet? "
+                         "Clear the view and sweep again (hmanager-cli advise ranks placements)");
     if (m.frames_without_lines > 0)
         m.warnings.push_back(std::to_string(m.frames_without_lines) + " of " +
                              std::to_string(indices.size()) +

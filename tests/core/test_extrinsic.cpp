@@ -17,6 +17,7 @@
 #include "hm/core/units.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -411,6 +412,39 @@ TEST(ExtrinsicFit, OffsetFramesThatGiveNoOffsetLeaveTheProfilesAndTheSweepsOffse
                         w.find("top camera only") != std::string::npos);
     EXPECT_TRUE(said) << "no warning names the failed offset";
     fs::remove_all(top_only);
+}
+
+TEST(ExtrinsicFit, ASweepWhoseViewIsBlockedIsAClearError)
+{
+    // Random robot 42 had another robot 0.5 m in front: 397 of 451 frames showed no line, and the
+    // fit wrote a profile known to +-5 deg. Here 40 frames of the scenario's sweep, 30 of them
+    // bare carpet.
+    Scenario &s = scenario();
+    ASSERT_TRUE(s.calibration.has_value()) << s.error;
+    auto sweep = ImageSet::read((s.dir / "pitch-sweep").string());
+    ASSERT_TRUE(sweep.ok()) << sweep.message();
+    const fs::path blind = s.dir / "pitch-sweep-blocked";
+    fs::remove_all(blind);
+    fs::create_directories(blind / "frames");
+    ImageSet kept = *sweep;
+    kept.dir = blind.string();
+    kept.frames.assign(sweep->frames.begin(), sweep->frames.begin() + 40);
+    const cv::Mat carpet(480, 640, CV_8UC3, cv::Scalar(40, 140, 50));
+    for (std::size_t i = 0; i < kept.frames.size(); ++i) {
+        const FrameInfo &f = kept.frames[i];
+        if (i % 4 == 0)
+            fs::copy_file(s.dir / "pitch-sweep" / f.file, blind / f.file);
+        else
+            ASSERT_TRUE(cv::imwrite((blind / f.file).string(), carpet));
+    }
+    ASSERT_TRUE(kept.writeManifest().ok());
+    const SweepLenses lenses{s.truth.top.model(), s.truth.bottom.model()};
+    auto m = measurePitchSweep(*ImageSet::read(blind.string()), lenses, s.truth.nominal_geometry);
+    fs::remove_all(blind);
+    ASSERT_FALSE(m.ok());
+    EXPECT_NE(m.message().find("30 of 40 pitch-sweep frames show no field line"), std::string::npos) << m.message();
+    EXPECT_NE(m.message().find("blocked"), std::string::npos) << m.message();
+    EXPECT_NE(m.message().find("pitch-sweep-blocked"), std::string::npos) << m.message();
 }
 
 TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)

@@ -50,7 +50,8 @@ struct SweepLenses {
 };
 
 /// Finds the line crossings of the centre column in every pitch-sweep frame of a set. Fails when
-/// the set has no pitch-sweep frames or no nominal placement.
+/// the set has no pitch-sweep frames or no nominal placement, or when more than 60 % of its
+/// frames show no line (the view ahead blocked, or bare carpet).
 Result<SweepMeasurement> measurePitchSweep(const ImageSet &set, const SweepLenses &lenses,
                                            const HeadGeometry &nominal,
                                            const std::function<void(int, int)> &progress = {});
