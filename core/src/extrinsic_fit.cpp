@@ -1938,7 +1938,10 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                     fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
                                            " camera: the pitch sweep puts the lens's fy " + fmt(sf.shift[c], 2) +
                                            " px from the lens calibration's (" + fmt(z, 1) +
-                                           " standard errors); is the lens calibration this camera's?");
+                                           " standard errors); is the lens calibration this camera's? "
+                                           "The fy in use moves by " + fmt(fit.lens_fy_px[c], 2) +
+                                           " px, the two combined by their errors (the sweep's " +
+                                           fmt(std::sqrt(sf.var[c]), 2) + " px)");
             }
             if (n == 2) {
                 fit.lens_fy_sweep_cov_px2 = sf.cov;
