@@ -188,17 +188,16 @@ Result<DistanceEvaluation> evaluateDistances(const ImageSet &set, const FieldMod
                 ++slot.unmatched;
                 continue;
             }
-            const LineCrossing *best = &*line;
             DistanceSample s;
             s.frame = int(i);
             s.camera = f.camera;
             s.v_px = c.v_px;
-            s.element = best->element;
+            s.element = line->element;
             const double third = in.height / 6.0;
             s.position = c.v_px < in.v0 - third   ? ImagePosition::Upper
                          : c.v_px > in.v0 + third ? ImagePosition::Lower
                                                   : ImagePosition::Centre;
-            s.true_mm = (foot + best->distance_mm * dir).norm();
+            s.true_mm = (foot + line->distance_mm * dir).norm();
             s.adjusted_mm = adj.distance_mm;
             s.raw_mm = raw.onGround() ? raw.distance_mm : 1e9;
             if (s.true_mm < evaluationBinsMm().front() - kBinHalfWidthMm ||

@@ -374,6 +374,25 @@ TEST(ExtrinsicFit, OneServoTiesTheCamerasProfilesWhereTheirSweepsOverlap)
     EXPECT_NE(bad.message().find("servo tie"), std::string::npos) << bad.message();
 }
 
+// A set of the scenario's own in a folder beside it: `frames` (taken from one of the scenario's
+// sets, `from`) with their files copied there. Tests that need a changed set start from it.
+fs::path copyOfScenarioSet(const Scenario &s, const std::string &from, const std::string &to,
+                           const std::vector<FrameInfo> &frames)
+{
+    auto source = ImageSet::read((s.dir / from).string());
+    EXPECT_TRUE(source.ok()) << source.message();
+    const fs::path dir = s.dir / to;
+    fs::remove_all(dir);
+    fs::create_directories(dir / "frames");
+    ImageSet copy = *source;
+    copy.dir = dir.string();
+    copy.frames = frames;
+    for (const FrameInfo &f : frames)
+        fs::copy_file(s.dir / from / f.file, dir / f.file);
+    EXPECT_TRUE(copy.writeManifest().ok());
+    return dir;
+}
+
 TEST(ExtrinsicFit, OffsetFramesThatGiveNoOffsetLeaveTheProfilesAndTheSweepsOffset)
 {
     // Another robot 0.5 m ahead hid the mark from the bottom camera in every offset view (random
@@ -384,18 +403,11 @@ TEST(ExtrinsicFit, OffsetFramesThatGiveNoOffsetLeaveTheProfilesAndTheSweepsOffse
     ASSERT_TRUE(s.calibration.has_value()) << s.error;
     auto offset = ImageSet::read((s.dir / "offset").string());
     ASSERT_TRUE(offset.ok()) << offset.message();
-    const fs::path top_only = s.dir / "offset-top-only";
-    fs::remove_all(top_only);
-    fs::create_directories(top_only / "frames");
-    ImageSet kept = *offset;
-    kept.dir = top_only.string();
-    kept.frames.clear();
+    std::vector<FrameInfo> top_frames;
     for (const FrameInfo &f : offset->frames)
-        if (f.camera == CameraId::Top) {
-            fs::copy_file(s.dir / "offset" / f.file, top_only / f.file);
-            kept.frames.push_back(f);
-        }
-    ASSERT_TRUE(kept.writeManifest().ok());
+        if (f.camera == CameraId::Top)
+            top_frames.push_back(f);
+    const fs::path top_only = copyOfScenarioSet(s, "offset", "offset-top-only", top_frames);
     const RobotConfig lens = trueLenses(s.truth);
     ExtrinsicRunOptions ro;
     ro.date_utc = "2026-01-01T00:00:00Z";
@@ -423,21 +435,14 @@ TEST(ExtrinsicFit, ASweepWhoseViewIsBlockedIsAClearError)
     ASSERT_TRUE(s.calibration.has_value()) << s.error;
     auto sweep = ImageSet::read((s.dir / "pitch-sweep").string());
     ASSERT_TRUE(sweep.ok()) << sweep.message();
-    const fs::path blind = s.dir / "pitch-sweep-blocked";
-    fs::remove_all(blind);
-    fs::create_directories(blind / "frames");
-    ImageSet kept = *sweep;
-    kept.dir = blind.string();
-    kept.frames.assign(sweep->frames.begin(), sweep->frames.begin() + 40);
+    const std::vector<FrameInfo> first(sweep->frames.begin(), sweep->frames.begin() + 40);
+    const fs::path blind = copyOfScenarioSet(s, "pitch-sweep", "pitch-sweep-blocked", first);
     const cv::Mat carpet(480, 640, CV_8UC3, cv::Scalar(40, 140, 50));
-    for (std::size_t i = 0; i < kept.frames.size(); ++i) {
-        const FrameInfo &f = kept.frames[i];
-        if (i % 4 == 0)
-            fs::copy_file(s.dir / "pitch-sweep" / f.file, blind / f.file);
-        else
-            ASSERT_TRUE(cv::imwrite((blind / f.file).string(), carpet));
+    for (std::size_t i = 0; i < first.size(); ++i) {
+        if (i % 4 != 0) {
+            ASSERT_TRUE(cv::imwrite((blind / first[i].file).string(), carpet));
+        }
     }
-    ASSERT_TRUE(kept.writeManifest().ok());
     const SweepLenses lenses{s.truth.top.model(), s.truth.bottom.model()};
     auto m = measurePitchSweep(*ImageSet::read(blind.string()), lenses, s.truth.nominal_geometry);
     fs::remove_all(blind);
