@@ -50,6 +50,7 @@ add_library(hm_core STATIC
     src/sim_truth.cpp
     src/simulation.cpp
     src/capture_plan.cpp
+    src/sweep_advice.cpp
     src/yuyv.cpp
 )
 add_library(hm::core ALIAS hm_core)

@@ -2,7 +2,7 @@
 // pitch sweep, where to put the robot and which head pitch range to sweep (DESIGN §4.3).
 #include "cli_common.h"
 
-#include "hm/core/extrinsic_fit.h"
+#include "hm/core/sweep_advice.h"
 #include "hm/core/field_model.h"
 #include "hm/core/units.h"
 

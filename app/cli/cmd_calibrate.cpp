@@ -19,6 +19,7 @@
 #include "hm/core/imageset.h"
 #include "hm/core/pitch_profile.h"
 #include "hm/core/radial_sweep.h"
+#include "hm/core/sweep_advice.h"
 #include "hm/core/units.h"
 #include "hm/net/link_camera_head.h"
 #include "hm/net/robot_client.h"

@@ -3,6 +3,7 @@
 #include "hm/core/field_model.h"
 #include "hm/core/imageset.h"
 #include "hm/core/pitch_profile.h"
+#include "hm/core/sweep_advice.h"
 #include "hm/core/units.h"
 
 #include <array>

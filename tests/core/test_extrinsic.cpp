@@ -14,6 +14,7 @@
 #include "hm/core/robot_config.h"
 #include "hm/core/simulated_camera_head.h"
 #include "hm/core/simulation.h"
+#include "hm/core/sweep_advice.h"
 #include "hm/core/units.h"
 
 #include <gtest/gtest.h>
