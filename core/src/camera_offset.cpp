@@ -242,10 +242,24 @@ std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const P
 {
     std::optional<Eigen::Vector2d> best;
     double best_d = 1e18;
+    // A mark painted across a line (spl2020's centre mark on the centre line) is no blob of its
+    // own: detectMark cannot tell it from the line (the bottom camera never found it from 1.1 m).
+    auto onALine = [&field](const FieldMark &m) {
+        for (const PaintStrip &s : field.paintStrips()) {
+            if (std::any_of(field.marks().begin(), field.marks().end(),
+                            [&s](const FieldMark &o) { return o.name == s.element; }))
+                continue;
+            const Eigen::Vector2d ab = s.b - s.a;
+            const double t = std::clamp((m.centre - s.a).dot(ab) / std::max(ab.squaredNorm(), 1e-9), 0.0, 1.0);
+            if ((m.centre - (s.a + t * ab)).norm() < 0.5 * m.size_mm + field.lineWidthMm())
+                return true;
+        }
+        return false;
+    };
     for (const FieldMark &m : field.marks()) {
         const Eigen::Vector2d r = placement.toRobot(m.centre);
         const double d = r.norm();
-        if (d < 1000.0 || d > 3500.0 || std::abs(std::atan2(r.y(), r.x())) > degToRad(60.0))
+        if (d < 1000.0 || d > 3500.0 || std::abs(std::atan2(r.y(), r.x())) > degToRad(60.0) || onALine(m))
             continue;
         if (d < best_d) {
             best_d = d;

@@ -177,6 +177,21 @@ TEST(CameraOffset, ARolledMountDoesNotBiasTheOffsetFromRenderedFrames)
     EXPECT_LT(r->pitch_std_rad, degToRad(0.02));
 }
 
+TEST(CameraOffset, AMarkPaintedAcrossALineIsNotTheTarget)
+{
+    // spl2020's centre mark lies on the centre line: no blob of its own, and from (-500, -1000)
+    // facing it the bottom camera never found it, so the offset failed. The target is then the
+    // next mark 1-3.5 m ahead, or none.
+    auto spl2020 = FieldModel::preset("spl2020");
+    ASSERT_TRUE(spl2020.ok()) << spl2020.message();
+    const Placement facing_centre{-500.0, -1000.0, degToRad(30.0)};
+    EXPECT_FALSE(offsetTargetMark(*spl2020, facing_centre).has_value());
+    // The penalty mark, clear of the lines, is taken.
+    const auto penalty = offsetTargetMark(*spl2020, {-2000.0, -500.0, kPi});
+    ASSERT_TRUE(penalty.has_value());
+    EXPECT_LT(penalty->x(), -3000.0);
+}
+
 TEST(CameraOffset, AFaintLineNearerThePredictionIsNotTakenForTheMark)
 {
     // Random robot 38 looks at the opponent penalty mark 2.5 m ahead. Its top camera's mount is

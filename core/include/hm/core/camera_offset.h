@@ -115,7 +115,7 @@ Result<OffsetResult> centreAndMeasureOffset(CameraHead &robot, const FieldModel 
                                             double tolerance_px = 0.5, int max_iterations = 12);
 
 /// The field mark an offset measurement should use from a placement: the nearest mark 1-3.5 m
-/// ahead.
+/// ahead that is not painted across a line.
 std::optional<Eigen::Vector2d> offsetTargetMark(const FieldModel &field, const Placement &placement);
 
 } // namespace hm
