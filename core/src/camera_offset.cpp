@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 namespace hm {
 
@@ -305,6 +307,8 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
     } views[2];
     const bool have_profile =
         model.bottom_profile && model.bottom_profile->form == PitchProfile::Form::AngleCorrection;
+    int outside = 0; // views whose reading lies outside the bottom profile's swept range
+    double outside_lo = std::numeric_limits<double>::infinity(), outside_hi = -outside_lo;
     for (std::size_t k = 0; k < samples.size(); ++k) {
         const OffsetSample &s = samples[k];
         Views &v = views[s.camera == CameraId::Top ? 1 : 0];
@@ -323,9 +327,25 @@ Result<OffsetResult> combineOffsetSamples(const OffsetModel &model,
         v.right.push_back((ideal.x() - lens.intrinsics().u0) / lens.intrinsics().fx);
         v.down.push_back((ideal.y() - lens.intrinsics().v0) / lens.intrinsics().fy);
         if (have_profile && (s.reading.pitch_rad < model.bottom_profile->min_alpha_rad - 1e-9 ||
-                             s.reading.pitch_rad > model.bottom_profile->max_alpha_rad + 1e-9))
-            out.warnings.push_back("an offset view at pitch " + std::to_string(radToDeg(s.reading.pitch_rad)) +
-                                   " deg lies outside the swept range of the bottom profile");
+                             s.reading.pitch_rad > model.bottom_profile->max_alpha_rad + 1e-9)) {
+            ++outside;
+            outside_lo = std::min(outside_lo, s.reading.pitch_rad);
+            outside_hi = std::max(outside_hi, s.reading.pitch_rad);
+        }
+    }
+    if (outside > 0) {
+        // One warning for all such views: they share the cause, the sweep's bottom camera saw no
+        // line where the top camera centres the mark.
+        char text[400];
+        std::snprintf(text, sizeof text,
+                      "%d of %zu offset views, at head pitch %.1f..%.1f deg, lie outside the bottom "
+                      "profile's swept range (%.1f..%.1f deg): the offset there rests on the profile "
+                      "extrapolated. A sweep whose bottom camera sees a line where the top camera "
+                      "centres the mark (near the feet) carries it",
+                      outside, samples.size(), radToDeg(outside_lo), radToDeg(outside_hi),
+                      radToDeg(model.bottom_profile->min_alpha_rad),
+                      radToDeg(model.bottom_profile->max_alpha_rad));
+        out.warnings.push_back(text);
     }
     if (views[0].tilt.empty() || views[1].tilt.empty())
         return makeError(std::string("top/bottom offset: the target was seen by the ") +

@@ -91,6 +91,38 @@ TEST(CameraOffset, ViewsOffTheCentreCountAsACentredMarkDespiteTheMountsRoll)
     EXPECT_NEAR(r->centred_readings[0].yaw_rad, degToRad(-2.0 * (380.0 - in.u0) / 40.0), 1e-9);
 }
 
+TEST(CameraOffset, ViewsOutsideTheBottomProfilesRangeAreNamedOnce)
+{
+    // A sweep whose bottom camera saw lines only up to -5 deg of head pitch: the top camera's
+    // views (-2..15 deg) take the profile extrapolated, which the fit says once, with how many
+    // views and where, not once a view.
+    ViewGrid g;
+    PitchProfile p;
+    p.form = PitchProfile::Form::AngleCorrection;
+    p.degree = 0;
+    p.coefficients = {0.0};
+    p.min_alpha_rad = degToRad(-45.0);
+    p.max_alpha_rad = degToRad(-5.0);
+    g.model.bottom_profile = p;
+    auto r = combineOffsetSamples(g.model, g.samples(380.0, 285.0));
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(r->pitch_rad, g.offsetPitch(), 1e-9);
+    int named = 0;
+    for (const std::string &w : r->warnings)
+        if (w.find("outside the bottom profile's swept range") != std::string::npos) {
+            ++named;
+            EXPECT_NE(w.find("25 of 50 offset views"), std::string::npos) << w;
+            EXPECT_NE(w.find("(-45.0..-5.0 deg)"), std::string::npos) << w;
+        }
+    EXPECT_EQ(named, 1);
+    // Within the range: nothing to say.
+    g.model.bottom_profile->max_alpha_rad = degToRad(20.0);
+    auto inside = combineOffsetSamples(g.model, g.samples(380.0, 285.0));
+    ASSERT_TRUE(inside.ok()) << inside.message();
+    for (const std::string &w : inside->warnings)
+        EXPECT_EQ(w.find("swept range"), std::string::npos) << w;
+}
+
 TEST(CameraOffset, ViewsOfAnotherBlobAreSetAsideAndCounted)
 {
     const ViewGrid g;
