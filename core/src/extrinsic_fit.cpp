@@ -34,7 +34,13 @@ namespace {
 // spl2020 penalty mark (lines only 0.35 m and 2.4-4 m ahead; bottom profile 2.7 deg off, offset
 // 1.9 deg) left out 32 % of the bottom camera's points.
 constexpr double kMaxOutlierFraction = 0.25;
-
+// A sweep's fy further than this many standard errors (its own and the lens's) from the lens
+// calibration's is not combined with it: one of the two is wrong, and their errors say nothing
+// of which. Random robot 32 on spl2012 from (-500, 0, 0 deg), the circle 1.1 m ahead: the sweep
+// put both fy 41-43 px off (33-37 standard errors) through a lens 0.9 px from the truth, and the
+// combination moved the fy in use by 3.9 and 5.6 px, the rays 0.62 and 0.31 deg off. Good fits
+// stay under 3.5 (robots f1-f4, 31-34 at three stations each).
+constexpr double kMaxFyDisagreementZ = 5.0;
 
 // The largest servo pitch error the search expects (DESIGN: up to 5 degrees), with margin.
 constexpr double kMaxBiasRad = degToRad(8.0);
@@ -1910,7 +1916,12 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 for (Eigen::Index j = 0; j < n; ++j)
                     S(i, j) = i == j ? sf.var[c] : sf.cov;
             }
-            const Mat gain = L * (L + S).inverse();
+            // Far apart, the two are not combined at all, for either camera (the sweep's two
+            // shifts go together): the lens calibration's fy stays.
+            bool disagree = false;
+            for (Eigen::Index i = 0; i < n; ++i)
+                disagree = disagree || std::abs(shift(i)) > kMaxFyDisagreementZ * std::sqrt(L(i, i) + S(i, i));
+            const Mat gain = disagree ? Mat(Mat::Zero(n, n)) : Mat(L * (L + S).inverse());
             const Vec combined = gain * shift;
             const Mat combined_cov = L - gain * L;
             Estimate held = best_fit.est;
@@ -1928,10 +1939,14 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                     fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
                                            " camera: the pitch sweep puts the lens's fy " + fmt(sf.shift[c], 2) +
                                            " px from the lens calibration's (" + fmt(z, 1) +
-                                           " standard errors); is the lens calibration this camera's? "
-                                           "The fy in use moves by " + fmt(fit.lens_fy_px[c], 2) +
-                                           " px, the two combined by their errors (the sweep's " +
-                                           fmt(std::sqrt(sf.var[c]), 2) + " px)");
+                                           " standard errors); is the lens calibration this camera's? " +
+                                           (disagree ? "The lens calibration's fy is kept: this far apart, one of "
+                                                       "the two is wrong, and the sweep's rests on the lines it "
+                                                       "associated (the sweep's " +
+                                                           fmt(std::sqrt(sf.var[c]), 2) + " px)"
+                                                     : "The fy in use moves by " + fmt(fit.lens_fy_px[c], 2) +
+                                                           " px, the two combined by their errors (the sweep's " +
+                                                           fmt(std::sqrt(sf.var[c]), 2) + " px)"));
             }
             if (n == 2) {
                 fit.lens_fy_sweep_cov_px2 = sf.cov;

@@ -788,6 +788,22 @@ TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
     EXPECT_TRUE(named("bottom"));
     EXPECT_FALSE(named("top"));
     EXPECT_LT(off->fit.lens_fy_sweep_px[0], -25.0 + 3.0 * off->fit.lens_fy_sweep_std_px[0]);
+    // Under five standard errors apart (this one 4.9) the two are combined by their errors.
+    EXPECT_LT(off->fit.lens_fy_px[0], -1.0);
+    // Further apart the fit cannot tell which of the two is wrong, and a combination by errors
+    // that do not hold would move a good lens's fy by px (docs/extrinsic.md): the lens
+    // calibration's fy stays, for both cameras, and the warning says so.
+    wrong.bottom.lens->intrinsics.fy += 35.0;
+    auto far = calibrateExtrinsicFromSets(sets, &wrong, ro);
+    ASSERT_TRUE(far.ok()) << far.message();
+    EXPECT_EQ(far->fit.lens_fy_px[0], 0.0);
+    EXPECT_EQ(far->fit.lens_fy_px[1], 0.0);
+    EXPECT_EQ(far->config.bottom.lens->inUse().fy, wrong.bottom.lens->intrinsics.fy);
+    EXPECT_GT(std::abs(far->fit.lens_fy_sweep_px[0]), 5.0 * std::hypot(1.0, far->fit.lens_fy_sweep_std_px[0]));
+    EXPECT_TRUE(std::any_of(far->warnings.begin(), far->warnings.end(), [](const std::string &w) {
+        return w.find("bottom camera: the pitch sweep puts the lens's fy") == 0 &&
+               w.find("The lens calibration's fy is kept") != std::string::npos;
+    }));
 }
 
 TEST(ProfilePlot, DrawsTheCorrectionWithItsStandardErrorBand)
