@@ -38,10 +38,28 @@ QJsonObject adviceJson(const hm::SweepAdvice &a, int rank)
     o["spread_mm"] = a.spread_mm;
     o["score"] = a.score;
     o["sees_lines"] = a.crossings > 0;
+    o["offset_mark"] = a.offset_mark;
     if (a.bottom_reaches)
         o["bottom_pitch"] = pitchRangeJson(a.bottom_min_pitch_rad, a.bottom_max_pitch_rad);
     if (a.top_reaches)
         o["top_pitch"] = pitchRangeJson(a.top_min_pitch_rad, a.top_max_pitch_rad);
+    if (a.predicted.ok) {
+        const hm::SweepAccuracy &p = a.predicted;
+        QJsonObject e;
+        e["bottom_ray_std_deg"] = hm::radToDeg(p.bottom_ray_std_rad);
+        e["top_ray_std_deg"] = hm::radToDeg(p.top_ray_std_rad);
+        if (a.offset_mark)
+            e["offset_std_deg"] = hm::radToDeg(p.offset_std_rad);
+        e["bottom_profile_std_deg"] = hm::radToDeg(p.bottom_profile_std_rad);
+        e["top_profile_std_deg"] = hm::radToDeg(p.top_profile_std_rad);
+        e["bottom_roll_std_deg"] = hm::radToDeg(p.bottom_roll_std_rad);
+        e["top_roll_std_deg"] = hm::radToDeg(p.top_roll_std_rad);
+        e["x_std_mm"] = p.x_std_mm;
+        e["y_std_mm"] = p.y_std_mm;
+        e["heading_std_deg"] = hm::radToDeg(p.heading_std_rad);
+        e["crossings"] = p.crossings;
+        o["predicted"] = e;
+    }
     return o;
 }
 
@@ -73,7 +91,9 @@ int runAdvise(const QStringList &args)
     int exit = kOk;
     if (!parseCommand(parser, args, "advise",
                       "Where to put the robot for a pitch sweep, and which head pitch range to "
-                      "sweep, ranked by line coverage.", exit))
+                      "sweep: placements with a field mark ahead for the offset first, then by "
+                      "line coverage, each with the standard errors predicted from the sweep's "
+                      "geometry (a guide, not a promise: docs/extrinsic.md).", exit))
         return exit;
     if (!parser.positionalArguments().isEmpty())
         return usage("advise", "unexpected argument '" + parser.positionalArguments().first() + "'");
@@ -134,13 +154,23 @@ int runAdvise(const QStringList &args)
     }
     std::printf("pitch-sweep advice on field '%s' (%s), best first:\n", field->name().c_str(),
                 given.empty() ? "searched over marks and a 500 mm grid" : "the given placements");
-    std::printf("%4s %9s %9s %8s %9s %9s %7s  %-16s %-16s\n", "rank", "x mm", "y mm", "heading",
-                "crossings", "spread mm", "score", "bottom pitch deg", "top pitch deg");
+    std::printf("%4s %9s %9s %8s %9s %9s %7s %19s %4s  %-16s %-16s\n", "rank", "x mm", "y mm",
+                "heading", "crossings", "spread mm", "score", "predicted b/t/off", "mark",
+                "bottom pitch deg", "top pitch deg");
     for (std::size_t i = 0; i < advice.size(); ++i) {
         const hm::SweepAdvice &a = advice[i];
-        std::printf("%4zu %9.0f %9.0f %8.1f %9d %9.0f %7.1f  ", i + 1, a.placement.x_mm,
+        std::printf("%4zu %9.0f %9.0f %8.1f %9d %9.0f %7.1f ", i + 1, a.placement.x_mm,
                     a.placement.y_mm, hm::radToDeg(a.placement.heading_rad), a.crossings,
                     a.spread_mm, a.score);
+        if (a.predicted.ok && a.offset_mark)
+            std::printf("%5.3f/%5.3f/%5.3f  ", hm::radToDeg(a.predicted.bottom_ray_std_rad),
+                        hm::radToDeg(a.predicted.top_ray_std_rad), hm::radToDeg(a.predicted.offset_std_rad));
+        else if (a.predicted.ok)
+            std::printf("%5.3f/%5.3f/    -  ", hm::radToDeg(a.predicted.bottom_ray_std_rad),
+                        hm::radToDeg(a.predicted.top_ray_std_rad));
+        else
+            std::printf("%19s  ", "-");
+        std::printf("%4s  ", a.offset_mark ? "yes" : "no");
         if (a.crossings > 0)
             std::printf("%-16s %-16s\n",
                         pitchRangeText(a.bottom_reaches, a.bottom_min_pitch_rad, a.bottom_max_pitch_rad).c_str(),
@@ -148,6 +178,11 @@ int runAdvise(const QStringList &args)
         else
             std::printf("no field line 500-3500 mm ahead\n");
     }
+    std::printf("predicted: the standard errors (deg) of the bottom and top cameras' rays and of "
+                "the offset, from the sweep's geometry with 0.5 px of noise and a cubic profile per "
+                "camera (a guide, not a promise: on rendered robots the real errors were up to 10 "
+                "times these at some stations and under them at another); mark: a field mark "
+                "1-3.5 m ahead for the offset\n");
     return kOk;
 }
 

@@ -154,8 +154,7 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
                 }
             }
         }
-        for (double yaw_deg : {-40.0, 40.0}) {
-            const double yaw = degToRad(yaw_deg);
+        for (double yaw : {-kPitchSweepSideYawRad, kPitchSweepSideYawRad}) {
             auto side = pitchSweepShots(geometry, top_size, bottom_size, yaw, 0.0,
                                         options.pitch_step_rad);
             for (std::size_t i = 0; i < side.size(); i += 2)

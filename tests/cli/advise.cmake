@@ -8,8 +8,9 @@ if(at EQUAL -1)
     message(FATAL_ERROR "advise --help does not show its usage:\n${last_out}")
 endif()
 
-# Search: the requested number of placements, best first, each with a pitch range per camera
-# inside the head's range; the top camera, tilted 38.5 degrees less, needs more pitch.
+# Search: the requested number of placements, best first, each with a mark ahead for the offset,
+# a pitch range per camera inside the head's range (the top camera, tilted 38.5 degrees less,
+# needs more pitch) and the rays' and the offset's predicted standard errors, under the 0.1 deg the fit aims at.
 run(TRUE ${CLI} advise --field spl2012 --count 3 --json)
 string(JSON mode GET "${last_out}" mode)
 string(JSON n LENGTH "${last_out}" advice)
@@ -23,10 +24,21 @@ foreach(i 0 1 2)
     string(JSON blo GET "${last_out}" advice ${i} bottom_pitch min_deg)
     string(JSON bhi GET "${last_out}" advice ${i} bottom_pitch max_deg)
     string(JSON tlo GET "${last_out}" advice ${i} top_pitch min_deg)
-    if(score GREATER previous OR crossings LESS 4 OR NOT blo LESS bhi OR NOT blo LESS tlo
-       OR blo LESS -38.6 OR bhi GREATER 29.6)
-        message(FATAL_ERROR "advice ${i}: score ${score} (previous ${previous}), ${crossings} "
-                            "crossings, bottom ${blo}..${bhi}, top from ${tlo}:\n${last_out}")
+    string(JSON mark GET "${last_out}" advice ${i} offset_mark)
+    string(JSON bray GET "${last_out}" advice ${i} predicted bottom_ray_std_deg)
+    string(JSON tray GET "${last_out}" advice ${i} predicted top_ray_std_deg)
+    string(JSON oray GET "${last_out}" advice ${i} predicted offset_std_deg)
+    set(ray ${bray})
+    foreach(other ${tray} ${oray})
+        if(other GREATER ray)
+            set(ray ${other})
+        endif()
+    endforeach()
+    if(score GREATER previous OR NOT ray GREATER 0 OR ray GREATER 0.1 OR NOT mark OR crossings LESS 4
+       OR NOT blo LESS bhi OR NOT blo LESS tlo OR blo LESS -38.6 OR bhi GREATER 29.6)
+        message(FATAL_ERROR "advice ${i}: score ${score} (previous ${previous}), rays +-${ray} deg, "
+                            "mark ${mark}, ${crossings} crossings, bottom ${blo}..${bhi}, top from "
+                            "${tlo}:\n${last_out}")
     endif()
     set(previous ${score})
 endforeach()
@@ -49,7 +61,7 @@ endif()
 
 # The table names the columns and says when a placement sees no line.
 run(TRUE ${CLI} advise --placement 2900,1900,45 --placement -1200,0,0)
-foreach(text "bottom pitch deg" "no field line")
+foreach(text "bottom pitch deg" "predicted b/t/off" "mark" "a guide, not a promise" "no field line")
     string(FIND "${last_out}" "${text}" at)
     if(at EQUAL -1)
         message(FATAL_ERROR "advise table lacks '${text}':\n${last_out}")

@@ -1114,8 +1114,86 @@ TEST(SweepAdvice, RanksPlacementsThatSeeManyLinesFirst)
     const auto advice = adviseSweepPlacements(field, HeadGeometry::naoNominal(), naoV6NominalIntrinsics(), 3);
     ASSERT_EQ(advice.size(), 3u);
     EXPECT_GE(advice[0].score, advice[1].score);
+    EXPECT_GE(advice[1].score, advice[2].score);
     EXPECT_GE(advice[0].crossings, 4);
     EXPECT_LT(advice[0].bottom_min_pitch_rad, advice[0].bottom_max_pitch_rad);
+    for (const SweepAdvice &a : advice) {
+        EXPECT_TRUE(a.offset_mark);
+        // The returned placements carry the prediction, as advice at one placement does.
+        ASSERT_TRUE(a.predicted.ok);
+        const SweepAccuracy at = adviseSweepAt(field, HeadGeometry::naoNominal(), naoV6NominalIntrinsics(),
+                                               a.placement).predicted;
+        EXPECT_DOUBLE_EQ(a.predicted.worstRayStdRad(), at.worstRayStdRad());
+    }
+}
+
+TEST(SweepAdvice, RankingPutsAMarkForTheOffsetFirstThenCoverage)
+{
+    auto entry = [](double score, double ray_deg, bool mark) {
+        SweepAdvice a;
+        a.score = score;
+        a.crossings = 5;
+        a.offset_mark = mark;
+        a.predicted.ok = true;
+        a.predicted.bottom_ray_std_rad = a.predicted.top_ray_std_rad = degToRad(ray_deg);
+        return a;
+    };
+    // A mark ahead for the offset first, then the coverage; the prediction does not rank.
+    const auto ranked = rankSweepAdvice({entry(28.5, 0.22, true), entry(25.2, 0.08, true),
+                                         entry(10.0, 0.01, true), entry(27.0, 0.02, false),
+                                         entry(12.0, 0.05, true)});
+    ASSERT_EQ(ranked.size(), 5u);
+    EXPECT_DOUBLE_EQ(ranked[0].score, 28.5);
+    EXPECT_DOUBLE_EQ(ranked[1].score, 25.2);
+    EXPECT_DOUBLE_EQ(ranked[2].score, 12.0);
+    EXPECT_DOUBLE_EQ(ranked[3].score, 10.0);
+    EXPECT_DOUBLE_EQ(ranked[4].score, 27.0); // no mark for the offset
+}
+
+// The prediction of what a sweep can tell, on spl2020's stations whose rendered sweeps were
+// studied (docs/extrinsic.md): facing the own goal from 2.4 m, the goal, goal area and penalty
+// area lines squarely; from (-2500, -1000) at 150 deg, more lines but all 30 deg off square,
+// where the fit's heading and mount roll traded with the distances (robot f3's roll 3.2 deg off);
+// from (-1500, 0) facing the goal, nothing for the bottom camera between its feet and the
+// penalty area 1.35 m ahead.
+TEST(SweepAccuracy, ObliqueLinesLeaveTheRollAndTheRaysWorseThanSquareOnes)
+{
+    auto field = FieldModel::preset("spl2020");
+    ASSERT_TRUE(field.ok());
+    const HeadGeometry g = HeadGeometry::naoNominal();
+    const Intrinsics camera = naoV6NominalIntrinsics();
+    const SweepAccuracy square = predictSweepAccuracy(*field, g, camera, {-2100.0, 0.0, kPi});
+    const SweepAccuracy oblique = predictSweepAccuracy(*field, g, camera, {-2500.0, -1000.0, degToRad(150.0)});
+    ASSERT_TRUE(square.ok);
+    ASSERT_TRUE(oblique.ok);
+    EXPECT_GT(oblique.crossings, 100);
+    EXPECT_GT(oblique.worstRayStdRad(), 1.5 * square.worstRayStdRad());
+    EXPECT_GT(oblique.bottom_roll_std_rad, 1.5 * square.bottom_roll_std_rad);
+    EXPECT_GT(oblique.top_roll_std_rad, 1.5 * square.top_roll_std_rad);
+    // Both well under the priors: the sweep does fix them.
+    EXPECT_LT(square.worstRayStdRad(), degToRad(0.2));
+    EXPECT_LT(square.heading_std_rad, degToRad(0.2));
+}
+
+TEST(SweepAccuracy, ACameraSeeingNoLineOverPartOfItsRangeHasItsProfileThereExtrapolated)
+{
+    auto field = FieldModel::preset("spl2020");
+    ASSERT_TRUE(field.ok());
+    const SweepAccuracy a = predictSweepAccuracy(*field, HeadGeometry::naoNominal(),
+                                                 naoV6NominalIntrinsics(), {-1500.0, 0.0, kPi});
+    ASSERT_TRUE(a.ok);
+    EXPECT_GT(a.bottom_profile_std_rad, degToRad(0.2));
+    EXPECT_GT(a.bottom_profile_std_rad, 4.0 * a.top_profile_std_rad);
+    EXPECT_GE(a.bottom_ray_std_rad, a.bottom_profile_std_rad);
+}
+
+TEST(SweepAccuracy, NoLineInViewIsNoPrediction)
+{
+    // In the field's corner facing out over the carpet's border.
+    const SweepAccuracy a = predictSweepAccuracy(spl2012(), HeadGeometry::naoNominal(),
+                                                 naoV6NominalIntrinsics(), {-2900.0, 1900.0, degToRad(135.0)});
+    EXPECT_FALSE(a.ok);
+    EXPECT_EQ(a.crossings, 0);
 }
 
 TEST(SweepAdvice, APoorStationIsNamedWithTheFieldsBest)

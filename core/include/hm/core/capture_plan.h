@@ -23,6 +23,9 @@ struct CapturePlanOptions {
     double pitch_step_rad = degToRad(0.5);
 };
 
+/// How far to each side the pitch sweep's side sweeps turn the head.
+inline constexpr double kPitchSweepSideYawRad = degToRad(40.0);
+
 /// The head commands of a plan for a robot put down at `nominal` on `field`, planned as a team
 /// does before calibrating: from the nominal placement, the nominal kinematics `geometry` and the
 /// nominal Nao V6 pinhole at each camera's image size (only width and height of `top_size` and
