@@ -141,6 +141,10 @@ int runAdvise(const QStringList &args)
         advice = hm::rankSweepAdvice(std::move(advice));
     }
 
+    // The first station's offset may need a second sweep to carry the bottom profile.
+    const std::optional<hm::SweepAdvice> offset_sweep =
+        advice.empty() ? std::nullopt : hm::adviseOffsetSweep(*field, head, camera, advice.front());
+
     if (parser.isSet(jsonOpt)) {
         QJsonObject o;
         o["field"] = qstr(field->name());
@@ -149,6 +153,14 @@ int runAdvise(const QStringList &args)
         for (std::size_t i = 0; i < advice.size(); ++i)
             list.append(adviceJson(advice[i], int(i) + 1));
         o["advice"] = list;
+        if (offset_sweep) {
+            QJsonObject e = adviceJson(*offset_sweep, 0);
+            e.remove("rank");
+            e["bottom_lines_to_deg"] = hm::radToDeg(offset_sweep->predicted.bottom_lines_max_pitch_rad);
+            e["for_offset_pitch_deg"] = hm::radToDeg(advice.front().predicted.offset_top_pitch_rad);
+            e["first_bottom_lines_to_deg"] = hm::radToDeg(advice.front().predicted.bottom_lines_max_pitch_rad);
+            o["offset_sweep"] = e;
+        }
         printJson(o);
         return kOk;
     }
@@ -177,6 +189,19 @@ int runAdvise(const QStringList &args)
                         pitchRangeText(a.top_reaches, a.top_min_pitch_rad, a.top_max_pitch_rad).c_str());
         else
             std::printf("no field line 500-3500 mm ahead\n");
+    }
+    if (offset_sweep) {
+        const hm::SweepAdvice &f = advice.front();
+        std::printf("offset: from rank 1 the top camera centres the mark at %.1f deg of head pitch, "
+                    "where the bottom camera sees no line (its lines end at %.1f deg; predicted "
+                    "offset +-%.3f deg). Sweep from %s as well (its bottom camera sees lines to "
+                    "%.1f deg) and fit both sweeps with rank 1's offset frames: hmanager-cli fit "
+                    "extrinsic SWEEP1 SWEEP2 OFFSET1\n",
+                    hm::radToDeg(f.predicted.offset_top_pitch_rad),
+                    hm::radToDeg(f.predicted.bottom_lines_max_pitch_rad),
+                    hm::radToDeg(f.predicted.offset_std_rad),
+                    hm::placementArgument(offset_sweep->placement).c_str(),
+                    hm::radToDeg(offset_sweep->predicted.bottom_lines_max_pitch_rad));
     }
     std::printf("predicted: the standard errors (deg) of the bottom and top cameras' rays and of "
                 "the offset, from the sweep's geometry with 0.5 px of noise and a cubic profile per "

@@ -19,6 +19,11 @@ namespace hm {
 
 namespace {
 
+// The offset's target (the 0.1 deg), and the share of it a station's predicted offset
+// error may take before the advice looks for a second sweep to carry the bottom profile.
+constexpr double kOffsetTargetRad = degToRad(0.1);
+constexpr double kOffsetAdviceShare = 0.5;
+
 // Line crossings a sweep's advice counts: near enough to be several pixels wide.
 constexpr double kAdviceMinMm = 500.0;
 constexpr double kAdviceMaxMm = 3500.0;
@@ -124,6 +129,8 @@ SweepAccuracy predictSweepAccuracy(const FieldModel &field, const HeadGeometry &
     const double enc2 = kPredictEncoderNoiseRad * kPredictEncoderNoiseRad;
     const double top_row = 4.0, bottom_row = camera.height - 4.0;
     Eigen::Matrix<double, kUnknowns, kUnknowns> info = Eigen::Matrix<double, kUnknowns, kUnknowns>::Zero();
+    acc.bottom_sweep_max_pitch_rad = hi[0];
+    acc.bottom_lines_max_pitch_rad = -std::numeric_limits<double>::infinity();
     for (const PlannedShot &s : *shots) {
         const long key = std::lround(s.command.yaw_rad * 1000.0);
         auto it = by_bearing.find(key);
@@ -174,6 +181,8 @@ SweepAccuracy predictSweepAccuracy(const FieldModel &field, const HeadGeometry &
         }
         if (rows.empty())
             continue;
+        if (!top)
+            acc.bottom_lines_max_pitch_rad = std::max(acc.bottom_lines_max_pitch_rad, s.command.pitch_rad);
         acc.crossings += int(rows.size());
         // One frame's crossings share its encoder error: covariance sigma2 I + enc2 1 1^T, whose
         // inverse is (I - enc2 / (sigma2 + n enc2) 1 1^T) / sigma2.
@@ -234,6 +243,7 @@ SweepAccuracy predictSweepAccuracy(const FieldModel &field, const HeadGeometry &
                 ++n;
             }
         if (n > 0) {
+            acc.offset_top_pitch_rad = sum / n;
             const auto T = chebyshev((2.0 * sum / n - lo[0] - hi[0]) / (hi[0] - lo[0]));
             Eigen::Matrix<double, kProfileTerms, 1> b;
             for (int k = 0; k < kProfileTerms; ++k)
@@ -372,6 +382,32 @@ std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const He
     for (SweepAdvice &a : out)
         a.predicted = predictSweepAccuracy(field, nominal, camera, a.placement);
     return out;
+}
+
+std::optional<SweepAdvice> adviseOffsetSweep(const FieldModel &field, const HeadGeometry &nominal,
+                                             const Intrinsics &camera, const SweepAdvice &first)
+{
+    if (!first.offset_mark || !first.predicted.ok ||
+        first.predicted.offset_std_rad <= kOffsetAdviceShare * kOffsetTargetRad)
+        return std::nullopt;
+    // Where the top camera centres the mark, or the top of the bottom camera's sweep when the
+    // top camera looks down further than the bottom camera sweeps (no station reaches beyond).
+    const double needed = std::min(first.predicted.offset_top_pitch_rad, first.predicted.bottom_sweep_max_pitch_rad);
+    if (first.predicted.bottom_lines_max_pitch_rad >= needed)
+        return std::nullopt;
+    std::vector<SweepAdvice> all = rankedCoverage(field, nominal, camera);
+    // The mark does not matter here: by coverage alone.
+    std::stable_sort(all.begin(), all.end(),
+                     [](const SweepAdvice &a, const SweepAdvice &b) { return a.score > b.score; });
+    for (SweepAdvice &a : all) {
+        if (std::abs(a.placement.x_mm - first.placement.x_mm) < 1.0 &&
+            std::abs(a.placement.y_mm - first.placement.y_mm) < 1.0)
+            continue;
+        a.predicted = predictSweepAccuracy(field, nominal, camera, a.placement);
+        if (a.predicted.ok && a.predicted.bottom_lines_max_pitch_rad >= needed)
+            return a;
+    }
+    return std::nullopt;
 }
 
 std::optional<std::string> poorSweepStation(const FieldModel &field, const HeadGeometry &nominal,

@@ -43,6 +43,28 @@ foreach(i 0 1 2)
     set(previous ${score})
 endforeach()
 
+# spl2012's first station carries its own offset: no second sweep is proposed. spl2020's first
+# (facing the own goal from 2 m) does not: its bottom camera sees no line where the top camera
+# centres the penalty mark, and a second station whose bottom camera does is proposed, in the
+# table with the command that fits both.
+string(JSON has_second ERROR_VARIABLE none GET "${last_out}" offset_sweep)
+if(NOT none)
+    message(FATAL_ERROR "spl2012's first station got a second sweep for the offset:\n${last_out}")
+endif()
+run(TRUE ${CLI} advise --field spl2020 --count 1 --json)
+string(JSON second_x GET "${last_out}" offset_sweep placement x_mm)
+string(JSON reach GET "${last_out}" offset_sweep bottom_lines_to_deg)
+string(JSON needed GET "${last_out}" offset_sweep for_offset_pitch_deg)
+string(JSON first_reach GET "${last_out}" offset_sweep first_bottom_lines_to_deg)
+if(NOT first_reach LESS needed OR NOT reach GREATER first_reach)
+    message(FATAL_ERROR "spl2020's second sweep does not carry the offset:\n${last_out}")
+endif()
+run(TRUE ${CLI} advise --field spl2020 --count 1)
+string(FIND "${last_out}" "fit both sweeps with rank 1's offset frames" at)
+if(at EQUAL -1)
+    message(FATAL_ERROR "the table does not propose the second sweep:\n${last_out}")
+endif()
+
 # Given placements: facing the whole field from the own penalty mark beats facing the touch line
 # from close to it, which beats facing out of the field from a corner (no line ahead).
 run(TRUE ${CLI} advise --placement 2900,1900,45 --placement 0,1500,90

@@ -1156,6 +1156,36 @@ TEST(SweepAdvice, RankingPutsAMarkForTheOffsetFirstThenCoverage)
 // where the fit's heading and mount roll traded with the distances (robot f3's roll 3.2 deg off);
 // from (-1500, 0) facing the goal, nothing for the bottom camera between its feet and the
 // penalty area 1.35 m ahead.
+TEST(SweepAdvice, AnOffsetTheBottomCameraCannotCarryGetsASecondStation)
+{
+    const HeadGeometry g = HeadGeometry::naoNominal();
+    const Intrinsics camera = naoV6NominalIntrinsics();
+    // spl2020's first station faces the own goal from 2 m: the top camera centres the penalty
+    // mark 1.2 m ahead at about 21 deg of head pitch, where the bottom camera looks at its feet
+    // and no line lies (the penalty area's 0.85 m ahead leaves its view at about 12 deg).
+    auto spl2020 = FieldModel::preset("spl2020");
+    ASSERT_TRUE(spl2020.ok());
+    const SweepAdvice first = adviseSweepPlacements(*spl2020, g, camera, 1).front();
+    ASSERT_TRUE(first.offset_mark);
+    ASSERT_TRUE(first.predicted.ok);
+    EXPECT_LT(first.predicted.bottom_lines_max_pitch_rad, first.predicted.offset_top_pitch_rad);
+    EXPECT_GT(first.predicted.offset_std_rad, degToRad(0.05));
+    const auto second = adviseOffsetSweep(*spl2020, g, camera, first);
+    ASSERT_TRUE(second.has_value());
+    EXPECT_GE(second->predicted.bottom_lines_max_pitch_rad,
+              std::min(first.predicted.offset_top_pitch_rad, first.predicted.bottom_sweep_max_pitch_rad));
+    EXPECT_GT(second->crossings, 0);
+    // spl2012's first sees the centre line 0.5 m ahead to the top of the bottom camera's sweep.
+    const FieldModel field = spl2012();
+    const SweepAdvice first12 = adviseSweepPlacements(field, g, camera, 1).front();
+    EXPECT_GE(first12.predicted.bottom_lines_max_pitch_rad, first12.predicted.offset_top_pitch_rad);
+    EXPECT_FALSE(adviseOffsetSweep(field, g, camera, first12).has_value());
+    // Without a mark there is no offset to carry.
+    SweepAdvice no_mark = first;
+    no_mark.offset_mark = false;
+    EXPECT_FALSE(adviseOffsetSweep(*spl2020, g, camera, no_mark).has_value());
+}
+
 TEST(SweepAccuracy, ObliqueLinesLeaveTheRollAndTheRaysWorseThanSquareOnes)
 {
     auto field = FieldModel::preset("spl2020");

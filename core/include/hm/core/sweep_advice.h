@@ -42,6 +42,11 @@ struct SweepAccuracy {
     double x_std_mm = 0.0, y_std_mm = 0.0, heading_std_rad = 0.0;
     double bottom_roll_std_rad = 0.0, top_roll_std_rad = 0.0, top_yaw_std_rad = 0.0;
     int crossings = 0;                ///< crossings the sweep's frames would measure
+    /// The highest head pitch of the plan's bottom-camera frames, and of those that would measure
+    /// a line: above it the bottom profile is extrapolated.
+    double bottom_sweep_max_pitch_rad = 0.0, bottom_lines_max_pitch_rad = 0.0;
+    /// The mean head pitch of the top camera's offset views (0 when the placement has no mark).
+    double offset_top_pitch_rad = 0.0;
     /// The largest of the two cameras' ray errors and the offset's: what ranks a station.
     double worstRayStdRad() const { return std::max({bottom_ray_std_rad, top_ray_std_rad, offset_std_rad}); }
 };
@@ -82,6 +87,17 @@ std::vector<SweepAdvice> rankSweepAdvice(std::vector<SweepAdvice> advice);
 /// rankSweepAdvice does, best first, and predicts the accuracy of the first `count`.
 std::vector<SweepAdvice> adviseSweepPlacements(const FieldModel &field, const HeadGeometry &nominal,
                                                const Intrinsics &camera, std::size_t count = 5);
+
+/// A second pitch-sweep station for the offset, or nullopt when `first` needs none: when the
+/// offset measured from `first` (it has a mark) is predicted to carry more than half of the 0.1
+/// deg the fit aims at, because its bottom camera sees no line up to the head pitch at which the
+/// top camera centres the mark, the best-covered station whose bottom camera does (the bottom
+/// profile, the servo's error and the bottom mount's tilt, is the same from every station). Fit
+/// both sweeps with `first`'s offset frames. spl2020's (-2000, -500, 180 deg): robots f1-f4's
+/// offsets 0.12-0.33 deg off from it alone, 0.016-0.061 deg with a sweep from the own penalty
+/// mark beside it (docs/extrinsic.md).
+std::optional<SweepAdvice> adviseOffsetSweep(const FieldModel &field, const HeadGeometry &nominal,
+                                             const Intrinsics &camera, const SweepAdvice &first);
 
 /// Why a placement is a poor station for a pitch sweep, or nullopt when it is fine: its line
 /// coverage scores below a third of the field's best. A station with few lines in view can fit
