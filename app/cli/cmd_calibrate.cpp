@@ -1,13 +1,16 @@
 // hmanager-cli calibrate --robot HOST[:PORT] --placement NAME|X,Y,HEADING --out CONFIG.xml
 // [--json] [--save-set DIR] [--field PRESET] [--config EXISTING.xml] [--pitch-step DEG]
-// [--radial-placement NAME|X,Y,HEADING]...
+// [--radial-placement NAME|X,Y,HEADING]... [--extra-sweep NAME|X,Y,HEADING]
 //
 // The extrinsic adjust against a live robot, headless: the pitch sweep with the head driven over
 // the robot protocol, the top/bottom offset by closed-loop centring of a field mark (core's
 // centreAndMeasureOffset through LinkCameraHead), the radial sweep of an L corner when one is in
 // reach (or from each --radial-placement in turn, where the robot is put down for it: a simulator
 // over the link, a real robot by hand while calibrate waits at the terminal; each placement is one
-// sweep, and two from two spots fit the lens better than one); every frame is saved with the
+// sweep, and two from two spots fit the lens better than one); with --extra-sweep a second pitch
+// sweep from another station, for the offset where the first station's bottom camera sees no
+// line (advise proposes one; its frames go to a second image set, DIR-extra-sweep, fitted with
+// the first); every frame is saved with the
 // robot's readings and placement into one image set, which is then fitted exactly as
 // `fit intrinsic` and `fit extrinsic` would fit it.
 #include "cli_common.h"
@@ -178,10 +181,16 @@ int runCalibrate(const QStringList &args)
                             "a real robot calibrate waits at the terminal until it stands there. "
                             "Repeat it for a sweep from each spot (two spots fit the lens better "
                             "than one).", "NAME|X,Y,HEADING");
+    const QCommandLineOption extraOpt(
+        "extra-sweep", "A second pitch-sweep station (as --placement), swept after the offset: for "
+                       "the offset when the first station's bottom camera sees no line where the "
+                       "top camera centres the mark (hmanager-cli advise proposes one). Its frames "
+                       "go to a second image set beside the first (DIR-extra-sweep), fitted with it.",
+        "NAME|X,Y,HEADING");
     const QCommandLineOption jsonOpt("json", "Print the result as one JSON object.");
     const QCommandLineOption quietOpt("quiet", "No progress output.");
     parser.addOptions({robotOpt, placementOpt, outOpt, saveOpt, overwriteOpt, fieldOpt, configOpt,
-                       stepOpt, radialOpt, jsonOpt, quietOpt});
+                       stepOpt, radialOpt, extraOpt, jsonOpt, quietOpt});
     int exit = kOk;
     if (!parseCommand(parser, args, kCmd,
                       "Calibrate a live robot: pitch sweep, top/bottom offset by closed-loop "
@@ -206,6 +215,14 @@ int runCalibrate(const QStringList &args)
     const auto nominal = parsePlacement(parser.value(placementOpt), *field, "--placement", error);
     if (!nominal)
         return usage(kCmd, error);
+    std::optional<hm::Placement> extra;
+    if (parser.isSet(extraOpt)) {
+        extra = parsePlacement(parser.value(extraOpt), *field, "--extra-sweep", error);
+        if (!extra)
+            return usage(kCmd, error);
+        if (samePlace(*extra, *nominal))
+            return usage(kCmd, "--extra-sweep is --placement itself; give another station");
+    }
     // The radial sweeps: one from each --radial-placement, else one from --placement.
     std::vector<RadialSweepSpot> spots;
     for (const QString &text : parser.values(radialOpt)) {
@@ -276,6 +293,28 @@ int runCalibrate(const QStringList &args)
                                  plan_options);
     if (!sweep)
         return fail(kCmd, qstr(sweep.message()));
+    std::vector<hm::PlannedShot> extra_sweep;
+    if (extra) {
+        auto planned = hm::planCapture(hm::Plan::PitchSweep, *field, *extra, geometry, size[0], size[1],
+                                       plan_options);
+        if (!planned)
+            return fail(kCmd, "--extra-sweep: " + qstr(planned.message()));
+        extra_sweep = std::move(*planned);
+    } else {
+        // The offset is read against the bottom profile where the top camera centres the mark:
+        // say so when this station's bottom camera sees no line there.
+        const hm::Intrinsics bottom = hm::naoV6NominalIntrinsics(size[1].width, size[1].height);
+        if (auto second = hm::adviseOffsetSweep(*field, geometry, bottom,
+                                                hm::adviseSweepAt(*field, geometry, bottom, *nominal))) {
+            const std::string where = hm::placementArgument(second->placement);
+            note(qstr("the bottom camera sees no line where the top camera centres the offset's "
+                      "mark from here, so the offset rests on the bottom profile extrapolated; "
+                      "--extra-sweep=" + where + " sweeps a station whose bottom camera does"));
+            warnings.push_back("the offset rests on the bottom profile extrapolated (no line under "
+                               "the bottom camera where the top camera centres the mark); "
+                               "--extra-sweep=" + where + " would carry it");
+        }
+    }
     bool move_for_radial = false;
     for (RadialSweepSpot &spot : spots) {
         auto plan = hm::planCapture(hm::Plan::RadialSweep, *field, spot.placement, geometry, size[0], size[1]);
@@ -295,11 +334,11 @@ int runCalibrate(const QStringList &args)
         break;
     }
     const bool can_place = (hello->capabilities & hm::net::CapPlace) != 0;
-    if (move_for_radial && !can_place && !isatty(fileno(stdin)))
-        return fail(kCmd, QStringLiteral("--radial-placement: robot %1 has to be moved by hand "
-                                         "between the sweeps, and calibrate has no terminal to wait "
-                                         "at; run it at a terminal")
-                              .arg(hello->robot_id));
+    if ((move_for_radial || extra) && !can_place && !isatty(fileno(stdin)))
+        return fail(kCmd, QStringLiteral("%1: robot %2 has to be moved by hand between the sweeps, "
+                                         "and calibrate has no terminal to wait at; run it at a "
+                                         "terminal")
+                              .arg(extra ? "--extra-sweep" : "--radial-placement", hello->robot_id));
 
     auto writer = hm::ImageSetWriter::create(str(set_dir), str(parser.value(fieldOpt)), robot_id,
                                              parser.isSet(overwriteOpt));
@@ -350,31 +389,70 @@ int runCalibrate(const QStringList &args)
         }
     }
 
-    // 3. Radial sweeps of an L corner, for the intrinsic fit; the robot is put down for each
+    // 4. Radial sweeps of an L corner, for the intrinsic fit; the robot is put down for each
     //    first when it has to stand elsewhere. Every frame records where, so the fit tells the
     //    sweeps apart.
     hm::Placement standing = *nominal;
+    // Puts the robot down at `at` for `label`: over the link where the robot can be placed (the
+    // simulator), else by hand while calibrate waits at the terminal.
+    auto putDown = [&](const hm::Placement &at, const QString &label) -> hm::Status {
+        if (samePlace(at, standing))
+            return {};
+        const std::string where = hm::placementArgument(at);
+        if (can_place) {
+            note(QStringLiteral("putting the robot down at %1 for the %2").arg(qstr(where), label));
+            const hm::Status placed = link.placeRobot(at, kConnectTimeoutMs);
+            if (!placed)
+                return placed;
+        } else {
+            std::fprintf(stderr, "calibrate: put the robot down at %s (field frame) for the %s, "
+                                 "then press Enter ",
+                         where.c_str(), qPrintable(label));
+            std::fflush(stderr);
+            std::string line;
+            if (!std::getline(std::cin, line))
+                return hm::Status(hm::makeError("no answer on the terminal; the robot was not moved"));
+        }
+        standing = at;
+        return {};
+    };
+
+    // 3. The extra pitch sweep, into a second image set: the fit takes one station per set.
+    QString extra_dir;
+    int extra_frames = 0;
+    if (extra) {
+        extra_dir = set_dir + "-extra-sweep";
+        auto extra_writer = hm::ImageSetWriter::create(str(extra_dir), str(parser.value(fieldOpt)), robot_id,
+                                                       parser.isSet(overwriteOpt));
+        if (!extra_writer)
+            return fail(kCmd, "--extra-sweep: " + qstr(extra_writer.message()));
+        st = putDown(*extra, QStringLiteral("extra pitch sweep"));
+        if (!st)
+            return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
+        SetRecorder extra_recorder(*extra_writer, *extra, robot_id);
+        extra_recorder.setPurpose(hm::Purpose::PitchSweep);
+        head.setFrameObserver([&extra_recorder](const hm::net::Image &image, const cv::Mat &) {
+            extra_recorder.record(image);
+        });
+        st = captureShots(head, extra_sweep, extra_recorder, "calibrate: extra pitch sweep", quiet);
+        head.setFrameObserver([&recorder](const hm::net::Image &image, const cv::Mat &) { recorder.record(image); });
+        if (!st)
+            return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
+        auto finished = extra_writer->finish();
+        if (!finished)
+            return fail(kCmd, "extra pitch sweep: " + qstr(finished.message()));
+        extra_frames = extra_recorder.count(hm::Purpose::PitchSweep);
+        recorder.setPlacement(standing);
+    }
+
     for (std::size_t i = 0; i < spots.size(); ++i) {
         const RadialSweepSpot &spot = spots[i];
         const QString label = spots.size() == 1 ? QStringLiteral("radial sweep")
                                                 : QStringLiteral("radial sweep %1 of %2").arg(i + 1).arg(spots.size());
         if (!samePlace(spot.placement, standing)) {
-            const std::string where = hm::placementArgument(spot.placement);
-            if (can_place) {
-                note(QStringLiteral("putting the robot down at %1 for the %2").arg(qstr(where), label));
-                const hm::Status placed = link.placeRobot(spot.placement, kConnectTimeoutMs);
-                if (!placed)
-                    return fail(kCmd, label + ": " + qstr(placed.message()));
-            } else {
-                std::fprintf(stderr, "calibrate: put the robot down at %s (field frame) for the %s, "
-                                     "then press Enter ",
-                             where.c_str(), qPrintable(label));
-                std::fflush(stderr);
-                std::string line;
-                if (!std::getline(std::cin, line))
-                    return fail(kCmd, label + ": no answer on the terminal; the robot was not moved");
-            }
-            standing = spot.placement;
+            st = putDown(spot.placement, label);
+            if (!st)
+                return fail(kCmd, label + ": " + qstr(st.message()));
             recorder.setPlacement(standing);
         }
         recorder.setPurpose(hm::Purpose::RadialSweep);
@@ -387,7 +465,7 @@ int runCalibrate(const QStringList &args)
         return fail(kCmd, qstr(set.message()));
     client.disconnectFromRobot();
 
-    // 4. The fits, from the saved set: intrinsic first (its lens turns pixels into angles), then
+    // 5. The fits, from the saved set: intrinsic first (its lens turns pixels into angles), then
     //    extrinsic.
     std::optional<hm::RobotConfig> lens_config = existing;
     QJsonObject intrinsic;
@@ -416,7 +494,10 @@ int runCalibrate(const QStringList &args)
     options.tool_version = HM_VERSION;
     Progress progress("calibrate: fit extrinsic", quiet);
     options.progress = [&progress](const std::string &, int done, int total) { progress.update(done, total); };
-    auto cal = hm::calibrateExtrinsicFromSets({str(set_dir)}, lens_config ? &*lens_config : nullptr, options);
+    std::vector<std::string> fit_sets = {str(set_dir)};
+    if (extra)
+        fit_sets.push_back(str(extra_dir));
+    auto cal = hm::calibrateExtrinsicFromSets(fit_sets, lens_config ? &*lens_config : nullptr, options);
     progress.finish();
     if (!cal)
         return fail(kCmd, "fit (image set " + set_dir + " kept): " + qstr(cal.message()));
@@ -449,6 +530,25 @@ int runCalibrate(const QStringList &args)
             radial_placements.append(rp);
         }
         o["radial_placements"] = radial_placements;
+        if (extra) {
+            QJsonObject e;
+            e["image_set"] = extra_dir;
+            e["frames"] = extra_frames;
+            QJsonObject at;
+            at["x_mm"] = extra->x_mm;
+            at["y_mm"] = extra->y_mm;
+            at["heading_deg"] = hm::radToDeg(extra->heading_rad);
+            e["placement"] = at;
+            if (cal->fit.placements.size() > 1) {
+                const hm::Placement &f = cal->fit.placements[1];
+                QJsonObject fitted;
+                fitted["x_mm"] = f.x_mm;
+                fitted["y_mm"] = f.y_mm;
+                fitted["heading_deg"] = hm::radToDeg(f.heading_rad);
+                e["fitted_placement"] = fitted;
+            }
+            o["extra_sweep"] = e;
+        }
         if (live_offset) {
             // The loop's own estimate, with the nominal placement and no profile (the written
             // offset is re-measured from the same views with the fitted ones).
@@ -468,6 +568,9 @@ int runCalibrate(const QStringList &args)
                     recorder.count(hm::Purpose::RadialSweep), int(spots.size()),
                     spots.size() == 1 ? "" : "s",
                     qPrintable(intrinsic["status"].toString()));
+        if (extra)
+            std::printf("extra pitch sweep: %d frames from %s in %s\n", extra_frames,
+                        hm::placementArgument(*extra).c_str(), qPrintable(extra_dir));
         printExtrinsicSummary(*cal);
     }
     return kOk;

@@ -267,3 +267,65 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     EXPECT_TRUE(status->error.isEmpty()) << status->error.toStdString();
     EXPECT_EQ(status->robot_id.toStdString(), t.robot_id);
 }
+
+// --extra-sweep: after the offset calibrate puts the robot down at a second station (over the
+// link) and sweeps there into a second image set beside the first, DIR-extra-sweep; the fit takes
+// both, each with its own placement. Here the second station stands 0.35 m behind the own
+// penalty area's line (-2750, 0, 0 deg), the lines at the bottom camera's feet the offset is read
+// against. No L corner is in reach of the penalty mark, so the lens is the nominal one and only
+// the sweep's mechanics and placements are asked for: the second station's placement within 40
+// mm of where the simulator put the robot down (its put-down error carried along), every frame of
+// the second set a pitch-sweep frame from it, none in the first.
+TEST(CalibrateEndToEnd, AnExtraSweepGoesIntoASecondSetAndIntoTheFit)
+{
+    QTemporaryDir work;
+    ASSERT_TRUE(work.isValid());
+    SimProcess sim;
+    const QString truth_file = work.filePath("truth.xml");
+    ASSERT_TRUE(sim.start({"--random-truth", "7", "--port", "0", "--write-truth", truth_file}))
+        << sim.out.toStdString() << sim.process.readAllStandardError().toStdString();
+    auto truth = readTruth(truth_file.toStdString());
+    ASSERT_TRUE(truth.ok()) << truth.message();
+    const Placement second{-2750.0, 0.0, 0.0};
+    const Placement second_true = truth->putDownAt(second).placement;
+
+    const QString set_dir = work.filePath("set");
+    const CliRun cal = runCli({"calibrate", "--robot", QStringLiteral("127.0.0.1:%1").arg(sim.port),
+                               "--placement", "own-penalty-mark", "--extra-sweep=-2750,0,0",
+                               "--out", work.filePath("config.xml"), "--save-set", set_dir,
+                               "--pitch-step", "2", "--json", "--quiet"},
+                              360000);
+    ASSERT_EQ(cal.exit_code, 0) << cal.err.toStdString() << cal.out.toStdString();
+    const QJsonObject r = QJsonDocument::fromJson(cal.out).object();
+    ASSERT_TRUE(r.contains("extra_sweep")) << cal.out.toStdString();
+    const QJsonObject e = r["extra_sweep"].toObject();
+    EXPECT_EQ(e["image_set"].toString(), set_dir + "-extra-sweep");
+    EXPECT_GT(e["frames"].toInt(), 40);
+    EXPECT_EQ(e["placement"].toObject()["x_mm"].toDouble(), -2750.0);
+    const QJsonObject fitted = e["fitted_placement"].toObject();
+    ASSERT_FALSE(fitted.isEmpty()) << cal.out.toStdString();
+    EXPECT_LT(std::hypot(fitted["x_mm"].toDouble() - second_true.x_mm, fitted["y_mm"].toDouble() - second_true.y_mm),
+              40.0)
+        << "second station fitted at " << fitted["x_mm"].toDouble() << ", " << fitted["y_mm"].toDouble()
+        << ", the robot stood at " << second_true.x_mm << ", " << second_true.y_mm;
+    // The first station's placement is the penalty mark's still.
+    const QJsonObject pl = r["placement"].toObject();
+    EXPECT_LT(std::hypot(pl["x_mm"].toDouble() - truth->placement.x_mm, pl["y_mm"].toDouble() - truth->placement.y_mm),
+              40.0);
+
+    auto extra_set = ImageSet::read((set_dir + "-extra-sweep").toStdString());
+    ASSERT_TRUE(extra_set.ok()) << extra_set.message();
+    EXPECT_EQ(int(extra_set->frames.size()), e["frames"].toInt());
+    for (const FrameInfo &f : extra_set->frames) {
+        EXPECT_EQ(f.purpose, Purpose::PitchSweep);
+        ASSERT_TRUE(f.placement.has_value());
+        EXPECT_EQ(f.placement->placement.x_mm, -2750.0);
+    }
+    auto first_set = ImageSet::read(set_dir.toStdString());
+    ASSERT_TRUE(first_set.ok()) << first_set.message();
+    for (const FrameInfo &f : first_set->frames)
+        if (f.purpose == Purpose::PitchSweep) {
+            ASSERT_TRUE(f.placement.has_value());
+            EXPECT_EQ(f.placement->placement.x_mm, truth->nominal_placement.x_mm);
+        }
+}
