@@ -91,6 +91,15 @@ void Progress::finish()
         std::fputs("\n", stderr);
 }
 
+QJsonObject placementJson(const hm::Placement &p)
+{
+    QJsonObject o;
+    o["x_mm"] = p.x_mm;
+    o["y_mm"] = p.y_mm;
+    o["heading_deg"] = hm::radToDeg(p.heading_rad);
+    return o;
+}
+
 std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
                                             const QString &option, QString &error)
 {

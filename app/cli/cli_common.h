@@ -36,6 +36,9 @@ void printJson(const QJsonObject &object);
 std::optional<hm::Placement> parsePlacement(const QString &text, const hm::FieldModel &field,
                                             const QString &option, QString &error);
 
+/// A placement as JSON: x_mm, y_mm, heading_deg.
+QJsonObject placementJson(const hm::Placement &p);
+
 /// The most radial sweeps from separate spots one set takes (calibrate --radial-placement,
 /// simulate --placement).
 constexpr int kMaxRadialSweepSpots = 4;

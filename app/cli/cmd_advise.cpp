@@ -29,11 +29,7 @@ QJsonObject adviceJson(const hm::SweepAdvice &a, int rank)
 {
     QJsonObject o;
     o["rank"] = rank;
-    QJsonObject p;
-    p["x_mm"] = a.placement.x_mm;
-    p["y_mm"] = a.placement.y_mm;
-    p["heading_deg"] = hm::radToDeg(a.placement.heading_rad);
-    o["placement"] = p;
+    o["placement"] = placementJson(a.placement);
     o["crossings"] = a.crossings;
     o["spread_mm"] = a.spread_mm;
     o["score"] = a.score;

@@ -346,7 +346,9 @@ int runCalibrate(const QStringList &args)
         return fail(kCmd, qstr(writer.message()));
     SetRecorder recorder(*writer, *nominal, robot_id);
     hm::net::LinkCameraHead head(link);
-    head.setFrameObserver([&recorder](const hm::net::Image &image, const cv::Mat &) { recorder.record(image); });
+    // Every frame goes into the set being captured: the main one, or the extra sweep's.
+    SetRecorder *capturing = &recorder;
+    head.setFrameObserver([&capturing](const hm::net::Image &image, const cv::Mat &) { capturing->record(image); });
 
     // 1. Pitch sweep.
     recorder.setPurpose(hm::Purpose::PitchSweep);
@@ -431,11 +433,9 @@ int runCalibrate(const QStringList &args)
             return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
         SetRecorder extra_recorder(*extra_writer, *extra, robot_id);
         extra_recorder.setPurpose(hm::Purpose::PitchSweep);
-        head.setFrameObserver([&extra_recorder](const hm::net::Image &image, const cv::Mat &) {
-            extra_recorder.record(image);
-        });
+        capturing = &extra_recorder;
         st = captureShots(head, extra_sweep, extra_recorder, "calibrate: extra pitch sweep", quiet);
-        head.setFrameObserver([&recorder](const hm::net::Image &image, const cv::Mat &) { recorder.record(image); });
+        capturing = &recorder;
         if (!st)
             return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
         auto finished = extra_writer->finish();
@@ -521,10 +521,7 @@ int runCalibrate(const QStringList &args)
         o["intrinsic"] = intrinsic;
         QJsonArray radial_placements;
         for (const RadialSweepSpot &spot : spots) {
-            QJsonObject rp;
-            rp["x_mm"] = spot.placement.x_mm;
-            rp["y_mm"] = spot.placement.y_mm;
-            rp["heading_deg"] = hm::radToDeg(spot.placement.heading_rad);
+            const QJsonObject rp = placementJson(spot.placement);
             if (radial_placements.isEmpty())
                 o["radial_placement"] = rp; // the first, as before there could be more
             radial_placements.append(rp);
@@ -534,19 +531,9 @@ int runCalibrate(const QStringList &args)
             QJsonObject e;
             e["image_set"] = extra_dir;
             e["frames"] = extra_frames;
-            QJsonObject at;
-            at["x_mm"] = extra->x_mm;
-            at["y_mm"] = extra->y_mm;
-            at["heading_deg"] = hm::radToDeg(extra->heading_rad);
-            e["placement"] = at;
-            if (cal->fit.placements.size() > 1) {
-                const hm::Placement &f = cal->fit.placements[1];
-                QJsonObject fitted;
-                fitted["x_mm"] = f.x_mm;
-                fitted["y_mm"] = f.y_mm;
-                fitted["heading_deg"] = hm::radToDeg(f.heading_rad);
-                e["fitted_placement"] = fitted;
-            }
+            e["placement"] = placementJson(*extra);
+            if (cal->fit.placements.size() > 1)
+                e["fitted_placement"] = placementJson(cal->fit.placements[1]);
             o["extra_sweep"] = e;
         }
         if (live_offset) {

@@ -233,10 +233,7 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     }
     if (f.offset_pitch_rad)
         o["sweep_offset_pitch_deg"] = hm::radToDeg(*f.offset_pitch_rad);
-    QJsonObject p;
-    p["x_mm"] = pl.x_mm;
-    p["y_mm"] = pl.y_mm;
-    p["heading_deg"] = hm::radToDeg(pl.heading_rad);
+    QJsonObject p = placementJson(pl);
     if (!f.placement_std.empty()) {
         p["x_std_mm"] = f.placement_std.front()[0];
         p["y_std_mm"] = f.placement_std.front()[1];
