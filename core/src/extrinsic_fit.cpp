@@ -1916,37 +1916,36 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 for (Eigen::Index j = 0; j < n; ++j)
                     S(i, j) = i == j ? sf.var[c] : sf.cov;
             }
-            // Far apart, the two are not combined at all, for either camera (the sweep's two
-            // shifts go together): the lens calibration's fy stays.
-            bool disagree = false;
+            // How far apart the two are, in their combined standard errors. Far apart, they are
+            // not combined at all, for either camera (the sweep's two shifts go together): the
+            // lens calibration's fy stays.
+            Vec z(n);
             for (Eigen::Index i = 0; i < n; ++i)
-                disagree = disagree || std::abs(shift(i)) > kMaxFyDisagreementZ * std::sqrt(L(i, i) + S(i, i));
+                z(i) = shift(i) / std::sqrt(L(i, i) + S(i, i));
+            const bool disagree = n > 0 && z.cwiseAbs().maxCoeff() > kMaxFyDisagreementZ;
             const Mat gain = disagree ? Mat(Mat::Zero(n, n)) : Mat(L * (L + S).inverse());
             const Vec combined = gain * shift;
             const Mat combined_cov = L - gain * L;
             Estimate held = best_fit.est;
             for (Eigen::Index i = 0; i < n; ++i) {
                 const std::size_t c = told[std::size_t(i)];
-                const double var_l = L(i, i);
                 fit.lens_fy_sweep_px[c] = sf.shift[c];
                 fit.lens_fy_sweep_std_px[c] = std::sqrt(sf.var[c]);
                 fit.lens_fy_px[c] = combined(i);
                 fit.lens_fy_std_px[c] = std::sqrt(std::max(0.0, combined_cov(i, i)));
                 held.pose.fy[c] = fit.lens_fy_px[c];
                 pb.lens_std[c][0] = fit.lens_fy_std_px[c];
-                const double z = sf.shift[c] / std::sqrt(var_l + sf.var[c]);
-                if (std::abs(z) > 3.0)
+                if (std::abs(z(i)) > 3.0)
                     fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
                                            " camera: the pitch sweep puts the lens's fy " + fmt(sf.shift[c], 2) +
-                                           " px from the lens calibration's (" + fmt(z, 1) +
+                                           " px from the lens calibration's (" + fmt(z(i), 1) +
                                            " standard errors); is the lens calibration this camera's? " +
-                                           (disagree ? "The lens calibration's fy is kept: this far apart, one of "
-                                                       "the two is wrong, and the sweep's rests on the lines it "
-                                                       "associated (the sweep's " +
-                                                           fmt(std::sqrt(sf.var[c]), 2) + " px)"
+                                           (disagree ? std::string("The lens calibration's fy is kept: this far apart, "
+                                                                   "one of the two is wrong, and the sweep's rests on "
+                                                                   "the lines it associated")
                                                      : "The fy in use moves by " + fmt(fit.lens_fy_px[c], 2) +
-                                                           " px, the two combined by their errors (the sweep's " +
-                                                           fmt(std::sqrt(sf.var[c]), 2) + " px)"));
+                                                           " px, the two combined by their errors") +
+                                           " (the sweep's " + fmt(std::sqrt(sf.var[c]), 2) + " px)");
             }
             if (n == 2) {
                 fit.lens_fy_sweep_cov_px2 = sf.cov;
