@@ -92,6 +92,17 @@ Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadG
 
 } // namespace
 
+ShotPitchRange shotPitchRange(const std::vector<PlannedShot> &shots)
+{
+    ShotPitchRange r;
+    for (const PlannedShot &s : shots) {
+        const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
+        r.lo[c] = std::min(r.lo[c], s.command.pitch_rad);
+        r.hi[c] = std::max(r.hi[c], s.command.pitch_rad);
+    }
+    return r;
+}
+
 std::vector<PlannedShot> pitchSweepShots(const HeadGeometry &geometry, const Intrinsics &top_size,
                                          const Intrinsics &bottom_size, double yaw_rad,
                                          double pitch_offset_rad, double step_rad)
@@ -136,12 +147,7 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         // the profile came within 0.1 deg on both cameras 21 times of 24 (19 at one frame a step,
         // worst 0.110 deg against 0.184; docs/extrinsic.md), for 227 frames instead of 163.
         {
-            std::array<double, 2> lo{1e9, 1e9}, hi{-1e9, -1e9};
-            for (const PlannedShot &s : shots) {
-                const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
-                lo[c] = std::min(lo[c], s.command.pitch_rad);
-                hi[c] = std::max(hi[c], s.command.pitch_rad);
-            }
+            const auto [lo, hi] = shotPitchRange(shots);
             for (double frac : {1.0 / 3.0, 2.0 / 3.0}) {
                 auto extra = pitchSweepShots(geometry, top_size, bottom_size, 0.0,
                                              frac * options.pitch_step_rad, options.pitch_step_rad);

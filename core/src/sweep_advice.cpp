@@ -118,12 +118,7 @@ SweepAccuracy predictSweepAccuracy(const FieldModel &field, const HeadGeometry &
     auto shots = planCapture(Plan::PitchSweep, field, placement, nominal, camera, camera);
     if (!shots)
         return acc;
-    std::array<double, 2> lo{1e9, 1e9}, hi{-1e9, -1e9};
-    for (const PlannedShot &s : *shots) {
-        const std::size_t c = s.camera == CameraId::Top ? 1 : 0;
-        lo[c] = std::min(lo[c], s.command.pitch_rad);
-        hi[c] = std::max(hi[c], s.command.pitch_rad);
-    }
+    const auto [lo, hi] = shotPitchRange(*shots);
     std::map<long, std::vector<PredictedCrossing>> by_bearing; // keyed by the yaw in millirad
     const double sigma2 = std::pow(kPredictPixelNoisePx / camera.fy, 2);
     const double enc2 = kPredictEncoderNoiseRad * kPredictEncoderNoiseRad;

@@ -7,6 +7,7 @@
 #include "hm/core/simulation.h"
 #include "hm/core/units.h"
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -22,6 +23,13 @@ struct CapturePlanOptions {
     /// profile points for time on a live robot.
     double pitch_step_rad = degToRad(0.5);
 };
+
+/// The lowest and highest head pitch of each camera's shots: [0] the bottom camera's, [1] the
+/// top's; a camera without shots gets lo 1e9 and hi -1e9 (lo > hi).
+struct ShotPitchRange {
+    std::array<double, 2> lo{1e9, 1e9}, hi{-1e9, -1e9};
+};
+ShotPitchRange shotPitchRange(const std::vector<PlannedShot> &shots);
 
 /// How far to each side the pitch sweep's side sweeps turn the head.
 inline constexpr double kPitchSweepSideYawRad = degToRad(40.0);
