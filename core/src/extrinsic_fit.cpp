@@ -1058,11 +1058,24 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
 // and the degree grows from 1, as a continuation that keeps the association in its basin. The
 // Jacobian is analytic in the height offset and the profile and by central differences of the
 // ray-line distances in the placement.
-Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, const Degrees &degree)
+//
+// `Continuation::Polish` takes an estimate already refined that way (on the coarse subsample, or
+// before the mounts' tilts or the lenses' fy are set) and refines it at the final scale only.
+// Widening the scale again smooths away the basin it is in: robot 32 inside the spl2012 centre
+// circle, whose lateral offset and heading trade against each other through the circle, went
+// from the coarse subsample's solution 1 mm from the truth (all-point cost 510 once polished) to
+// one 21 mm off (534) that way, and the tilts' refinement did the same from the polished one.
+enum class Continuation { Anneal, Polish };
+
+Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, const Degrees &degree,
+               Continuation continuation = Continuation::Anneal)
 {
     const std::size_t S = pb.sweeps->size();
-    const double scales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4), degToRad(0.2),
-                             kCostScaleRad};
+    static constexpr double kAnnealScales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4),
+                                               degToRad(0.2), kCostScaleRad};
+    const std::vector<double> scales = continuation == Continuation::Anneal
+                                           ? std::vector<double>(std::begin(kAnnealScales), std::end(kAnnealScales))
+                                           : std::vector<double>{kCostScaleRad};
     const std::vector<int> frames = framesOf(pb, rows);
     CrossingCache cache, trial_cache;
     std::vector<Assoc> assoc(pb.obs.size()), trial_assoc(pb.obs.size());
@@ -1071,7 +1084,7 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
     for (std::size_t si = 0; si < std::size(scales); ++si) {
         const double tau = scales[si];
         const bool last = si + 1 == std::size(scales);
-        est.profile = withDegree(pb, est.profile, si == 0 ? capped(degree, 1) : degree);
+        est.profile = withDegree(pb, est.profile, si == 0 && !last ? capped(degree, 1) : degree);
         const JointLayout layout = jointLayout(pb, est.profile);
         const Degrees &per = layout.per;
         const std::array<int, 2> &coef_col = layout.coef_col;
@@ -1856,7 +1869,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         if (same)
             continue;
         refined_from.push_back(c.est);
-        Refined r = subsampled ? refine(pb, all_rows, c.est, both(search_degree)) : c;
+        Refined r = subsampled ? refine(pb, all_rows, c.est, both(search_degree), Continuation::Polish) : c;
         if (subsampled)
             iterations += r.iterations;
         if (r.cost < best_fit.cost)
@@ -1876,7 +1889,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             const double d = tiltDifference(pb, best_fit.est.profile);
             Estimate e = best_fit.est;
             e.pose.tilt = {0.5 * d, -0.5 * d};
-            best_fit = refine(pb, all_rows, e, both(search_degree));
+            best_fit = refine(pb, all_rows, e, both(search_degree), Continuation::Polish);
             iterations += best_fit.iterations;
         }
     }
@@ -1951,7 +1964,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 fit.lens_fy_sweep_cov_px2 = sf.cov;
                 pb.lens_fy_cov = combined_cov(0, 1);
             }
-            best_fit = refine(pb, all_rows, held, both(search_degree));
+            best_fit = refine(pb, all_rows, held, both(search_degree), Continuation::Polish);
             iterations += best_fit.iterations;
         }
     }

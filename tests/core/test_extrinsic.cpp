@@ -870,6 +870,40 @@ TEST(ExtrinsicFit, MeetsTheAccuracyTargetsOnFourRandomRobots)
     }
 }
 
+// Robot 32 put down inside the spl2012 centre circle facing the opponent goal: its lateral offset
+// and heading trade against each other through the circle, and a second basin 20 mm to the side
+// costs a little more. The coarse subsample finds the right one; refining on every point must not
+// widen the loss scale again and slide into the other (it did: placement 21 mm off, the offset
+// 0.30 degrees, the top mount's yaw 0.9 degrees).
+TEST(ExtrinsicFit, RefiningOnEveryPointKeepsTheBasinTheSubsampleFound)
+{
+    const FieldModel field = spl2012();
+    const Placement station{-500.0, 0.0, 0.0};
+    const SimTruth truth = SimTruth::random(32, field).putDownAt(station);
+    static ScenarioFolders folders;
+    const fs::path dir = fs::temp_directory_path() / ("hm_test_extrinsic_basin_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    folders.dirs.push_back(dir);
+    SimulateOptions o;
+    o.put_downs = {station};
+    for (Plan p : {Plan::PitchSweep, Plan::Offset})
+        ASSERT_TRUE(simulateImageSet(SimTruth::random(32, field), p, (dir / toString(p)).string(), o).ok());
+    ExtrinsicRunOptions ro;
+    ro.tool_version = "test";
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    const RobotConfig lens = trueLenses(truth);
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &lens, ro);
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    const Placement &p = cal->fit.placements.front();
+    const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);
+    EXPECT_LT(miss_mm, 8.0) << "fitted (" << p.x_mm << ", " << p.y_mm << "), truth (" << truth.placement.x_mm
+                            << ", " << truth.placement.y_mm << ")";
+    ASSERT_TRUE(cal->offset.has_value());
+    EXPECT_NEAR(radToDeg(cal->offset->pitch_rad), radToDeg(truth.offsetPitchRad()), 0.1);
+    std::printf("[ measured ] robot 32 at (-500, 0, 0): placement %.1f mm off, offset %.3f deg off\n", miss_mm,
+                radToDeg(cal->offset->pitch_rad - truth.offsetPitchRad()));
+}
+
 TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
 {
     Scenario &s = scenario();
