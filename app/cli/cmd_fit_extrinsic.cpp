@@ -278,6 +278,7 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
             QJsonObject l;
             l["sweep_fy_shift_px"] = f.lens_fy_sweep_px[c];
             l["sweep_fy_shift_std_px"] = f.lens_fy_sweep_std_px[c];
+            l["sweep_fy_shift_frames_std_px"] = f.lens_fy_sweep_frames_std_px[c];
             l["fy_shift_px"] = f.lens_fy_px[c];
             l["fy_shift_std_px"] = f.lens_fy_std_px[c];
             lenses[qstr(hm::toString(cam))] = l;

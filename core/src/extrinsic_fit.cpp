@@ -1277,8 +1277,49 @@ Mat jointCovariance(const Problem &pb, const std::vector<int> &rows, const Estim
 struct SweepFyEstimate {
     std::array<double, 2> shift{0.0, 0.0};
     std::array<double, 2> var{0.0, 0.0};
+    std::array<double, 2> var_frames{0.0, 0.0}; ///< the frames' scatter alone
     double cov = 0.0; ///< between the two cameras' shifts, where both are estimated
 };
+
+// Jackknife over the field's elements of the two cameras' fy shifts (at: their columns in Ak, -1
+// where not estimated): each element's rows left out in turn, the system solved again, the
+// covariance of the solutions times (n - 1) / n. Zero with fewer than three elements seen.
+Eigen::Matrix2d lineJackknife(const Problem &pb, const std::vector<int> &rows, const CrossingCache &cache,
+                              const std::vector<Assoc> &assoc, const std::vector<double> &weight, const Mat &Ak,
+                              const Vec &norms, const Vec &b, const std::array<Eigen::Index, 2> &at)
+{
+    std::map<int, std::vector<Eigen::Index>> rows_of_element;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const std::size_t i = std::size_t(rows[r]);
+        if (weight[i] > 0.0 && assoc[i].k >= 0)
+            rows_of_element[cache.per_frame[std::size_t(pb.obs[i].gf)][std::size_t(assoc[i].k)].element].push_back(
+                Eigen::Index(r));
+    }
+    std::vector<Eigen::Vector2d> left_out;
+    for (const auto &[element, rs] : rows_of_element) {
+        Mat A = Ak;
+        Vec rhs = b;
+        for (Eigen::Index r : rs) {
+            A.row(r).setZero();
+            rhs(r) = 0.0;
+        }
+        const Eigen::ColPivHouseholderQR<Mat> qr(A * norms.cwiseInverse().asDiagonal());
+        if (qr.rank() < A.cols())
+            continue;
+        const Vec x = norms.cwiseInverse().asDiagonal() * qr.solve(rhs);
+        left_out.emplace_back(at[0] >= 0 ? x(at[0]) : 0.0, at[1] >= 0 ? x(at[1]) : 0.0);
+    }
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    const double n = double(left_out.size());
+    if (n < 3.0)
+        return cov;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d &x : left_out)
+        mean += x / n;
+    for (const Eigen::Vector2d &x : left_out)
+        cov += (n - 1.0) / n * (x - mean) * (x - mean).transpose();
+    return cov;
+}
 
 SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const Estimate &est,
                         const CrossingCache &cache, const std::vector<Assoc> &assoc,
@@ -1363,6 +1404,29 @@ SweepFyEstimate sweepFy(const Problem &pb, const std::vector<int> &rows, const E
     }
     if (at[0] >= 0 && at[1] >= 0)
         out.cov = cov(at[0], at[1]);
+    // What the frames share beyond their encoder's error is not in that variance: a line whose
+    // paint the model places a little off, or a circle seen where its curvature matters, pulls
+    // fy the same way in every frame that sees it. So the field's elements are also left out
+    // one at a time (a jackknife over the lines), and each camera's variance is the larger of
+    // the two. Rendered robots 31-38 (spl2012) and f1-f8 (spl2020) at five stations through
+    // lenses from two radial sweeps: the sweep's fy error in its standard errors had an RMS of
+    // 4.3 (12 of 80 beyond 3), 3.0 with the lines left out (8, each beyond the five standard
+    // errors at which the sweep is not used); robot f5 inside the spl2020 centre circle, +5.1 px
+    // at 1.0 px from the frames, 2.9 px with the lines (leaving one out moved it by up to 2.4 px).
+    // The rows keep their frames' means taken with every line: a line left out still counts in
+    // them, so this is if anything short of the spread.
+    out.var_frames = out.var;
+    const Eigen::Matrix2d by_frame = (Eigen::Matrix2d() << out.var[0], out.cov, out.cov, out.var[1]).finished();
+    const Eigen::Matrix2d by_line = lineJackknife(pb, rows, cache, assoc, weight, Ak, norms, b, at);
+    for (std::size_t c = 0; c < 2; ++c)
+        if (at[c] >= 0)
+            out.var[c] = std::max(out.var[c], by_line(Eigen::Index(c), Eigen::Index(c)));
+    if (at[0] >= 0 && at[1] >= 0) {
+        // The correlation of whichever says more, so that the pair stays a covariance.
+        const Eigen::Matrix2d &m = by_line.trace() > by_frame.trace() ? by_line : by_frame;
+        const double denom = std::sqrt(m(0, 0) * m(1, 1));
+        out.cov = denom > 0.0 ? m(0, 1) / denom * std::sqrt(out.var[0] * out.var[1]) : 0.0;
+    }
     return out;
 }
 
@@ -1929,12 +1993,14 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 for (Eigen::Index j = 0; j < n; ++j)
                     S(i, j) = i == j ? sf.var[c] : sf.cov;
             }
-            // How far apart the two are, in their combined standard errors. Far apart, they are
-            // not combined at all, for either camera (the sweep's two shifts go together): the
-            // lens calibration's fy stays.
+            // How far apart the two are, in their combined standard errors, the sweep's from its
+            // frames' scatter alone: the noise floor. Far apart, they are not combined at all, for
+            // either camera (the sweep's two shifts go together): the lens calibration's fy
+            // stays. Not the lines' spread: a lens far off (another camera's, 60 px) leaves the
+            // sweep's linearised fy hundreds of px out, and its lines disagree as widely.
             Vec z(n);
             for (Eigen::Index i = 0; i < n; ++i)
-                z(i) = shift(i) / std::sqrt(L(i, i) + S(i, i));
+                z(i) = shift(i) / std::sqrt(L(i, i) + sf.var_frames[told[std::size_t(i)]]);
             const bool disagree = n > 0 && z.cwiseAbs().maxCoeff() > kMaxFyDisagreementZ;
             const Mat gain = disagree ? Mat(Mat::Zero(n, n)) : Mat(L * (L + S).inverse());
             const Vec combined = gain * shift;
@@ -1944,6 +2010,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                 const std::size_t c = told[std::size_t(i)];
                 fit.lens_fy_sweep_px[c] = sf.shift[c];
                 fit.lens_fy_sweep_std_px[c] = std::sqrt(sf.var[c]);
+                fit.lens_fy_sweep_frames_std_px[c] = std::sqrt(sf.var_frames[c]);
                 fit.lens_fy_px[c] = combined(i);
                 fit.lens_fy_std_px[c] = std::sqrt(std::max(0.0, combined_cov(i, i)));
                 held.pose.fy[c] = fit.lens_fy_px[c];
@@ -1952,7 +2019,8 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
                     fit.warnings.push_back(std::string(c == 1 ? "top" : "bottom") +
                                            " camera: the pitch sweep puts the lens's fy " + fmt(sf.shift[c], 2) +
                                            " px from the lens calibration's (" + fmt(z(i), 1) +
-                                           " standard errors); is the lens calibration this camera's? " +
+                                           " standard errors of the two, the sweep's from its frames); is "
+                                           "the lens calibration this camera's? " +
                                            (disagree ? std::string("The lens calibration's fy is kept: this far apart, "
                                                                    "one of the two is wrong, and the sweep's rests on "
                                                                    "the lines it associated")

@@ -128,6 +128,34 @@ Scenario &scenario(std::uint64_t seed = 5)
     return s;
 }
 
+// The sets of `plans` rendered with the robot put down at `station` (its put-down error as the
+// truth has it) into a folder named `name` that goes when the test process ends. Empty on
+// success, else what failed.
+std::string renderPutDown(const SimTruth &robot, const Placement &station, const std::vector<Plan> &plans,
+                          const std::string &name, fs::path &dir)
+{
+    static ScenarioFolders folders;
+    dir = fs::temp_directory_path() / ("hm_test_extrinsic_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    folders.dirs.push_back(dir);
+    SimulateOptions o;
+    o.put_downs = {station};
+    for (Plan p : plans) {
+        auto r = simulateImageSet(robot, p, (dir / toString(p)).string(), o);
+        if (!r)
+            return r.message();
+    }
+    return {};
+}
+
+ExtrinsicRunOptions testRunOptions()
+{
+    ExtrinsicRunOptions ro;
+    ro.tool_version = "test";
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    return ro;
+}
+
 } // namespace
 
 TEST(LineScan, FindsRenderedLinesOnTheCentreColumnToSubPixel)
@@ -799,11 +827,42 @@ TEST(ExtrinsicFit, ThePitchSweepRefinesTheLensesFy)
     EXPECT_EQ(far->fit.lens_fy_px[0], 0.0);
     EXPECT_EQ(far->fit.lens_fy_px[1], 0.0);
     EXPECT_EQ(far->config.bottom.lens->inUse().fy, wrong.bottom.lens->intrinsics.fy);
-    EXPECT_GT(std::abs(far->fit.lens_fy_sweep_px[0]), 5.0 * std::hypot(1.0, far->fit.lens_fy_sweep_std_px[0]));
+    EXPECT_GT(std::abs(far->fit.lens_fy_sweep_px[0]), 5.0 * std::hypot(1.0, far->fit.lens_fy_sweep_frames_std_px[0]));
+    // The sweep's lines disagree about as widely (its linearised fy is far out): the standard
+    // error it reports says so, and it is not what the rule weighs.
+    EXPECT_GE(far->fit.lens_fy_sweep_std_px[0], far->fit.lens_fy_sweep_frames_std_px[0]);
     EXPECT_TRUE(std::any_of(far->warnings.begin(), far->warnings.end(), [](const std::string &w) {
         return w.find("bottom camera: the pitch sweep puts the lens's fy") == 0 &&
                w.find("The lens calibration's fy is kept") != std::string::npos;
     }));
+}
+
+// Robot 5 put down beside the spl2020 centre line, inside the circle, facing 30 degrees off it:
+// every line but one puts the sweep's fy about 5 px off the truth, at a standard error of 1 px
+// from the frames' scatter alone, which knows nothing of what all frames of a line share. The
+// lines are left out in turn as well (a jackknife over the field's elements), and the standard
+// error covers the error.
+TEST(ExtrinsicFit, TheSweepsFyStandardErrorCoversWhatTheLinesDisagreeOn)
+{
+    auto field = FieldModel::preset("spl2020");
+    ASSERT_TRUE(field.ok()) << field.message();
+    const Placement station{-500.0, 0.0, degToRad(30.0)};
+    const SimTruth robot = SimTruth::random(5, *field);
+    fs::path dir;
+    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep}, "fy_lines", dir);
+    ASSERT_TRUE(failed.empty()) << failed;
+    RobotConfig lens = trueLenses(robot.putDownAt(station));
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+        lens.camera(cam).lens->intrinsics_std = {0.5, 1.0, 0.5, 0.5};
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string()}, &lens, testRunOptions());
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    const ExtrinsicFit &f = cal->fit;
+    for (std::size_t c = 0; c < 2; ++c) {
+        ASSERT_GT(f.lens_fy_sweep_std_px[c], 0.0) << c;
+        std::printf("[ measured ] %s: the sweep's fy %+.2f +- %.2f px off the truth\n", c ? "top" : "bottom",
+                    f.lens_fy_sweep_px[c], f.lens_fy_sweep_std_px[c]);
+        EXPECT_LT(std::abs(f.lens_fy_sweep_px[c]), 3.0 * f.lens_fy_sweep_std_px[c]) << (c ? "top" : "bottom");
+    }
 }
 
 TEST(ProfilePlot, DrawsTheCorrectionWithItsStandardErrorBand)
@@ -879,20 +938,14 @@ TEST(ExtrinsicFit, RefiningOnEveryPointKeepsTheBasinTheSubsampleFound)
 {
     const FieldModel field = spl2012();
     const Placement station{-500.0, 0.0, 0.0};
-    const SimTruth truth = SimTruth::random(32, field).putDownAt(station);
-    static ScenarioFolders folders;
-    const fs::path dir = fs::temp_directory_path() / ("hm_test_extrinsic_basin_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    folders.dirs.push_back(dir);
-    SimulateOptions o;
-    o.put_downs = {station};
-    for (Plan p : {Plan::PitchSweep, Plan::Offset})
-        ASSERT_TRUE(simulateImageSet(SimTruth::random(32, field), p, (dir / toString(p)).string(), o).ok());
-    ExtrinsicRunOptions ro;
-    ro.tool_version = "test";
-    ro.date_utc = "2026-01-01T00:00:00Z";
+    const SimTruth robot = SimTruth::random(32, field);
+    const SimTruth truth = robot.putDownAt(station);
+    fs::path dir;
+    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep, Plan::Offset}, "basin", dir);
+    ASSERT_TRUE(failed.empty()) << failed;
     const RobotConfig lens = trueLenses(truth);
-    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &lens, ro);
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &lens,
+                                          testRunOptions());
     ASSERT_TRUE(cal.ok()) << cal.message();
     const Placement &p = cal->fit.placements.front();
     const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);

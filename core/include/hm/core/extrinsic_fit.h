@@ -144,8 +144,12 @@ struct ExtrinsicFit {
     /// correction), when both cameras were swept.
     std::optional<double> offset_pitch_rad;
     /// Each calibrated lens's fy as the sweep alone sees it: px beyond the lens's, and its standard
-    /// error (bottom, top; 0 where not refined, ExtrinsicOptions::refine_lens_fy).
+    /// error (bottom, top; 0 where not refined, ExtrinsicOptions::refine_lens_fy): the larger of
+    /// the frames' scatter and the lines' (each field element left out in turn).
     std::array<double, 2> lens_fy_sweep_px{0.0, 0.0}, lens_fy_sweep_std_px{0.0, 0.0};
+    /// The frames' scatter alone, the noise floor: more than five of these (with the lens's own)
+    /// between the sweep's fy and the lens's, and one of the two is wrong; the lens's stays.
+    std::array<double, 2> lens_fy_sweep_frames_std_px{0.0, 0.0};
     /// Covariance of the sweep's two fy shifts, px^2 (0 unless both are refined): the sweep sees
     /// both cameras through one placement and height, so their errors go together.
     double lens_fy_sweep_cov_px2 = 0.0;
