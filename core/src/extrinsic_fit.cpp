@@ -1071,20 +1071,18 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
                Continuation continuation = Continuation::Anneal)
 {
     const std::size_t S = pb.sweeps->size();
-    static constexpr double kAnnealScales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4),
-                                               degToRad(0.2), kCostScaleRad};
-    const std::vector<double> scales = continuation == Continuation::Anneal
-                                           ? std::vector<double>(std::begin(kAnnealScales), std::end(kAnnealScales))
-                                           : std::vector<double>{kCostScaleRad};
+    const double scales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4), degToRad(0.2),
+                             kCostScaleRad};
+    const std::size_t first_scale = continuation == Continuation::Polish ? std::size(scales) - 1 : 0;
     const std::vector<int> frames = framesOf(pb, rows);
     CrossingCache cache, trial_cache;
     std::vector<Assoc> assoc(pb.obs.size()), trial_assoc(pb.obs.size());
     Refined out;
     fillCrossings(pb, est.placements, frames, cache);
-    for (std::size_t si = 0; si < std::size(scales); ++si) {
+    for (std::size_t si = first_scale; si < std::size(scales); ++si) {
         const double tau = scales[si];
         const bool last = si + 1 == std::size(scales);
-        est.profile = withDegree(pb, est.profile, si == 0 && !last ? capped(degree, 1) : degree);
+        est.profile = withDegree(pb, est.profile, si == 0 ? capped(degree, 1) : degree);
         const JointLayout layout = jointLayout(pb, est.profile);
         const Degrees &per = layout.per;
         const std::array<int, 2> &coef_col = layout.coef_col;

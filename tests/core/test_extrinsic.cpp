@@ -58,6 +58,16 @@ ProfileMiss worstProfileError(const PitchProfile &prof, const SimTruth &t, Camer
 using hmtest::spl2012;
 using hmtest::trueLenses;
 
+// What every fit of these tests runs with: a fixed tool version and date, so that provenance
+// does not change between runs.
+ExtrinsicRunOptions testRunOptions()
+{
+    ExtrinsicRunOptions ro;
+    ro.tool_version = "test";
+    ro.date_utc = "2026-01-01T00:00:00Z";
+    return ro;
+}
+
 // One simulated robot, rendered once for the whole suite (rendering dominates the run time).
 struct Scenario {
     SimTruth truth;
@@ -109,9 +119,7 @@ Scenario &scenario(std::uint64_t seed = 5)
                 return sc;
             }
         }
-        ExtrinsicRunOptions ro;
-        ro.tool_version = "test";
-        ro.date_utc = "2026-01-01T00:00:00Z";
+        const ExtrinsicRunOptions ro = testRunOptions();
         const RobotConfig lens = trueLenses(sc.truth);
         const std::vector<std::string> sets = {(sc.dir / "pitch-sweep").string(),
                                                (sc.dir / "offset").string()};
@@ -146,14 +154,6 @@ std::string renderPutDown(const SimTruth &robot, const Placement &station, const
             return r.message();
     }
     return {};
-}
-
-ExtrinsicRunOptions testRunOptions()
-{
-    ExtrinsicRunOptions ro;
-    ro.tool_version = "test";
-    ro.date_utc = "2026-01-01T00:00:00Z";
-    return ro;
 }
 
 } // namespace
@@ -485,9 +485,7 @@ TEST(ExtrinsicFit, TheSameSetsGiveBitIdenticalResults)
 {
     Scenario &s = scenario();
     ASSERT_TRUE(s.nominal_lens.has_value()) << s.error;
-    ExtrinsicRunOptions ro;
-    ro.tool_version = "test";
-    ro.date_utc = "2026-01-01T00:00:00Z";
+    const ExtrinsicRunOptions ro = testRunOptions();
     // The scenario's nominal-lens calibration, run again on the same sets.
     auto again = calibrateExtrinsicFromSets(
         {(s.dir / "pitch-sweep").string(), (s.dir / "offset").string()}, nullptr, ro);
