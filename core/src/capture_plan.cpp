@@ -62,8 +62,7 @@ std::optional<Junction> targetJunction(const FieldModel &field, const Placement 
 Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadGeometry &geometry,
                                            const Intrinsics &top_size, const Intrinsics &bottom_size,
                                            const Junction &target,
-                                           const std::vector<Eigen::Vector2d> &fractions,
-                                           const std::vector<Eigen::Vector2d> &top_too = {})
+                                           const std::vector<Eigen::Vector2d> &fractions)
 {
     std::vector<PlannedShot> shots;
     const Eigen::Vector2d r = nominal.toRobot(target.position);
@@ -74,10 +73,7 @@ Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadG
         const Intrinsics in = naoV6NominalIntrinsics(size.width, size.height);
         const CameraModel pinhole(in);
         HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
-        std::vector<Eigen::Vector2d> aims = fractions;
-        if (cam == CameraId::Top)
-            aims.insert(aims.end(), top_too.begin(), top_too.end());
-        for (const Eigen::Vector2d &f : aims) {
+        for (const Eigen::Vector2d &f : fractions) {
             const Eigen::Vector2d px(in.u0 + f.x() * 0.5 * in.width,
                                      in.v0 + f.y() * 0.5 * in.height);
             auto a = aimCamera(geometry, pinhole, cam, p, px, start);
@@ -202,21 +198,23 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         // edges, where the r^4 and r^8 terms show. Rows below the image centre cost few shots:
         // for a corner more than ~1 m away the head's pitch limit keeps the bottom camera from
         // bringing it there, and the model's symmetry in v carries the upper rows over.
-        // The top camera, which the pitch limit keeps from the upper rows of a corner this near,
-        // lands about two thirds of the bottom camera's views and fitted its lens worse (field
-        // error at 0.5 px noise up to 0.45 px against 0.30, docs/intrinsic.md): it also takes the
-        // rows halfway between.
+        // Both cameras also take the rows halfway between. The top camera, which the pitch limit
+        // keeps from the upper rows of a corner this near, lands about two thirds of the bottom
+        // camera's views. With the grid's rows alone, at 0.5 px noise, the top camera's field
+        // error reached 0.45 px, the bottom camera's 0.41 px over four noise draws of 14 robots
+        // (0.31 px with two sweeps); with the rows between, the bottom camera's 0.30 px (0.24 px)
+        // (docs/intrinsic.md).
         const std::vector<double> rows = {-0.95, -0.8, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9};
         const std::vector<double> cols = {-1.15, -1.0, -0.85, -0.6, -0.3, 0.0, 0.3, 0.6, 0.85, 1.0, 1.15};
-        std::vector<Eigen::Vector2d> f = {{0, 0}}, top_too;
+        std::vector<Eigen::Vector2d> f = {{0, 0}};
         for (double fy : rows)
             for (double fx : cols)
                 if (fx != 0.0 || fy != 0.0)
                     f.emplace_back(fx, fy);
         for (std::size_t i = 0; i + 1 < rows.size(); ++i)
             for (double fx : cols)
-                top_too.emplace_back(fx, 0.5 * (rows[i] + rows[i + 1]));
-        return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f, top_too);
+                f.emplace_back(fx, 0.5 * (rows[i] + rows[i + 1]));
+        return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f);
     }
     case Plan::Colour: {
         std::vector<PlannedShot> shots;

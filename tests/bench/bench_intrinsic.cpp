@@ -56,7 +56,8 @@ std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera,
 
 // Arguments: the robot's seed, the camera (0 bottom, 1 top) and the radial sweeps (1, or 2: the
 // same robot put down again in front of the field corner beside its own goal, as
-// `simulate --placement=-2140,770,0` does, and both sweeps fitted together).
+// `simulate --placement=-2140,770,0` does, and both sweeps fitted together). HM_DRAW=N adds N to
+// the seed of the observations' noise, for the tail over noise draws (docs/intrinsic.md).
 void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
 {
     const auto seed = std::uint64_t(state.range(0));
@@ -72,12 +73,14 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     hm::FieldError ours;
     hm::FieldErrorOpenCv theirs;
     hm::RadialFit fit;
+    const char *draw = std::getenv("HM_DRAW");
+    const std::uint64_t noise_seed = seed + (draw ? std::strtoull(draw, nullptr, 10) : 0);
     for (auto _ : state) {
         auto obs = hm::simulateRadialObservations(c->truth, c->field, camera, c->corner,
-                                                  c->commands, 0.5, seed);
+                                                  c->commands, 0.5, noise_seed);
         if (c2) {
             auto more = hm::simulateRadialObservations(c2->truth, c2->field, camera, c2->corner,
-                                                       c2->commands, 0.5, seed + 777);
+                                                       c2->commands, 0.5, noise_seed + 777);
             for (hm::RadialObservation &o : more)
                 o.sweep = 1;
             obs.insert(obs.end(), more.begin(), more.end());

@@ -434,12 +434,13 @@ TEST(RadialSweepPlan, SimulatorPlanBringsTheCornerToTheImageEdgesDespiteTheRobot
     }
 }
 
-TEST(RadialSweepPlan, TheTopCameraTakesTheRowsBetweenToMakeUpForThoseItCannotReach)
+TEST(RadialSweepPlan, BothCamerasTakeTheRowsBetweenAndTheTopCameraMakesUpForThoseItCannotReach)
 {
-    // The pitch limit keeps the top camera from a near corner's upper rows, so with the bottom
-    // camera's grid alone it saw the corner in two thirds of the views and fitted its lens worse
-    // (docs/intrinsic.md). With the rows halfway between it sees it in at least as many as the
-    // bottom camera does.
+    // With the grid's rows alone the bottom camera saw the corner in 48-67 views and the top
+    // camera, which the pitch limit keeps from a near corner's upper rows, in two thirds of that;
+    // at 0.5 px noise their field errors reached 0.41 and 0.45 px (docs/intrinsic.md). With the
+    // rows halfway between each camera sees it in about twice as many, the top camera in at least
+    // as many as the bottom camera did with the grid alone.
     const FieldModel field = spl2012();
     for (std::uint64_t seed : {31u, 32u, 33u}) {
         std::array<std::size_t, 2> views{};
@@ -448,7 +449,9 @@ TEST(RadialSweepPlan, TheTopCameraTakesTheRowsBetweenToMakeUpForThoseItCannotRea
             views[cam == CameraId::Top] =
                 simulateRadialObservations(s.truth, field, cam, s.corner, s.commands, 0.0, seed).size();
         }
-        EXPECT_GE(views[1], views[0]) << "seed " << seed << ": top " << views[1] << ", bottom " << views[0];
+        std::printf("[ measured ] seed %u: bottom %zu views, top %zu\n", unsigned(seed), views[0], views[1]);
+        EXPECT_GE(views[0], 90u) << "seed " << seed;
+        EXPECT_GE(views[1], 68u) << "seed " << seed;
     }
 }
 
