@@ -7,6 +7,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -294,17 +295,46 @@ Result<RadialSweepMeasurement> measureRadialSweep(const ImageSet &set, CameraId 
             return makeError(set.dir + "/" + f->file +
                              ": a radial-sweep frame must record the robot's placement");
     // The swept corner is the one a view centres, whichever frame that is: a capture tool may
-    // take the shots in any order (by head travel, say).
-    std::optional<CentredJunction> target;
+    // take the shots in any order (by head travel, say). Another corner of the field may pass
+    // through the image centre in some view as well (spl2020 robot 1's top camera: the field
+    // corner 1.9 px from the centre in one view, the swept corner 0.3-1.9 px in the first, and in
+    // one noise draw of three the field corner won and 28 views of 95 were kept). So of the
+    // corners a view centres about as well as the best (within a tenth of the image width), the
+    // one the sweep keeps in view most often; then the one nearer the centre.
+    struct Candidate {
+        CentredJunction centred;
+        int in_view = 0;
+    };
+    std::vector<Candidate> candidates;
     for (const FrameInfo *f : frames) {
         auto c = centredL(field, viewOf(*f), f->placement->placement);
-        if (c && (!target || c->distance_px < target->distance_px))
-            target = c;
+        if (!c)
+            continue;
+        auto same = std::find_if(candidates.begin(), candidates.end(), [&](const Candidate &k) {
+            return (k.centred.junction.position - c->junction.position).norm() < 1.0;
+        });
+        if (same == candidates.end())
+            candidates.push_back({*c});
+        else
+            same->centred.distance_px = std::min(same->centred.distance_px, c->distance_px);
     }
-    if (!target)
+    if (candidates.empty())
         return makeError(set.dir + ": no L corner of the field is in view of any " +
                          toString(camera) + " radial-sweep frame");
-    m.corner = target->junction;
+    double nearest_px = std::numeric_limits<double>::infinity();
+    for (const Candidate &k : candidates)
+        nearest_px = std::min(nearest_px, k.centred.distance_px);
+    const Candidate *target = nullptr;
+    for (Candidate &k : candidates) {
+        if (k.centred.distance_px > nearest_px + 0.1 * nominal.width)
+            continue;
+        for (const FrameInfo *f : frames)
+            k.in_view += predictCorner(viewOf(*f), f->placement->placement, k.centred.junction).visible ? 1 : 0;
+        if (!target || k.in_view > target->in_view ||
+            (k.in_view == target->in_view && k.centred.distance_px < target->centred.distance_px))
+            target = &k;
+    }
+    m.corner = target->centred.junction;
 
     // Frames are loaded and searched on all cores, each into its own slot (the same result
     // whatever the thread count); problems are then reported in frame order.

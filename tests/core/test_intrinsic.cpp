@@ -4,6 +4,7 @@
 
 #include "hm/core/chessboard_render.h"
 #include "hm/core/corner_detector.h"
+#include "hm/core/head_aiming.h"
 #include "hm/core/opencv_export.h"
 #include "hm/core/radial_fit.h"
 #include "hm/core/radial_sweep.h"
@@ -673,6 +674,63 @@ TEST(RadialSweep, AFailedFitSaysWhyTheFramesGaveNoViews)
     EXPECT_NE(why.find("lost the L corner"), std::string::npos) << why;
     EXPECT_NE(why.find("(no L junction near"), std::string::npos) << why;
     EXPECT_NE(why.find("frames/0000.png"), std::string::npos) << why;
+}
+
+TEST(RadialSweep, TheSweptCornerIsTheOneTheSweepKeepsInViewNotAnotherPassingTheCentre)
+{
+    // A radial sweep of the top camera, plus one view that puts another L corner of the field
+    // exactly on the image centre, nearer than any view puts the swept corner (encoder noise
+    // keeps those a pixel or so off). Taking the corner nearest the centre in any view swept the
+    // wrong corner and lost nearly every view; the sweep keeps its own corner in view.
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("hm_test_swept_corner_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    auto field = FieldModel::preset("spl2020");
+    ASSERT_TRUE(field.ok());
+    SimulateOptions o;
+    o.seed = 2;
+    auto set = simulateImageSet(SimTruth::random(1, *field), Plan::RadialSweep, dir.string(), o);
+    ASSERT_TRUE(set.ok()) << set.message();
+    const Intrinsics nominal = naoV6NominalIntrinsics();
+    auto before = measureRadialSweep(*set, CameraId::Top, *field, 0, nominal);
+    ASSERT_TRUE(before.ok()) << before.message();
+    const Junction swept = before->corner;
+    ASSERT_GT(before->views.size(), 40u);
+
+    // The other corner: the nearest L the top camera can centre from the sweep's spot.
+    const FrameInfo *first = nullptr;
+    for (const FrameInfo &f : set->frames)
+        if (f.camera == CameraId::Top && f.purpose == Purpose::RadialSweep && !first)
+            first = &f;
+    ASSERT_NE(first, nullptr);
+    const Placement at = first->placement->placement;
+    std::optional<HeadAngles> aim;
+    double best_mm = 1e18;
+    for (const Junction &j : field->junctions()) {
+        const double d = (j.position - swept.position).norm();
+        if (j.type != JunctionType::L || d < 1.0 || d > best_mm)
+            continue;
+        const Eigen::Vector2d r = at.toRobot(j.position);
+        auto a = aimCamera(HeadGeometry::naoNominal(), CameraModel(nominal), CameraId::Top,
+                           Eigen::Vector3d(r.x(), r.y(), 0.0), Eigen::Vector2d(nominal.u0, nominal.v0),
+                           first->head);
+        if (a) {
+            aim = *a;
+            best_mm = d;
+        }
+    }
+    ASSERT_TRUE(aim.has_value()) << "no other L corner in reach of the top camera";
+    FrameInfo extra = *first;
+    extra.head = *aim;
+    set->frames.push_back(extra);
+
+    auto after = measureRadialSweep(*set, CameraId::Top, *field, 0, nominal);
+    fs::remove_all(dir);
+    ASSERT_TRUE(after.ok()) << after.message();
+    EXPECT_LT((after->corner.position - swept.position).norm(), 1.0)
+        << "swept the corner at " << after->corner.position.transpose() << " instead of "
+        << swept.position.transpose();
+    EXPECT_GE(after->views.size(), before->views.size());
 }
 
 TEST(RadialSweep, EachPutDownIsASweepOfItsOwnEvenAtASpotSweptBefore)
