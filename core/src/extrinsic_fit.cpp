@@ -1065,7 +1065,7 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
 // circle, whose lateral offset and heading trade against each other through the circle, went
 // from the coarse subsample's solution 1 mm from the truth (all-point cost 510 once polished) to
 // one 21 mm off (534) that way, and the tilts' refinement did the same from the polished one.
-enum class Continuation { Anneal, Polish };
+enum class Continuation { Anneal, Narrow, Polish };
 
 Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, const Degrees &degree,
                Continuation continuation = Continuation::Anneal)
@@ -1073,7 +1073,9 @@ Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, co
     const std::size_t S = pb.sweeps->size();
     const double scales[] = {degToRad(1.5), degToRad(0.8), degToRad(0.4), degToRad(0.2),
                              kCostScaleRad};
-    const std::size_t first_scale = continuation == Continuation::Polish ? std::size(scales) - 1 : 0;
+    const std::size_t first_scale = continuation == Continuation::Polish   ? std::size(scales) - 1
+                                    : continuation == Continuation::Narrow ? 2
+                                                                           : 0;
     const std::vector<int> frames = framesOf(pb, rows);
     CrossingCache cache, trial_cache;
     std::vector<Assoc> assoc(pb.obs.size()), trial_assoc(pb.obs.size());
@@ -1898,6 +1900,12 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
     // 2. Joint robust refinement of placements, height offset and profile from each start on the
     // coarse subsample; then on every point from the starts that stay competitive (the best, and
     // any other that reached a different optimum at a similar cost).
+    // Two continuations from each start: the full one from 1.5 degrees, which a servo error the
+    // start's constant bias misses by a degree needs, and a narrow one from 0.4 degrees, which
+    // keeps a basin the wide scale smooths away. Robot 31 on spl2012 at (1000, -500, 150 deg),
+    // through lenses from the radial plan with the rows between: all four starts annealed into a
+    // basin 70 mm and 3 degrees to the side (all-point cost 393); the narrow continuation from two
+    // of them found the true one (374, placement 3 mm off). The lower all-point cost decides.
     std::vector<Refined> coarse;
     for (const Placement &start : starts) {
         Estimate e;
@@ -1906,6 +1914,7 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         fillCrossings(pb, e.placements, framesOf(pb, coarse_rows), cache);
         e.profile = biasScan(pb, cache, coarse_rows, 0.0, degToRad(1.5));
         coarse.push_back(refine(pb, coarse_rows, e, both(search_degree)));
+        coarse.push_back(refine(pb, coarse_rows, e, both(search_degree), Continuation::Narrow));
     }
     std::vector<std::size_t> order(coarse.size());
     std::iota(order.begin(), order.end(), 0);

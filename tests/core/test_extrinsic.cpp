@@ -955,6 +955,32 @@ TEST(ExtrinsicFit, RefiningOnEveryPointKeepsTheBasinTheSubsampleFound)
                 radToDeg(cal->offset->pitch_rad - truth.offsetPitchRad()));
 }
 
+TEST(ExtrinsicFit, ANarrowContinuationFindsTheBasinTheWideScaleSmoothsAway)
+{
+    // Robot 31 at (1000, -500, 150 deg) through the lenses its two radial sweeps gave
+    // (tests/core/data/sim31_radial_lens.xml, `fit intrinsic` of the radial plan's sets): every
+    // start annealed from 1.5 degrees settled 70 mm and 3 degrees to the side, where lateral
+    // offset and heading trade; the continuation from 0.4 degrees finds the true basin, at the
+    // lower cost on every point.
+    const FieldModel field = spl2012();
+    const Placement station{1000.0, -500.0, degToRad(150.0)};
+    const SimTruth robot = SimTruth::random(31, field);
+    const SimTruth truth = robot.putDownAt(station);
+    fs::path dir;
+    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep, Plan::Offset}, "narrow", dir);
+    ASSERT_TRUE(failed.empty()) << failed;
+    auto lens = RobotConfig::read((fs::path(HM_SOURCE_DIR) / "tests/core/data/sim31_radial_lens.xml").string());
+    ASSERT_TRUE(lens.ok()) << lens.message();
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &*lens,
+                                          testRunOptions());
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    const Placement &p = cal->fit.placements.front();
+    const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);
+    EXPECT_LT(miss_mm, 15.0) << "fitted (" << p.x_mm << ", " << p.y_mm << "), truth (" << truth.placement.x_mm
+                             << ", " << truth.placement.y_mm << ")";
+    std::printf("[ measured ] robot 31 at (1000, -500, 150): placement %.1f mm off\n", miss_mm);
+}
+
 TEST(ExtrinsicFit, MeasuresTheTopBottomOffsetFromOffsetFrames)
 {
     Scenario &s = scenario();
