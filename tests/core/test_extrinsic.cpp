@@ -156,6 +156,25 @@ std::string renderPutDown(const SimTruth &robot, const Placement &station, const
     return {};
 }
 
+// A robot put down at a station (pitch sweep and offset frames), fitted through the given lenses;
+// `miss_mm` is the fitted placement's distance from the true one.
+Result<ExtrinsicCalibration> fitPutDown(const SimTruth &robot, const Placement &station, const std::string &name,
+                                        const RobotConfig &lens, double &miss_mm)
+{
+    fs::path dir;
+    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep, Plan::Offset}, name, dir);
+    if (!failed.empty())
+        return makeError(failed);
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &lens,
+                                          testRunOptions());
+    if (cal) {
+        const Placement &p = cal->fit.placements.front();
+        const Placement truth = robot.putDownAt(station).placement;
+        miss_mm = std::hypot(p.x_mm - truth.x_mm, p.y_mm - truth.y_mm);
+    }
+    return cal;
+}
+
 } // namespace
 
 TEST(LineScan, FindsRenderedLinesOnTheCentreColumnToSubPixel)
@@ -938,17 +957,12 @@ TEST(ExtrinsicFit, RefiningOnEveryPointKeepsTheBasinTheSubsampleFound)
     const Placement station{-500.0, 0.0, 0.0};
     const SimTruth robot = SimTruth::random(32, field);
     const SimTruth truth = robot.putDownAt(station);
-    fs::path dir;
-    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep, Plan::Offset}, "basin", dir);
-    ASSERT_TRUE(failed.empty()) << failed;
-    const RobotConfig lens = trueLenses(truth);
-    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &lens,
-                                          testRunOptions());
+    double miss_mm = 0.0;
+    auto cal = fitPutDown(robot, station, "basin", trueLenses(truth), miss_mm);
     ASSERT_TRUE(cal.ok()) << cal.message();
-    const Placement &p = cal->fit.placements.front();
-    const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);
-    EXPECT_LT(miss_mm, 8.0) << "fitted (" << p.x_mm << ", " << p.y_mm << "), truth (" << truth.placement.x_mm
-                            << ", " << truth.placement.y_mm << ")";
+    EXPECT_LT(miss_mm, 8.0) << "fitted (" << cal->fit.placements.front().x_mm << ", "
+                            << cal->fit.placements.front().y_mm << "), truth (" << truth.placement.x_mm << ", "
+                            << truth.placement.y_mm << ")";
     ASSERT_TRUE(cal->offset.has_value());
     EXPECT_NEAR(radToDeg(cal->offset->pitch_rad), radToDeg(truth.offsetPitchRad()), 0.1);
     std::printf("[ measured ] robot 32 at (-500, 0, 0): placement %.1f mm off, offset %.3f deg off\n", miss_mm,
@@ -965,19 +979,13 @@ TEST(ExtrinsicFit, ANarrowContinuationFindsTheBasinTheWideScaleSmoothsAway)
     const FieldModel field = spl2012();
     const Placement station{1000.0, -500.0, degToRad(150.0)};
     const SimTruth robot = SimTruth::random(31, field);
-    const SimTruth truth = robot.putDownAt(station);
-    fs::path dir;
-    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep, Plan::Offset}, "narrow", dir);
-    ASSERT_TRUE(failed.empty()) << failed;
     auto lens = RobotConfig::read((fs::path(HM_SOURCE_DIR) / "tests/core/data/sim31_radial_lens.xml").string());
     ASSERT_TRUE(lens.ok()) << lens.message();
-    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string(), (dir / "offset").string()}, &*lens,
-                                          testRunOptions());
+    double miss_mm = 0.0;
+    auto cal = fitPutDown(robot, station, "narrow", *lens, miss_mm);
     ASSERT_TRUE(cal.ok()) << cal.message();
-    const Placement &p = cal->fit.placements.front();
-    const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);
-    EXPECT_LT(miss_mm, 15.0) << "fitted (" << p.x_mm << ", " << p.y_mm << "), truth (" << truth.placement.x_mm
-                             << ", " << truth.placement.y_mm << ")";
+    EXPECT_LT(miss_mm, 15.0) << "fitted (" << cal->fit.placements.front().x_mm << ", "
+                             << cal->fit.placements.front().y_mm << ")";
     std::printf("[ measured ] robot 31 at (1000, -500, 150): placement %.1f mm off\n", miss_mm);
 }
 
