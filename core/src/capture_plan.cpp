@@ -202,8 +202,8 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         // keeps from the upper rows of a corner this near, lands about two thirds of the bottom
         // camera's views. With the grid's rows alone, at 0.5 px noise, the top camera's field
         // error reached 0.45 px, the bottom camera's 0.41 px over four noise draws of 14 robots
-        // (0.31 px with two sweeps); with the rows between, the bottom camera's 0.30 px (0.24 px)
-        // (docs/intrinsic.md).
+        // (0.31 px with two sweeps); with the rows between, the bottom camera's 0.30 px with one
+        // sweep and 0.24 px with two (docs/intrinsic.md).
         const std::vector<double> rows = {-0.95, -0.8, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9};
         const std::vector<double> cols = {-1.15, -1.0, -0.85, -0.6, -0.3, 0.0, 0.3, 0.6, 0.85, 1.0, 1.15};
         std::vector<Eigen::Vector2d> f = {{0, 0}};
