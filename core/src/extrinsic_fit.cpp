@@ -1065,6 +1065,8 @@ void linearise(const Problem &pb, const std::vector<int> &rows, const Estimate &
 // circle, whose lateral offset and heading trade against each other through the circle, went
 // from the coarse subsample's solution 1 mm from the truth (all-point cost 510 once polished) to
 // one 21 mm off (534) that way, and the tilts' refinement did the same from the polished one.
+// `Continuation::Narrow` starts at 0.4 degrees: fitExtrinsic runs it from each start beside the
+// full one, for a basin the widest scales smooth away.
 enum class Continuation { Anneal, Narrow, Polish };
 
 Refined refine(const Problem &pb, const std::vector<int> &rows, Estimate est, const Degrees &degree,

@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -698,11 +699,10 @@ TEST(RadialSweep, TheSweptCornerIsTheOneTheSweepKeepsInViewNotAnotherPassingTheC
     ASSERT_GT(before->views.size(), 40u);
 
     // The other corner: the nearest L the top camera can centre from the sweep's spot.
-    const FrameInfo *first = nullptr;
-    for (const FrameInfo &f : set->frames)
-        if (f.camera == CameraId::Top && f.purpose == Purpose::RadialSweep && !first)
-            first = &f;
-    ASSERT_NE(first, nullptr);
+    const auto first = std::find_if(set->frames.begin(), set->frames.end(), [](const FrameInfo &f) {
+        return f.camera == CameraId::Top && f.purpose == Purpose::RadialSweep;
+    });
+    ASSERT_NE(first, set->frames.end());
     const Placement at = first->placement->placement;
     std::optional<HeadAngles> aim;
     double best_mm = 1e18;
