@@ -62,7 +62,8 @@ std::optional<Junction> targetJunction(const FieldModel &field, const Placement 
 Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadGeometry &geometry,
                                            const Intrinsics &top_size, const Intrinsics &bottom_size,
                                            const Junction &target,
-                                           const std::vector<Eigen::Vector2d> &fractions)
+                                           const std::vector<Eigen::Vector2d> &fractions,
+                                           const std::vector<Eigen::Vector2d> &top_only = {})
 {
     std::vector<PlannedShot> shots;
     const Eigen::Vector2d r = nominal.toRobot(target.position);
@@ -73,7 +74,10 @@ Result<std::vector<PlannedShot>> aimedGrid(const Placement &nominal, const HeadG
         const Intrinsics in = naoV6NominalIntrinsics(size.width, size.height);
         const CameraModel pinhole(in);
         HeadAngles start{std::atan2(r.y(), r.x()), 0.0};
-        for (const Eigen::Vector2d &f : fractions) {
+        std::vector<Eigen::Vector2d> aims = fractions;
+        if (cam == CameraId::Top)
+            aims.insert(aims.end(), top_only.begin(), top_only.end());
+        for (const Eigen::Vector2d &f : aims) {
             const Eigen::Vector2d px(in.u0 + f.x() * 0.5 * in.width,
                                      in.v0 + f.y() * 0.5 * in.height);
             auto a = aimCamera(geometry, pinhole, cam, p, px, start);
@@ -198,23 +202,29 @@ Result<std::vector<PlannedShot>> planCapture(Plan plan, const FieldModel &field,
         // edges, where the r^4 and r^8 terms show. Rows below the image centre cost few shots:
         // for a corner more than ~1 m away the head's pitch limit keeps the bottom camera from
         // bringing it there, and the model's symmetry in v carries the upper rows over.
-        // Both cameras also take the rows halfway between. The top camera, which the pitch limit
-        // keeps from the upper rows of a corner this near, lands about two thirds of the bottom
-        // camera's views. With the grid's rows alone, at 0.5 px noise, the top camera's field
-        // error reached 0.45 px, the bottom camera's 0.41 px over four noise draws of 14 robots
-        // (0.31 px with two sweeps); with the rows between, the bottom camera's 0.30 px with one
-        // sweep and 0.24 px with two (docs/intrinsic.md).
+        // Both cameras also take the rows halfway between. With the grid's rows alone, at 0.5 px
+        // noise, the top camera's field error reached 0.45 px, the bottom camera's 0.41 px over
+        // four noise draws of 14 robots (0.31 px with two sweeps); with the rows between, the
+        // bottom camera's 0.30 px with one sweep and 0.24 px with two. The top camera, which
+        // the pitch limit keeps from the upper rows of a corner this near, lands only about two
+        // thirds of the bottom camera's views, and so it alone also takes the columns halfway
+        // between on every row (110 -> 210 top shots): over the same 56 draws one sweep's
+        // top-camera field error misses issue 4's target twice instead of six times, its mean
+        // 0.18 -> 0.14 px, two sweeps' mean 0.12 -> 0.09 px (docs/intrinsic.md).
         const std::vector<double> rows = {-0.95, -0.8, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9};
         const std::vector<double> cols = {-1.15, -1.0, -0.85, -0.6, -0.3, 0.0, 0.3, 0.6, 0.85, 1.0, 1.15};
-        std::vector<Eigen::Vector2d> f = {{0, 0}};
-        for (double fy : rows)
+        std::vector<double> all_rows = rows;
+        for (std::size_t i = 0; i + 1 < rows.size(); ++i)
+            all_rows.push_back(0.5 * (rows[i] + rows[i + 1]));
+        std::vector<Eigen::Vector2d> f = {{0, 0}}, top_only;
+        for (double fy : all_rows) {
             for (double fx : cols)
                 if (fx != 0.0 || fy != 0.0)
                     f.emplace_back(fx, fy);
-        for (std::size_t i = 0; i + 1 < rows.size(); ++i)
-            for (double fx : cols)
-                f.emplace_back(fx, 0.5 * (rows[i] + rows[i + 1]));
-        return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f);
+            for (std::size_t i = 0; i + 1 < cols.size(); ++i)
+                top_only.emplace_back(0.5 * (cols[i] + cols[i + 1]), fy);
+        }
+        return aimedGrid(nominal, geometry, top_size, bottom_size, *j, f, top_only);
     }
     case Plan::Colour: {
         std::vector<PlannedShot> shots;

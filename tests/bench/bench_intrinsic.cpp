@@ -110,6 +110,15 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     state.counters["ours_max_px"] = ours.max_px;
     state.counters["opencv_rms_px"] = theirs.rms_px;
     state.counters["opencv_max_px"] = theirs.max_px;
+    // The pinhole's errors and how many views the sweep gave: a field error that is a ramp
+    // across the image is the pinhole's (fx, fy) error, not the distortion terms'.
+    const hm::Intrinsics &t_in = truth.intrinsics();
+    state.counters["fx_error_px"] = fit.intrinsics.fx - t_in.fx;
+    state.counters["fy_error_px"] = fit.intrinsics.fy - t_in.fy;
+    state.counters["u0_error_px"] = fit.intrinsics.u0 - t_in.u0;
+    state.counters["v0_error_px"] = fit.intrinsics.v0 - t_in.v0;
+    state.counters["views"] = fit.views;
+    state.counters["shots"] = double(c->commands.size() + (c2 ? c2->commands.size() : 0));
     state.counters["uncalibrated_rms_px"] =
         hm::distortionFieldError(hm::CameraModel(hm::naoV6NominalIntrinsics()), truth).rms_px;
     if (const char *dir = std::getenv("HM_DOC_IMAGES"); dir && seed == 3 && camera == hm::CameraId::Bottom && !c2) {

@@ -436,13 +436,14 @@ TEST(RadialSweepPlan, SimulatorPlanBringsTheCornerToTheImageEdgesDespiteTheRobot
     }
 }
 
-TEST(RadialSweepPlan, BothCamerasTakeTheRowsBetweenAndTheTopCameraMakesUpForThoseItCannotReach)
+TEST(RadialSweepPlan, BothCamerasTakeTheRowsBetweenAndTheTopCameraAlsoTheColumnsBetween)
 {
     // With the grid's rows alone the bottom camera saw the corner in 48-67 views and the top
     // camera, which the pitch limit keeps from a near corner's upper rows, in two thirds of that;
     // at 0.5 px noise their field errors reached 0.41 and 0.45 px (docs/intrinsic.md). With the
-    // rows halfway between each camera sees it in about twice as many, the top camera in at least
-    // as many as the bottom camera did with the grid alone.
+    // rows halfway between each camera sees it in about twice as many (the top camera 68-90).
+    // The top camera also takes the columns halfway between, so that it sees the corner in more
+    // views than the bottom camera, not a third fewer.
     const FieldModel field = spl2012();
     for (std::uint64_t seed : {31u, 32u, 33u}) {
         std::array<std::size_t, 2> views{};
@@ -453,7 +454,8 @@ TEST(RadialSweepPlan, BothCamerasTakeTheRowsBetweenAndTheTopCameraMakesUpForThos
         }
         std::printf("[ measured ] seed %u: bottom %zu views, top %zu\n", unsigned(seed), views[0], views[1]);
         EXPECT_GE(views[0], 90u) << "seed " << seed;
-        EXPECT_GE(views[1], 68u) << "seed " << seed;
+        EXPECT_GE(views[1], 120u) << "seed " << seed;
+        EXPECT_GT(views[1], views[0]) << "seed " << seed;
     }
 }
 

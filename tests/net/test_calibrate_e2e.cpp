@@ -155,7 +155,7 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
                             "--radial-placement=-2140,770,125",
                             "--out", config_file, "--save-set", set_dir, "--pitch-step", "2",
                             "--json", "--quiet"},
-                           600000);
+                           900000);
     ASSERT_EQ(cal.exit_code, 0) << cal.err.toStdString() << cal.out.toStdString();
     const QJsonObject r = QJsonDocument::fromJson(cal.out).object();
     ASSERT_FALSE(r.isEmpty()) << cal.out.toStdString();
@@ -164,7 +164,7 @@ TEST(CalibrateEndToEnd, CalibratesPushesAndTheSimulatorReloadsAConfigMatchingThe
     const QJsonObject frames = r["frames"].toObject();
     EXPECT_GT(frames["pitch_sweep"].toInt(), 40);
     EXPECT_GE(frames["offset"].toInt(), 16); // 8 settled readings per camera at least
-    EXPECT_GT(frames["radial_sweep"].toInt(), 400); // two sweeps, about 260 frames each
+    EXPECT_GT(frames["radial_sweep"].toInt(), 600); // two sweeps, about 360 frames each
     EXPECT_EQ(r["intrinsic"].toObject()["status"].toString(), "fitted") << cal.out.toStdString();
     const QJsonArray radial_placements = r["radial_placements"].toArray();
     ASSERT_EQ(radial_placements.size(), 2) << cal.out.toStdString();
@@ -294,7 +294,7 @@ TEST(CalibrateEndToEnd, AnExtraSweepGoesIntoASecondSetAndIntoTheFit)
                                "--placement", "own-penalty-mark", "--extra-sweep=-2750,0,0",
                                "--out", work.filePath("config.xml"), "--save-set", set_dir,
                                "--pitch-step", "2", "--json", "--quiet"},
-                              600000);
+                              900000);
     ASSERT_EQ(cal.exit_code, 0) << cal.err.toStdString() << cal.out.toStdString();
     const QJsonObject r = QJsonDocument::fromJson(cal.out).object();
     ASSERT_TRUE(r.contains("extra_sweep")) << cal.out.toStdString();
