@@ -57,7 +57,8 @@ std::optional<Case> makeCase(std::uint64_t seed, hm::CameraId camera,
 // Arguments: the robot's seed, the camera (0 bottom, 1 top) and the radial sweeps (1, or 2: the
 // same robot put down again in front of the field corner beside its own goal, as
 // `simulate --placement=-2140,770,0` does, and both sweeps fitted together). HM_DRAW=N adds N to
-// the seed of the observations' noise, for the tail over noise draws (docs/intrinsic.md).
+// the seeds of the observations' noise and of OpenCV's chessboard views, for the tail over noise
+// draws (docs/intrinsic.md).
 void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
 {
     const auto seed = std::uint64_t(state.range(0));
@@ -75,6 +76,10 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
     hm::RadialFit fit;
     const char *draw = std::getenv("HM_DRAW");
     const std::uint64_t noise_seed = seed + (draw ? std::strtoull(draw, nullptr, 10) : 0);
+    // OpenCV's chessboard poses and their noise are drawn anew with ours: its result varies too
+    // (robot 6's top camera 0.13-0.24 px over four draws), and one lucky draw of the peer's is no
+    // fair bar for every draw of ours.
+    const std::uint64_t cv_seed = noise_seed;
     for (auto _ : state) {
         auto obs = hm::simulateRadialObservations(c->truth, c->field, camera, c->corner,
                                                   c->commands, 0.5, noise_seed);
@@ -96,9 +101,9 @@ void BM_FieldErrorOursVsOpenCv(benchmark::State &state)
         fit = *f;
         ours = hm::distortionFieldError(f->cameraModel(), truth);
         const hm::ChessboardSpec spec;
-        const auto views = hm::renderChessboardViews(truth, hm::chessboardPoses(truth, spec, 15, seed),
+        const auto views = hm::renderChessboardViews(truth, hm::chessboardPoses(truth, spec, 15, cv_seed),
                                                      spec, c->truth.imaging.blur_sigma_px,
-                                                     c->truth.imaging.noise_sigma, seed);
+                                                     c->truth.imaging.noise_sigma, cv_seed);
         auto cv = hm::calibrateWithOpenCv(views, spec, cv::Size(640, 480));
         if (!cv) {
             state.SkipWithError(cv.message().c_str());
