@@ -246,6 +246,7 @@ QJsonObject extrinsicCalibrationJson(const hm::ExtrinsicCalibration &calibration
     o["rms_residual_deg"] = hm::radToDeg(f.rms_residual_rad);
     o["points"] = f.points;
     o["outliers"] = f.outliers;
+    o["crowded_points"] = f.crowded_points;
     o["height_offset_mm"] = f.height_offset_mm;
     o["height_offset_std_mm"] = f.height_offset_std_mm;
     {

@@ -90,6 +90,8 @@ struct Crossing {
     int element;          ///< index into Problem::elements
     int root;             ///< circles: 0 the near crossing, 1 the far one
     double d_bearing;     ///< d distance_mm / d ray bearing (mm/rad): lines met obliquely move
+    /// Another paint lies within one paint's extent of this one along the ray (crowdedPaint).
+    bool crowded = false;
 };
 
 /// What a frame contributes to the ray geometry.
@@ -122,6 +124,9 @@ struct Obs {
     // and the ray's bearing and depression per pixel of its u0.
     double depression_dfy = 0.0, depression_dv0 = 0.0;
     double bearing_du0 = 0.0, depression_du0 = 0.0;
+    /// Seen where two paints lie too close along the ray to be told apart (crowdedPaint): left
+    /// out of every fit, at the cost of an unassociated point.
+    bool dropped = false;
 };
 
 /// What every frame shares beyond the placement: the height offset, the cameras' mount roll
@@ -219,19 +224,60 @@ struct CrossingCache {
     std::vector<std::vector<Crossing>> per_frame; ///< [global frame] -> crossings
 };
 
+// Where two paints lie closer along a ray than a third of either's extent, the line scan cannot
+// tell them apart: the carpet it needs beside each edge (half a line's width) is the other's paint,
+// or it takes both for one wide line and reports their middle. Random robot 38 on spl2012 at
+// (-633, -10, 3.3 deg), rendered without noise through its true lens: the side view at 43 deg
+// met the centre line 13 mm of carpet before the centre circle, near where they cross; the
+// two came out as one crossing between them, and the fit put the placement 5 mm off, the
+// height 4.4 mm and both cameras' fy 14 px (the sweep's own fy, sweepFy). Both crossings of
+// such a pair are marked; paints met at any incidence count, the grazing ones the fit leaves
+// out too.
+void markCrowdedPaint(const std::vector<std::pair<double, double>> &paint, std::vector<char> &crowded)
+{
+    // Carpet narrower than this fraction of the wider paint's extent: robot 38 above, 13 mm
+    // against 68 mm, came out as one; at 46 mm (heading 1 deg) both were found, each to 0.006 deg.
+    // The line scan wants half a line's width of carpet beside each edge. At half the extent
+    // robot 36 at (-626, 67, -2.4 deg) lost 120 points it had measured well, and its rays came
+    // out 0.2 deg off instead of 0.065.
+    constexpr double kCrowdedGapFraction = 0.35;
+    // paint: (near edge, far edge) along the ray, sorted by the near edge.
+    crowded.assign(paint.size(), 0);
+    for (std::size_t i = 0; i + 1 < paint.size(); ++i) {
+        const auto &a = paint[i];
+        const auto &b = paint[i + 1];
+        const double gap = b.first - a.second;
+        if (gap < kCrowdedGapFraction * std::max(a.second - a.first, b.second - b.first))
+            crowded[i] = crowded[i + 1] = 1;
+    }
+}
+
+// mark_crowded: also mark the crossings crowded by another paint (markCrowdedPaint); only the
+// step that drops the points seen there needs it.
 void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
-               std::vector<Crossing> &out)
+               std::vector<Crossing> &out, bool mark_crowded = false)
 {
     Eigen::Vector2d o, d;
     frameRay(pb, placement, gf, o, d);
     out.clear();
+    // Every paint the ray meets ahead, as (near edge, far edge, index into out or -1).
+    struct Paint {
+        double near, far;
+        int kept;
+    };
+    std::vector<Paint> met;
+    constexpr double kMinSinIncidence = 0.05; // ~3 deg: a paint met this flat runs on for a metre
     for (std::size_t k = 0; k < pb.elements.size(); ++k) {
         const Element &el = pb.elements[k];
         for (int root = 0; root < (el.circle ? 2 : 1); ++root) {
             double t = 0.0, inc = 0.0;
             if (!crossElement(el, root, o, d, true, t, inc))
                 continue;
-            if (t < kMinCrossingMm || t > kMaxCrossingMm || inc < kMinIncidenceRad)
+            const double half = 0.5 * pb.line_width_mm / std::max(kMinSinIncidence, std::sin(inc));
+            const bool kept = t >= kMinCrossingMm && t <= kMaxCrossingMm && inc >= kMinIncidenceRad;
+            if (mark_crowded && t + half > 0.0)
+                met.push_back({t - half, t + half, kept ? int(out.size()) : -1});
+            if (!kept)
                 continue;
             // The distance's change with the bearing, by central differences of the unbounded
             // crossing (the incidence keeps the ray well off tangent).
@@ -246,6 +292,17 @@ void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
                     : 0.0;
             out.push_back({t, 0.5 * pb.line_width_mm / std::sin(inc), int(k), root, d_bearing});
         }
+    }
+    if (mark_crowded) {
+        std::sort(met.begin(), met.end(), [](const Paint &a, const Paint &b) { return a.near < b.near; });
+        std::vector<std::pair<double, double>> extents;
+        for (const Paint &m : met)
+            extents.emplace_back(m.near, m.far);
+        std::vector<char> crowded;
+        markCrowdedPaint(extents, crowded);
+        for (std::size_t i = 0; i < met.size(); ++i)
+            if (met[i].kept >= 0)
+                out[std::size_t(met[i].kept)].crowded = crowded[i] != 0;
     }
     std::sort(out.begin(), out.end(),
               [](const Crossing &a, const Crossing &b) { return a.distance_mm < b.distance_mm; });
@@ -369,6 +426,8 @@ double crossingDepression(const Obs &o, const Crossing &cr, const Pose &pose, do
 Assoc associate(const CrossingCache &cache, const Obs &o, const Pose &pose, double corr)
 {
     Assoc best;
+    if (o.dropped)
+        return best;
     double best_abs = std::numeric_limits<double>::infinity();
     const auto &cr = cache.per_frame[std::size_t(o.gf)];
     const double predicted = o.a0 + corr;
@@ -1947,6 +2006,32 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
             iterations += r.iterations;
         if (r.cost < best_fit.cost)
             best_fit = r;
+    }
+    // Then the points seen where two paints crowd each other along the ray (markCrowdedPaint): each
+    // point associated with a crowded crossing at the placement found is dropped, and the fit
+    // refined again without them. The set stays fixed from here on, at the cost of an
+    // unassociated point wherever the placement moves, so that no placement gains by crowding
+    // the lines or spreading them. Robot 38 of markCrowdedPaint, without noise: placement 5.2 ->
+    // 0.45 mm off, height 4.4 -> 0.02 mm, the sweep's fy 14 -> 1.6 +- 3.2 px.
+    if (best_fit.cost < std::numeric_limits<double>::infinity()) {
+        for (int gf : framesOf(pb, all_rows))
+            fillFrame(pb, best_fit.est.placements[std::size_t(pb.frames[std::size_t(gf)].sweep)],
+                      std::size_t(gf), cache.per_frame[std::size_t(gf)], true);
+        for (int i : all_rows) {
+            Obs &o = pb.obs[std::size_t(i)];
+            const Assoc a = associate(cache, o, best_fit.est.pose,
+                                      evalProfile(pb, best_fit.est.profile, camIndex(o.camera), o.q));
+            if (a.k >= 0 && cache.per_frame[std::size_t(o.gf)][std::size_t(a.k)].crowded) {
+                o.dropped = true;
+                ++fit.crowded_points;
+            }
+        }
+        if (fit.crowded_points > 0) {
+            Refined r = refine(pb, all_rows, best_fit.est, both(search_degree), Continuation::Polish);
+            iterations += r.iterations;
+            if (r.cost < std::numeric_limits<double>::infinity())
+                best_fit = r;
+        }
     }
     // 2a. The mounts' tilts. Each camera's correction holds its mount's tilt, which turns the
     // camera about its own centre, beside the servo's error, which turns it about the neck and

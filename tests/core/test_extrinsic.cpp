@@ -969,6 +969,42 @@ TEST(ExtrinsicFit, RefiningOnEveryPointKeepsTheBasinTheSubsampleFound)
                 radToDeg(cal->offset->pitch_rad - truth.offsetPitchRad()));
 }
 
+TEST(ExtrinsicFit, TwoPaintsTooCloseAlongTheRayAreLeftOut)
+{
+    // Robot 38 put down at (-500, 0, 0) stands at (-633, -10, 3.3 deg): the side view to the
+    // left meets the centre line a few centimetres of carpet before the centre circle, near where
+    // they cross, and the line scan reports the two as one crossing between them. Fitted with
+    // those points, the placement came out 2.2 mm off, the height 1.9 mm and the sweep's own fy
+    // 13 px on both cameras (at 1.75 px); left out, 0.5 mm, -0.15 mm and 2.5 +- 3 px.
+    const FieldModel field = spl2012();
+    const Placement station{-500.0, 0.0, 0.0};
+    const SimTruth robot = SimTruth::random(38, field);
+    const SimTruth truth = robot.putDownAt(station);
+    RobotConfig lens = trueLenses(truth);
+    for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+        lens.camera(cam).lens->intrinsics_std = {0.5, 1.0, 0.5, 0.5};
+    fs::path dir;
+    const std::string failed = renderPutDown(robot, station, {Plan::PitchSweep}, "crowded", dir);
+    ASSERT_TRUE(failed.empty()) << failed;
+    auto cal = calibrateExtrinsicFromSets({(dir / "pitch-sweep").string()}, &lens, testRunOptions());
+    ASSERT_TRUE(cal.ok()) << cal.message();
+    const ExtrinsicFit &f = cal->fit;
+    EXPECT_GT(f.crowded_points, 0);
+    const Placement &p = f.placements.front();
+    const double miss_mm = std::hypot(p.x_mm - truth.placement.x_mm, p.y_mm - truth.placement.y_mm);
+    const double dh_error = f.height_offset_mm - (truth.neck_height_mm - truth.nominal_geometry.neck_height_mm);
+    EXPECT_LT(miss_mm, 1.2);
+    EXPECT_LT(std::abs(dh_error), 1.0);
+    for (std::size_t c = 0; c < 2; ++c) {
+        ASSERT_GT(f.lens_fy_sweep_std_px[c], 0.0) << c;
+        EXPECT_LT(std::abs(f.lens_fy_sweep_px[c]), 3.0 * f.lens_fy_sweep_std_px[c]) << (c ? "top" : "bottom");
+    }
+    std::printf("[ measured ] robot 38 at (-500, 0, 0): %d crowded points left out, placement %.2f mm off, "
+                "height %+.2f mm, the sweep's fy %+.2f +- %.2f / %+.2f +- %.2f px\n",
+                f.crowded_points, miss_mm, dh_error, f.lens_fy_sweep_px[0], f.lens_fy_sweep_std_px[0],
+                f.lens_fy_sweep_px[1], f.lens_fy_sweep_std_px[1]);
+}
+
 TEST(ExtrinsicFit, ANarrowContinuationFindsTheBasinTheWideScaleSmoothsAway)
 {
     // Robot 31 at (1000, -500, 150 deg) through the lenses its two radial sweeps gave

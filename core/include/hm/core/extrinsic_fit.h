@@ -178,6 +178,8 @@ struct ExtrinsicFit {
     std::array<std::vector<PitchProfile>, 2> angle_profile_rivals;
     std::vector<ProfileCandidate> candidates;
     std::vector<SweepResidual> residuals;
+    /// Line points left out where two paints lie too close along the ray to be told apart.
+    int crowded_points = 0;
     double rms_residual_mm = 0.0;
     double rms_residual_rad = 0.0;
     int points = 0;
