@@ -923,7 +923,7 @@ TEST(ExtrinsicFit, MeetsTheAccuracyTargetsOnFourRandomRobots)
             const auto &prof = cam == CameraId::Top ? fit.top_angle : fit.bottom_angle;
             ASSERT_TRUE(prof.has_value());
             const ProfileMiss miss = worstProfileError(*prof, s.truth, cam);
-            EXPECT_LT(radToDeg(miss.error_rad), 0.15)
+            EXPECT_LT(radToDeg(miss.error_rad), 0.1) // issue 3's target (measured: 0.020-0.082)
                 << "robot " << seed << " " << toString(cam) << " at " << radToDeg(miss.at_rad) << " deg";
         }
         ASSERT_TRUE(s.calibration->offset.has_value()) << "robot " << seed;
