@@ -90,7 +90,8 @@ struct Crossing {
     int element;          ///< index into Problem::elements
     int root;             ///< circles: 0 the near crossing, 1 the far one
     double d_bearing;     ///< d distance_mm / d ray bearing (mm/rad): lines met obliquely move
-    /// Another paint lies within one paint's extent of this one along the ray (crowdedPaint).
+    /// Another paint lies too close to this one along the ray to tell them apart
+    /// (markCrowdedPaint); set only where fillFrame is asked to.
     bool crowded = false;
 };
 
@@ -124,8 +125,8 @@ struct Obs {
     // and the ray's bearing and depression per pixel of its u0.
     double depression_dfy = 0.0, depression_dv0 = 0.0;
     double bearing_du0 = 0.0, depression_du0 = 0.0;
-    /// Seen where two paints lie too close along the ray to be told apart (crowdedPaint): left
-    /// out of every fit, at the cost of an unassociated point.
+    /// Seen where two paints lie too close along the ray to be told apart (markCrowdedPaint):
+    /// left out of every fit, at the cost of an unassociated point.
     bool dropped = false;
 };
 
