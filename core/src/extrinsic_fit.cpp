@@ -225,6 +225,13 @@ struct CrossingCache {
     std::vector<std::vector<Crossing>> per_frame; ///< [global frame] -> crossings
 };
 
+/// A paint a frame's centre-column ray meets (fillFrame, where asked to mark crowded ones).
+struct PaintOnRay {
+    double near, far; ///< the paint's edges along the ray, mm
+    int kept;         ///< index of its crossing in the frame's list, -1 where the fit leaves it out
+    bool crowded = false;
+};
+
 // Where two paints lie closer along a ray than a third of either's extent, the line scan cannot
 // tell them apart: the carpet it needs beside each edge (half a line's width) is the other's paint,
 // or it takes both for one wide line and reports their middle. Random robot 38 on spl2012 at
@@ -234,7 +241,7 @@ struct CrossingCache {
 // height 4.4 mm and both cameras' fy 14 px (the sweep's own fy, sweepFy). Both crossings of
 // such a pair are marked; paints met at any incidence count, the grazing ones the fit leaves
 // out too.
-void markCrowdedPaint(const std::vector<std::pair<double, double>> &paint, std::vector<char> &crowded)
+void markCrowdedPaint(std::vector<PaintOnRay> &paint)
 {
     // Carpet narrower than this fraction of the wider paint's extent: robot 38 above, 13 mm
     // against 68 mm, came out as one; at 46 mm (heading 1 deg) both were found, each to 0.006 deg.
@@ -242,14 +249,13 @@ void markCrowdedPaint(const std::vector<std::pair<double, double>> &paint, std::
     // robot 36 at (-626, 67, -2.4 deg) lost 120 points it had measured well, and its rays came
     // out 0.2 deg off instead of 0.065.
     constexpr double kCrowdedGapFraction = 0.35;
-    // paint: (near edge, far edge) along the ray, sorted by the near edge.
-    crowded.assign(paint.size(), 0);
+    std::sort(paint.begin(), paint.end(),
+              [](const PaintOnRay &a, const PaintOnRay &b) { return a.near < b.near; });
     for (std::size_t i = 0; i + 1 < paint.size(); ++i) {
-        const auto &a = paint[i];
-        const auto &b = paint[i + 1];
-        const double gap = b.first - a.second;
-        if (gap < kCrowdedGapFraction * std::max(a.second - a.first, b.second - b.first))
-            crowded[i] = crowded[i + 1] = 1;
+        PaintOnRay &a = paint[i];
+        PaintOnRay &b = paint[i + 1];
+        if (b.near - a.far < kCrowdedGapFraction * std::max(a.far - a.near, b.far - b.near))
+            a.crowded = b.crowded = true;
     }
 }
 
@@ -261,12 +267,7 @@ void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
     Eigen::Vector2d o, d;
     frameRay(pb, placement, gf, o, d);
     out.clear();
-    // Every paint the ray meets ahead, as (near edge, far edge, index into out or -1).
-    struct Paint {
-        double near, far;
-        int kept;
-    };
-    std::vector<Paint> met;
+    std::vector<PaintOnRay> met; // every paint the ray meets ahead, where mark_crowded
     constexpr double kMinSinIncidence = 0.05; // ~3 deg: a paint met this flat runs on for a metre
     for (std::size_t k = 0; k < pb.elements.size(); ++k) {
         const Element &el = pb.elements[k];
@@ -291,19 +292,14 @@ void fillFrame(const Problem &pb, const Placement &placement, std::size_t gf,
                         crossElement(el, root, o, right.normalized(), false, tr, unused)
                     ? (tl - tr) / (2.0 * kTurn)
                     : 0.0;
-            out.push_back({t, 0.5 * pb.line_width_mm / std::sin(inc), int(k), root, d_bearing});
+            out.push_back({t, half, int(k), root, d_bearing}); // kept: sin(inc) is over the cap
         }
     }
     if (mark_crowded) {
-        std::sort(met.begin(), met.end(), [](const Paint &a, const Paint &b) { return a.near < b.near; });
-        std::vector<std::pair<double, double>> extents;
-        for (const Paint &m : met)
-            extents.emplace_back(m.near, m.far);
-        std::vector<char> crowded;
-        markCrowdedPaint(extents, crowded);
-        for (std::size_t i = 0; i < met.size(); ++i)
-            if (met[i].kept >= 0)
-                out[std::size_t(met[i].kept)].crowded = crowded[i] != 0;
+        markCrowdedPaint(met);
+        for (const PaintOnRay &m : met)
+            if (m.kept >= 0)
+                out[std::size_t(m.kept)].crowded = m.crowded;
     }
     std::sort(out.begin(), out.end(),
               [](const Crossing &a, const Crossing &b) { return a.distance_mm < b.distance_mm; });
