@@ -34,6 +34,7 @@ hm_add_test(test_core_offset
     LIBS hm::core)
 hm_add_test(test_core_colour
     SOURCES core/test_lut.cpp core/test_segmentation.cpp core/test_lut_seed.cpp core/test_landmarks.cpp
+        core/test_landmark_profiles_edit.cpp
     LIBS hm::core)
 
 hm_add_test(test_core_refit
@@ -53,4 +54,8 @@ add_subdirectory(net)
 
 if(HM_BUILD_BENCHMARKS)
     add_subdirectory(bench)
+endif()
+
+if(HM_BUILD_GUI)
+    add_subdirectory(gui)
 endif()

@@ -6,6 +6,7 @@
 
 #include <tinyxml2.h>
 
+#include <charconv>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -278,6 +279,116 @@ Result<LandmarkProfiles> LandmarkProfiles::load(const std::string &path)
 Result<LandmarkProfiles> LandmarkProfiles::standard()
 {
     return load(resourceDir() + "/landmark-profiles.xml");
+}
+
+namespace {
+
+std::string joinWords(const std::vector<std::string> &words)
+{
+    std::string out;
+    for (const std::string &w : words)
+        out += (out.empty() ? "" : " ") + w;
+    return out;
+}
+
+void setNumber(XMLElement *e, const char *name, double value)
+{
+    e->SetAttribute(name, xml::formatDouble(value).c_str());
+}
+
+/// The line of a reader's message "SOURCE:LINE: ...", 0 when it names none.
+int messageLine(const std::string &message, const std::string &source)
+{
+    const std::string prefix = source + ":";
+    if (message.compare(0, prefix.size(), prefix) != 0)
+        return 0;
+    int line = 0;
+    const char *begin = message.c_str() + prefix.size();
+    const auto result = std::from_chars(begin, message.c_str() + message.size(), line);
+    return result.ec == std::errc() && *result.ptr == ':' ? line : 0;
+}
+
+/// "[landmark 'post', limit 'aspect']" when the line of the generated document holds a limit:
+/// the reader's <limit> messages do not say whose limit they are, which an editor has to show.
+std::string limitContext(const std::string &generated, int line)
+{
+    tinyxml2::XMLDocument doc;
+    if (line <= 0 || doc.Parse(generated.c_str(), generated.size()) != tinyxml2::XML_SUCCESS ||
+        !doc.RootElement())
+        return {};
+    for (const XMLElement *e = doc.RootElement()->FirstChildElement(); e; e = e->NextSiblingElement()) {
+        int index = 0;
+        for (const XMLElement *c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            ++index;
+            if (c->GetLineNum() != line)
+                continue;
+            const char *name = e->Attribute("name");
+            const char *quantity = c->Attribute("quantity");
+            const std::string which = quantity && *quantity ? std::string("'") + quantity + "'"
+                                                            : std::to_string(index);
+            return std::string(" [landmark '") + (name ? name : "") + "', limit " + which + "]";
+        }
+    }
+    return {};
+}
+
+} // namespace
+
+std::string LandmarkProfiles::toXml() const
+{
+    tinyxml2::XMLDocument doc;
+    doc.InsertEndChild(doc.NewDeclaration());
+    doc.InsertEndChild(doc.NewComment(
+        " Landmark profiles (format: docs/colour.md, schema: landmark-profiles.xsd) "));
+    XMLElement *root = doc.NewElement(kRootName);
+    doc.InsertEndChild(root);
+    root->SetAttribute("version", kVersion);
+    root->SetAttribute("field_class", m_field_class.c_str());
+    if (!m_ground_classes.empty())
+        root->SetAttribute("ground_classes", joinWords(m_ground_classes).c_str());
+    // The schema's attribute order, profiles and limits in their order: same profiles, same bytes.
+    for (const LandmarkProfile &p : m_profiles) {
+        XMLElement *e = root->InsertNewChildElement("landmark");
+        e->SetAttribute("name", p.name.c_str());
+        e->SetAttribute("kind", hm::toString(p.kind).c_str());
+        e->SetAttribute("classes", joinWords(p.classes).c_str());
+        // 0 is "unknown", the reader's default; anything else (a negative value too, for the
+        // reader to refuse) is written.
+        if (p.size_mm != 0.0)
+            setNumber(e, "size_mm", p.size_mm);
+        if (p.height_mm != 0.0)
+            setNumber(e, "height_mm", p.height_mm);
+        for (const LandmarkLimit &l : p.limits) {
+            XMLElement *c = e->InsertNewChildElement("limit");
+            c->SetAttribute("quantity", l.quantity.c_str());
+            if (l.min)
+                setNumber(c, "min", *l.min);
+            if (l.max)
+                setNumber(c, "max", *l.max);
+        }
+    }
+    tinyxml2::XMLPrinter printer;
+    doc.Print(&printer);
+    return std::string(printer.CStr());
+}
+
+Result<LandmarkProfiles> LandmarkProfiles::fromParts(std::string field_class,
+                                                     std::vector<std::string> ground_classes,
+                                                     std::vector<LandmarkProfile> profiles,
+                                                     const std::string &source)
+{
+    // One set of checks: what the reader refuses in a file is refused here, in its words.
+    LandmarkProfiles draft;
+    draft.m_source = source;
+    draft.m_field_class = std::move(field_class);
+    draft.m_ground_classes = std::move(ground_classes);
+    draft.m_profiles = std::move(profiles);
+    const std::string generated = draft.toXml();
+    Result<LandmarkProfiles> back = parse(generated, source);
+    if (!back)
+        return makeError(back.message() +
+                         limitContext(generated, messageLine(back.message(), source)));
+    return back;
 }
 
 Status LandmarkProfiles::checkClasses(const ColourClasses &classes) const

@@ -66,6 +66,21 @@ public:
     static Result<LandmarkProfiles> parse(const std::string &xml, const std::string &source);
     /// resourceDir()/landmark-profiles.xml.
     static Result<LandmarkProfiles> standard();
+    /// Profiles from edited values (an editor's), checked exactly as a file is: they are written
+    /// with toXml() and read back with parse(source), so the messages are the reader's, naming a
+    /// line of that generated document. A message about a limit ends with "[landmark 'NAME',
+    /// limit 'QUANTITY']" so an editor can say which row is wrong. An empty ground_classes means
+    /// the field class alone, as in a file.
+    static Result<LandmarkProfiles> fromParts(std::string field_class,
+                                              std::vector<std::string> ground_classes,
+                                              std::vector<LandmarkProfile> profiles,
+                                              const std::string &source);
+
+    /// The profiles as a profiles file: one element per line, attributes and elements in a fixed
+    /// order, numbers in their shortest exact form, so the same profiles give the same bytes and
+    /// parse() reads them back unchanged (but for the line numbers). Valid against the schema
+    /// when the profiles are valid (a parse() or fromParts() result always is).
+    std::string toXml() const;
 
     const std::string &source() const { return m_source; }
     /// The colour class of the carpet, for the field_around quantities.
