@@ -1,11 +1,13 @@
 // hmanager: the calibration workbench GUI.
 #include "hm/core/allocator.h"
+#include "hm/core/units.h"
+#include "hm/net/robot_client.h"
+#include "hm/widgets/frame_processor.h"
 #include "hm/widgets/main_window.h"
+#include "hm/widgets/startup.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
-#include <QScreen>
-#include <QTimer>
 
 #include <cstdio>
 
@@ -13,6 +15,7 @@ int main(int argc, char *argv[])
 {
     hm::keepFreedMemoryForReuse();
     QApplication app(argc, argv);
+    QApplication::setOrganizationName("hmanager");
     QApplication::setApplicationName("hmanager");
     QApplication::setApplicationVersion(HM_VERSION);
 
@@ -20,31 +23,66 @@ int main(int argc, char *argv[])
     parser.setApplicationDescription("hmanager: camera calibration workbench for Nao robots.");
     parser.addHelpOption();
     parser.addVersionOption();
-    const QCommandLineOption field("field", "Field preset of the simulated robot.", "PRESET", "spl2012");
-    const QCommandLineOption seed("truth-seed", "Seed of the simulated robot's hidden truth.", "N", "1");
-    const QCommandLineOption shot("screenshot", "Render, save a screenshot of the window to FILE, quit.",
+    const QCommandLineOption robot("robot", "Connect to the robot (or hm-robot-sim) at HOST[:PORT] (port 5710).",
+                                   "HOST[:PORT]");
+    const QCommandLineOption open("open", "Open a saved image set instead of a robot.", "SET");
+    const QCommandLineOption lut("lut", "Open a colour table (.hmlut).", "TABLE");
+    const QCommandLineOption profiles("profiles", "Open landmark profiles (XML).", "PROFILES");
+    const QCommandLineOption config("config", "Open a robot configuration: pixels become ground points through it.",
+                                    "CONFIG");
+    const QCommandLineOption field("field", "Field preset of a live robot (spl2012, spl2020).", "PRESET");
+    const QCommandLineOption placement("placement",
+                                       "Where the robot stands: X_MM,Y_MM,HEADING_DEG (a simulated robot is put there).",
+                                       "X,Y,HEADING");
+    const QCommandLineOption head("head", "Turn the head to YAW_DEG,PITCH_DEG.", "YAW,PITCH");
+    const QCommandLineOption overlays("overlays",
+                                      "Overlays to show: a comma list of segmentation, blobs, landmarks, lines, field "
+                                      "(or none).",
+                                      "LIST");
+    const QCommandLineOption layout("layout", "Camera layout: side, top or bottom.", "LAYOUT");
+    const QCommandLineOption dock("dock", "Raise a panel: robot, frames, colour, table, profiles, inspector.", "NAME");
+    const QCommandLineOption frame("frame", "Show frame N (from 1) of the opened set.", "N");
+    const QCommandLineOption shot("screenshot",
+                                  "Wait for the first frames of both cameras (with --open: the frames shown), save "
+                                  "a screenshot of the window to FILE and quit.",
                                   "FILE");
-    parser.addOptions({field, seed, shot});
+    const QCommandLineOption size("size", "Window size for the screenshot, WIDTHxHEIGHT.", "WxH", "1500x860");
+    parser.addOptions({robot, open, lut, profiles, config, field, placement, head, overlays, layout, dock, frame, shot,
+                       size});
     parser.process(app);
 
-    bool ok = false;
-    const quint64 truth_seed = parser.value(seed).toULongLong(&ok);
-    if (!ok) {
-        std::fprintf(stderr, "hmanager: --truth-seed needs a non-negative integer\n");
+    hm::widgets::StartupPlan plan;
+    QString error;
+    if (!hm::widgets::parseStartupPlan(parser.value(robot), parser.value(open), parser.value(placement),
+                                          parser.value(head), parser.value(overlays), parser.value(frame),
+                                          parser.value(size), plan, error)) {
+        std::fprintf(stderr, "hmanager: %s\n", qPrintable(error));
         return 2;
     }
+    plan.screenshot = parser.value(shot);
+    plan.layout = parser.value(layout);
+    plan.dock = parser.value(dock);
+
     hm::widgets::MainWindow window;
+    if (plan.screenshot.isEmpty())
+        window.offerRecovery();
+    auto openOrFail = [&](const QCommandLineOption &o, const std::function<hm::Status(const QString &)> &f) {
+        if (!parser.isSet(o))
+            return true;
+        hm::Status s = f(parser.value(o));
+        if (!s)
+            std::fprintf(stderr, "hmanager: %s\n", qPrintable(window.lastError()));
+        return s.ok();
+    };
+    if (parser.isSet(field) && !window.setFieldPreset(parser.value(field)))
+        return 2;
+    if (!openOrFail(lut, [&](const QString &p) { return window.openColourTable(p); }) ||
+        !openOrFail(profiles, [&](const QString &p) { return window.openProfiles(p); }) ||
+        !openOrFail(config, [&](const QString &p) { return window.openConfig(p); }))
+        return plan.screenshot.isEmpty() ? (window.show(), app.exec()) : 1;
     window.show();
-    if (!window.loadRobot(parser.value(field), truth_seed))
+    hm::widgets::StartupSession session(&window, plan);
+    if (!session.start())
         return 1;
-    if (parser.isSet(shot)) {
-        const QString path = parser.value(shot);
-        QTimer::singleShot(300, &window, [&window, path] {
-            const bool saved = window.grab().save(path);
-            std::fprintf(saved ? stdout : stderr, "%s %s\n", saved ? "screenshot saved to" : "could not save",
-                         qPrintable(path));
-            QApplication::exit(saved ? 0 : 1);
-        });
-    }
     return app.exec();
 }

@@ -1,0 +1,23 @@
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+
+# QTest GUI tests: one executable each, run on the offscreen platform with the source tree's
+# resources, labelled "gui" (ctest -L gui).
+function(hm_add_gui_test name)
+    add_executable(${name} ${ARGN})
+    set_target_properties(${name} PROPERTIES AUTOMOC ON)
+    target_link_libraries(${name} PRIVATE hm::widgets Qt5::Test hm_warnings)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS gui
+        ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")
+endfunction()
+
+hm_add_gui_test(test_lut_slice_view test_lut_slice_view.cpp)
+hm_add_gui_test(test_profile_editor test_profile_editor.cpp)
+
+# The whole window against a freshly started hm-robot-sim, and the hmanager executable's
+# --screenshot.
+hm_add_gui_test(test_workbench test_workbench.cpp)
+target_compile_definitions(test_workbench PRIVATE HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>"
+    HM_CLI="$<TARGET_FILE:hmanager-cli>" HM_GUI="$<TARGET_FILE:hmanager>")
+add_dependencies(test_workbench hm-robot-sim hmanager-cli hmanager)
+set_tests_properties(test_workbench PROPERTIES TIMEOUT 600)
