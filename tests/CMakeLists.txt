@@ -27,7 +27,7 @@ add_executable(test_core_extrinsic core/test_extrinsic.cpp)
 target_link_libraries(test_core_extrinsic PRIVATE hm::core hm_warnings GTest::gtest_main)
 target_compile_definitions(test_core_extrinsic PRIVATE HM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME test_core_extrinsic COMMAND test_core_extrinsic)
-set_tests_properties(test_core_extrinsic PROPERTIES TIMEOUT 900
+set_tests_properties(test_core_extrinsic PROPERTIES TIMEOUT 900 LABELS slow
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")
 hm_add_test(test_core_offset
     SOURCES core/test_camera_offset.cpp

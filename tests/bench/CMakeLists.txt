@@ -26,3 +26,14 @@ target_compile_definitions(bench_extrinsic PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_
 add_executable(bench_refit bench_refit.cpp)
 target_link_libraries(bench_refit PRIVATE hm::core benchmark::benchmark hm_warnings)
 target_compile_definitions(bench_refit PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}")
+
+# The workbench: click to repainted segmentation in the real window (offscreen platform), on an
+# image set written by hmanager-cli simulate.
+if(HM_BUILD_GUI)
+    find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+    add_executable(bench_gui_click bench_gui_click.cpp)
+    target_link_libraries(bench_gui_click PRIVATE hm::widgets Qt5::Test benchmark::benchmark hm_warnings)
+    target_compile_definitions(bench_gui_click PRIVATE HM_SOURCE_RESOURCE_DIR="${HM_RESOURCE_DIR}"
+        HM_CLI="$<TARGET_FILE:hmanager-cli>")
+    add_dependencies(bench_gui_click hmanager-cli)
+endif()

@@ -100,6 +100,8 @@ private slots:
     void init();
     void connectsToTheSimulatedRobotAndShowsBothCameras();
     void recordsASetThatValidates();
+    void theLookToolTurnsTheHeadTowardsTheClickedPixel();
+    void aLostConnectionIsShownAndResumesWithoutLosingEdits();
     void opensASavedSetWithItsFrameList();
     void aClickClassifiesAndUndoRestoresTheTableBitForBit();
     void aBrushStrokeIsOneUndoStep();
@@ -234,6 +236,77 @@ void TestWorkbench::recordsASetThatValidates()
     QVERIFY(info.waitForFinished(60000));
     QCOMPARE(info.exitCode(), 0);
     QVERIFY(info.readAllStandardOutput().contains("valid: every frame loads"));
+}
+
+void TestWorkbench::theLookToolTurnsTheHeadTowardsTheClickedPixel()
+{
+    auto w = makeWindow();
+    w->connectToRobot("127.0.0.1", m_port);
+    // On connecting, the sliders take the head's reading; then they command it.
+    QVERIFY(waitUntil([&] { return w->latest(CameraId::Top) && w->client()->lastHeadState(); }));
+    QTest::qWait(100);
+    w->robotPanel()->setHeadTarget({0.0, 0.2});
+    QVERIFY(waitUntil([&] {
+        const auto &r = w->latest(CameraId::Top);
+        return r && std::abs(r->frame->meta.head.pitch_rad - 0.2) < 0.01 && std::abs(r->frame->meta.head.yaw_rad) < 0.01;
+    }));
+    w->colourPanel()->setTool(ImageTool::Look);
+    auto *view = w->view(CameraId::Top);
+    // A pixel a quarter of the width left of the centre and 60 rows above it: the head turns left
+    // (positive yaw) by about atan(160 / fx) and up (negative pitch).
+    QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widgetPoint(view, 159.5, 179.5));
+    const hm::HeadAngles t = w->robotPanel()->headTarget();
+    const double fx = hm::naoV6NominalIntrinsics().fx;
+    QVERIFY2(std::abs(t.yaw_rad - std::atan(160.0 / fx)) < 0.03, qPrintable(QString::number(t.yaw_rad)));
+    QVERIFY2(t.pitch_rad < 0.2 - 0.05 && t.pitch_rad > 0.2 - 0.15, qPrintable(QString::number(t.pitch_rad)));
+    QVERIFY(waitUntil([&] {
+        const auto &r = w->latest(CameraId::Top);
+        return r && std::abs(r->frame->meta.head.yaw_rad - t.yaw_rad) < 0.01;
+    }));
+}
+
+void TestWorkbench::aLostConnectionIsShownAndResumesWithoutLosingEdits()
+{
+    // A robot of this test's own, so that it can be stopped and started again on the same port.
+    QProcess robot;
+    robot.start(HM_ROBOT_SIM, {"--random-truth", "3", "--port", "0"});
+    QVERIFY(robot.waitForStarted());
+    QByteArray out;
+    quint16 port = 0;
+    QVERIFY(waitUntil([&] {
+        out += robot.readAllStandardOutput();
+        const int at = out.indexOf("listening on 127.0.0.1:");
+        if (at >= 0 && out.indexOf('\n', at) > 0)
+            port = quint16(out.mid(at + 23, out.indexOf('\n', at) - at - 23).trimmed().toUInt());
+        return port != 0;
+    }));
+    auto w = makeWindow();
+    w->connectToRobot("127.0.0.1", port);
+    QVERIFY(waitUntil([&] { return w->latest(CameraId::Top) && w->client()->isConnected(); }));
+    w->colourPanel()->setTool(ImageTool::Classify);
+    w->toolPress(CameraId::Top, {320, 400});
+    const hm::ColourLut edited = w->colourTable()->lut();
+
+    robot.kill();
+    robot.waitForFinished();
+    QVERIFY(waitUntil([&] { return !w->client()->isConnected(); }));
+    QVERIFY(waitUntil([&] { return w->findChild<QLabel *>("robotState")->text().contains("reconnecting"); }));
+
+    QProcess again;
+    again.start(HM_ROBOT_SIM, {"--random-truth", "3", "--port", QString::number(port)});
+    QVERIFY(again.waitForStarted());
+    const std::uint32_t seen = w->latest(CameraId::Bottom)->frame->meta.sequence;
+    const double before = w->latest(CameraId::Bottom)->frame->meta.timestamp_s;
+    QVERIFY(waitUntil([&] { return w->client()->isConnected(); }));
+    // The streams come back by themselves, and the edit is still there.
+    QVERIFY(waitUntil([&] {
+        const auto &r = w->latest(CameraId::Bottom);
+        return r && r->frame->meta.timestamp_s > before && r->frame->meta.sequence != seen;
+    }));
+    QVERIFY(w->colourTable()->lut() == edited);
+    QVERIFY(w->colourTable()->isModified());
+    again.kill();
+    again.waitForFinished();
 }
 
 void TestWorkbench::opensASavedSetWithItsFrameList()

@@ -28,5 +28,5 @@ target_compile_definitions(test_net_calibrate_e2e PRIVATE HM_CLI="$<TARGET_FILE:
     HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>")
 add_dependencies(test_net_calibrate_e2e hmanager-cli hm-robot-sim)
 add_test(NAME test_net_calibrate_e2e COMMAND test_net_calibrate_e2e)
-set_tests_properties(test_net_calibrate_e2e PROPERTIES FIXTURES_REQUIRED sshd RUN_SERIAL TRUE
+set_tests_properties(test_net_calibrate_e2e PROPERTIES FIXTURES_REQUIRED sshd RUN_SERIAL TRUE LABELS slow
     TIMEOUT 1200 ENVIRONMENT "HM_TEST_SSHD_DIR=${HM_SSHD_DIR};HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")

@@ -146,6 +146,11 @@ MainWindow::~MainWindow()
 {
     if (m_recorder->isRecording())
         (void)m_recorder->stop();
+    // The documents go after the window's members: what they signal on the way out reaches no one.
+    if (m_table)
+        m_table->disconnect(this);
+    if (m_profiles)
+        m_profiles->disconnect(this);
     m_undo_group->setActiveStack(nullptr);
     m_slice->setDocument(nullptr);
     m_profile_editor->setDocument(nullptr);
