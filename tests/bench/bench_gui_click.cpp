@@ -118,8 +118,15 @@ bool settle(MainWindow &w, int top_frame, std::optional<std::uint64_t> lut_gener
             top->frame->meta.set_index == top_frame && top->lut_generation == bottom->lut_generation &&
             (!lut_generation || top->lut_generation == *lut_generation))
             break;
-        if (t.elapsed() > 60000)
+        if (t.elapsed() > 60000) {
+            for (const auto *r : {&top, &bottom})
+                if (*r)
+                    qWarning("DEBUG complete %d set_index %d gen %llu error %s idle %d", (*r)->complete, (*r)->frame->meta.set_index,
+                             (unsigned long long)(*r)->lut_generation, qPrintable((*r)->error), w.processor()->isIdle());
+                else
+                    qWarning("DEBUG null");
             return false;
+        }
         QTest::qWait(2);
     }
     QCoreApplication::processEvents(); // the views' pending updates

@@ -192,7 +192,7 @@ void TestWorkbench::connectsToTheSimulatedRobotAndShowsBothCameras()
     }
     QCOMPARE(w->findChild<QLabel *>("robotId")->text(), QString("sim-7"));
     QVERIFY(w->findChild<QLabel *>("robotState")->text().contains("connected"));
-    QVERIFY(w->robotPanel()->recentRobots().isEmpty() || true); // recent robots come from the panel's button
+    QCOMPARE(w->robotPanel()->recentRobots().value(0), QString("127.0.0.1:%1").arg(m_port));
 
     // The head follows the sliders: the frames then carry the new reading.
     w->robotPanel()->setHeadTarget({0.2, 0.1});
@@ -282,7 +282,7 @@ void TestWorkbench::aLostConnectionIsShownAndResumesWithoutLosingEdits()
     }));
     auto w = makeWindow();
     w->connectToRobot("127.0.0.1", port);
-    QVERIFY(waitUntil([&] { return w->latest(CameraId::Top) && w->client()->isConnected(); }));
+    QVERIFY(waitUntil([&] { return w->latest(CameraId::Top) && w->latest(CameraId::Bottom) && w->client()->isConnected(); }));
     w->colourPanel()->setTool(ImageTool::Classify);
     w->toolPress(CameraId::Top, {320, 400});
     const hm::ColourLut edited = w->colourTable()->lut();

@@ -642,6 +642,7 @@ void MainWindow::connectToRobot(const QString &host, quint16 port)
     m_frame_list->setRowCount(0);
     m_processor->clear();
     m_robot_panel->setAddress(host, port);
+    m_robot_panel->rememberRobot(host, port);
     m_client->connectToRobot(host, port);
     raiseDock("robot");
     updateTitle();

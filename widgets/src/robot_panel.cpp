@@ -53,7 +53,6 @@ RobotPanel::RobotPanel(hm::net::RobotClient *client, QWidget *parent) : QWidget(
     m_connect->setObjectName("robotConnect");
     connect(m_connect, &QPushButton::clicked, this, [this] {
         if (m_client->state() == hm::net::RobotClient::State::Disconnected) {
-            rememberRobot(host(), port());
             emit connectRequested(host(), port());
         } else {
             emit disconnectRequested();

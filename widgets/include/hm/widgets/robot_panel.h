@@ -39,6 +39,8 @@ public:
     void setHeadTarget(const hm::HeadAngles &target);
     /// Recent robots, most recent first ("host:port").
     QStringList recentRobots() const;
+    /// Puts a robot first in the recent robots (QSettings), at most eight kept.
+    void rememberRobot(const QString &host, quint16 port);
 
 signals:
     void connectRequested(const QString &host, quint16 port);
@@ -51,7 +53,6 @@ signals:
     void streamRateChanged(double rate_hz);
 
 private:
-    void rememberRobot(const QString &host, quint16 port);
     void updateState();
 
     hm::net::RobotClient *m_client;
