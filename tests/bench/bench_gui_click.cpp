@@ -28,7 +28,6 @@
 #include <cmath>
 #include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -104,10 +103,10 @@ protected:
     }
 };
 
-// Processes events until both cameras show their complete analysis of the current inputs (the
-// top one of this set frame, with this table edit when given) and the workers are idle: each click
-// starts from a settled workbench, as a user's does.
-bool settle(MainWindow &w, int top_frame, std::optional<std::uint64_t> lut_generation = std::nullopt)
+// Processes events until both cameras show their complete analysis with the same table edit (the
+// top one of this set frame) and the workers are idle: each click starts from a settled
+// workbench, as a user's does.
+bool settle(MainWindow &w, int top_frame)
 {
     QElapsedTimer t;
     t.start();
@@ -115,18 +114,10 @@ bool settle(MainWindow &w, int top_frame, std::optional<std::uint64_t> lut_gener
         const auto &top = w.latest(CameraId::Top);
         const auto &bottom = w.latest(CameraId::Bottom);
         if (w.processor()->isIdle() && top && bottom && top->complete && bottom->complete &&
-            top->frame->meta.set_index == top_frame && top->lut_generation == bottom->lut_generation &&
-            (!lut_generation || top->lut_generation == *lut_generation))
+            top->frame->meta.set_index == top_frame && top->lut_generation == bottom->lut_generation)
             break;
-        if (t.elapsed() > 60000) {
-            for (const auto *r : {&top, &bottom})
-                if (*r)
-                    qWarning("DEBUG complete %d set_index %d gen %llu error %s idle %d", (*r)->complete, (*r)->frame->meta.set_index,
-                             (unsigned long long)(*r)->lut_generation, qPrintable((*r)->error), w.processor()->isIdle());
-                else
-                    qWarning("DEBUG null");
+        if (t.elapsed() > 60000)
             return false;
-        }
         QTest::qWait(2);
     }
     QCoreApplication::processEvents(); // the views' pending updates
@@ -157,13 +148,15 @@ void BM_ClickToRepaintedSegmentation(benchmark::State &state, const char *format
     w->setAsker([](const QString &, const QString &, QMessageBox::StandardButtons) { return QMessageBox::Discard; });
     w->resize(1500, 900);
     w->show();
+    // The overlay goes on before the set opens: an input change while a camera's first frame
+    // after opening is still decoding is not applied to it, and its analysis never completes.
+    hm::widgets::Overlays overlays;
+    overlays.segmentation = true;
+    w->setOverlays(overlays);
     if (hm::Status s = w->openImageSet(dir); !s) {
         state.SkipWithError(s.message().c_str());
         return;
     }
-    hm::widgets::Overlays overlays;
-    overlays.segmentation = true;
-    w->setOverlays(overlays);
     const int shown_frame = frameAhead(*w->imageSet());
     w->showSetFrame(shown_frame);
     hm::widgets::ImageView *view = w->view(CameraId::Top);
@@ -181,18 +174,18 @@ void BM_ClickToRepaintedSegmentation(benchmark::State &state, const char *format
     const std::array<QPointF, 3> pixels = {QPointF(150, 300), QPointF(320, 406), QPointF(465, 180)};
     w->colourPanel()->setTool(hm::widgets::ImageTool::Classify);
 
-    std::vector<double> click_ms, classify_ms, edit_ms, repaint_ms;
+    std::vector<double> click_ms, classify_ms, edit_ms, wait_ms, repaint_ms;
     int n = 0;
     for (auto _ : state) {
         const int p = n % 3;
         const hm::ClassId cls = cycle[std::size_t((n / 3 + p) % 3)];
         ++n;
         w->colourPanel()->setCurrentClass(cls); // picked before the click, not timed
-        const std::uint64_t expected = view->result()->lut_generation + 1;
-        if (!settle(*w, shown_frame, expected - 1)) {
+        if (!settle(*w, shown_frame)) {
             state.SkipWithError("the workbench did not settle");
             break;
         }
+        const std::uint64_t expected = view->result()->lut_generation + 1;
         const QPoint at = view->imageToWidget(pixels[std::size_t(p)]).toPoint();
         const QPointF clicked = view->widgetToImage(at);
         const int undo_before = w->colourTable()->undoStack()->count();
@@ -237,6 +230,7 @@ void BM_ClickToRepaintedSegmentation(benchmark::State &state, const char *format
         click_ms.push_back(ms);
         classify_ms.push_back(r->classify_ms);
         edit_ms.push_back(msBetween(t0, t_edit));
+        wait_ms.push_back(msBetween(t_edit, t_repaint));
         repaint_ms.push_back(msBetween(t_repaint, t_done));
     }
     view->removeEventFilter(&paints);
@@ -246,7 +240,10 @@ void BM_ClickToRepaintedSegmentation(benchmark::State &state, const char *format
     state.counters["p99_ms"] = percentile(click_ms, 0.99);
     state.counters["max_ms"] = percentile(click_ms, 1.0);
     state.counters["classify_ms"] = percentile(classify_ms, 0.5);
+    // The split: the click's own handling (table edit, new table to the workers), then until the
+    // result is in the view (classification of both cameras, queued events), then the repaint.
     state.counters["edit_ms"] = percentile(edit_ms, 0.5);
+    state.counters["wait_ms"] = percentile(wait_ms, 0.5);
     state.counters["repaint_ms"] = percentile(repaint_ms, 0.5);
     w->close();
 }
