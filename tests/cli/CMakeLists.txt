@@ -35,14 +35,7 @@ add_test(NAME cli_fit_intrinsic
 set_tests_properties(cli_fit_intrinsic PROPERTIES
     ENVIRONMENT "HMANAGER_RESOURCES=${HM_RESOURCE_DIR}" TIMEOUT 300)
 
-if(HM_BUILD_GUI)
-    add_test(NAME gui_screenshot
-        COMMAND $<TARGET_FILE:hmanager> --truth-seed 2
-            --screenshot ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
-    set_tests_properties(gui_screenshot PROPERTIES
-        ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}"
-        PASS_REGULAR_EXPRESSION "screenshot saved to" TIMEOUT 120)
-endif()
+# hmanager's --screenshot against hm-robot-sim and a saved set: tests/gui/test_workbench.
 
 # refit over a batch with a broken set, reproducibility, --against, history.
 add_test(NAME cli_refit

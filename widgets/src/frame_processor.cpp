@@ -177,7 +177,8 @@ public:
             std::lock_guard<std::mutex> lock(m_mutex);
             edit(m_inputs);
             ++m_inputs.generation;
-            m_dirty = m_dirty || m_frame != nullptr;
+            // A frame being decoded right now counts too: its analysis would use the old inputs.
+            m_dirty = m_dirty || m_frame != nullptr || m_busy || m_raw.has_value();
         }
         m_wake.notify_all();
     }

@@ -230,11 +230,20 @@ void ImageView::paintLandmarks(QPainter &p) const
     QFont small = p.font();
     small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1.5));
     p.setFont(small);
-    // Rejected first, so the accepted are drawn over them.
+    // Rejected first, so the accepted are drawn over them. Speckle (a few pixels of a class on a
+    // wall) makes many tiny rejected blobs: they get their box but no label, and at most
+    // kMaxRejectedLabels labels are written, so that the reasons stay readable.
+    constexpr int kMaxRejectedLabels = 24;
+    constexpr int kMinLabelledBlobPx = 64;
+    int rejected_labels = 0;
     for (int pass = 0; pass < 2; ++pass) {
         for (const hm::LandmarkCandidate &c : lm.candidates) {
             if (c.accepted != (pass == 1))
                 continue;
+            const bool blob = c.kind == hm::LandmarkKind::GoalPost || c.kind == hm::LandmarkKind::Ball;
+            const bool tiny = blob && (c.max_u - c.min_u + 1) * (c.max_v - c.min_v + 1) < kMinLabelledBlobPx;
+            const bool labelled = c.accepted || (!tiny && rejected_labels < kMaxRejectedLabels);
+            rejected_labels += !c.accepted && labelled;
             const QColor colour = c.accepted ? kindColour(c.kind) : QColor(170, 170, 170, 200);
             p.setPen(QPen(colour, c.accepted ? 2.5 : 1.0, c.accepted ? Qt::SolidLine : Qt::DotLine));
             p.setBrush(Qt::NoBrush);
@@ -262,9 +271,15 @@ void ImageView::paintLandmarks(QPainter &p) const
                 break;
             }
             }
+            if (!labelled)
+                continue;
             const QString text = c.accepted ? QString::fromStdString(c.profile)
                                             : QString::fromStdString(c.profile + ": " + c.reason);
-            const QRectF box = p.fontMetrics().boundingRect(text).translated(label.toPoint()).adjusted(-2, -1, 2, 1);
+            // Inside the view, whatever the box touches.
+            const QRect extent = p.fontMetrics().boundingRect(text);
+            label.setX(std::clamp(label.x(), 2.0, std::max(2.0, width() - extent.width() - 4.0)));
+            label.setY(std::clamp(label.y(), 38.0, height() - 6.0));
+            const QRectF box = extent.translated(label.toPoint()).adjusted(-2, -1, 2, 1);
             p.fillRect(box, QColor(0, 0, 0, c.accepted ? 170 : 110));
             p.setPen(colour);
             p.drawText(label, text);

@@ -174,6 +174,11 @@ RobotPanel::RobotPanel(hm::net::RobotClient *client, QWidget *parent) : QWidget(
         m_last_error = reason;
         updateState();
     });
+    connect(m_client, &hm::net::RobotClient::robotError, this, [this](const hm::net::ErrorMessage &e) {
+        // A robot without a configuration module says so when asked for its configuration.
+        if (e.code == hm::net::ErrorMessage::Unsupported && e.message.contains("configuration"))
+            m_config->setText(e.message);
+    });
     connect(m_client, &hm::net::RobotClient::configStatusReceived, this, [this](const hm::net::ConfigStatus &s) {
         QString text = s.loaded ? tr("%1 (sha256 %2…, load %3)").arg(s.robot_id.isEmpty() ? tr("loaded") : s.robot_id,
                                                                     s.digest.left(12)).arg(s.generation)
