@@ -13,11 +13,13 @@ add_library(hm_net STATIC
     src/robot_client.cpp
     src/ssh_deploy.cpp
     src/link_camera_head.cpp
+    src/calibration_session.cpp
     include/hm/net/config_watcher.h
     include/hm/net/sim_robot.h
     include/hm/net/robot_server.h
     include/hm/net/robot_client.h
     include/hm/net/link_camera_head.h
+    include/hm/net/calibration_session.h
 )
 add_library(hm::net ALIAS hm_net)
 set_target_properties(hm_net PROPERTIES AUTOMOC ON)

@@ -10,9 +10,8 @@
 // sweep, and two from two spots fit the lens better than one); with --extra-sweep a second pitch
 // sweep from another station, for the offset where the first station's bottom camera sees no
 // line (advise proposes one; its frames go to a second image set, DIR-extra-sweep, fitted with
-// the first); every frame is saved with the
-// robot's readings and placement into one image set, which is then fitted exactly as
-// `fit intrinsic` and `fit extrinsic` would fit it.
+// the first). The workflow is hm::net::CalibrationSession's (the wizard drives the same); this
+// command parses the options, waits at the terminal where a person moves the robot, and prints.
 #include "cli_common.h"
 #include "extrinsic_json.h"
 
@@ -24,7 +23,7 @@
 #include "hm/core/radial_sweep.h"
 #include "hm/core/sweep_advice.h"
 #include "hm/core/units.h"
-#include "hm/net/link_camera_head.h"
+#include "hm/net/calibration_session.h"
 #include "hm/net/robot_client.h"
 
 #include <QJsonArray>
@@ -66,92 +65,9 @@ bool parseRobot(const QString &text, QString &host, quint16 &port, QString &erro
     return true;
 }
 
-// One radial sweep: where the robot stands for it, as given, and the planned shots.
-struct RadialSweepSpot {
-    QString text;
-    hm::Placement placement;
-    std::vector<hm::PlannedShot> shots;
-};
-
 bool samePlace(const hm::Placement &a, const hm::Placement &b)
 {
     return a.x_mm == b.x_mm && a.y_mm == b.y_mm && a.heading_rad == b.heading_rad;
-}
-
-// Saves every frame it is shown into the image set, as the purpose currently being captured.
-class SetRecorder
-{
-public:
-    SetRecorder(hm::ImageSetWriter &writer, const hm::Placement &nominal, std::string robot_id)
-        : m_writer(writer), m_nominal(nominal), m_robotId(std::move(robot_id))
-    {
-    }
-    void setPurpose(hm::Purpose purpose) { m_purpose = purpose; }
-    void setPlacement(const hm::Placement &nominal) { m_nominal = nominal; }
-    void record(const hm::net::Image &image)
-    {
-        if (!m_status)
-            return;
-        auto yuyv = hm::net::imageToYuyv(image);
-        if (!yuyv) {
-            m_status = hm::Status(yuyv.error());
-            return;
-        }
-        hm::FrameInfo info;
-        info.camera = image.camera;
-        info.head = image.head; // the robot's readings, encoder noise included
-        info.camera_height_mm = image.camera_height_mm;
-        info.timestamp_s = image.timestamp_s;
-        info.robot_id = m_robotId;
-        info.placement = hm::FramePlacement{m_nominal, hm::PlacementKind::Nominal};
-        info.purpose = m_purpose;
-        info.format = hm::ImageFormat::Yuyv;
-        m_status = m_writer.addFrame(info, *yuyv);
-        if (m_status)
-            ++m_counts[m_purpose];
-    }
-    const hm::Status &status() const { return m_status; }
-    int count(hm::Purpose purpose) const
-    {
-        auto it = m_counts.find(purpose);
-        return it == m_counts.end() ? 0 : it->second;
-    }
-
-private:
-    hm::ImageSetWriter &m_writer;
-    hm::Placement m_nominal;
-    std::string m_robotId;
-    hm::Purpose m_purpose = hm::Purpose::Free;
-    hm::Status m_status;
-    std::map<hm::Purpose, int> m_counts;
-};
-
-// Drives the head through the shots and grabs each; the recorder sees every frame. Shots with the
-// same head angles are taken one after the other so the head moves once for both cameras.
-hm::Status captureShots(hm::net::LinkCameraHead &head, std::vector<hm::PlannedShot> shots,
-                        const SetRecorder &recorder, const QString &label, bool quiet)
-{
-    std::stable_sort(shots.begin(), shots.end(), [](const hm::PlannedShot &a, const hm::PlannedShot &b) {
-        if (a.command.yaw_rad != b.command.yaw_rad)
-            return a.command.yaw_rad < b.command.yaw_rad;
-        return a.command.pitch_rad < b.command.pitch_rad;
-    });
-    Progress progress(label, quiet);
-    const int total = int(shots.size());
-    for (int i = 0; i < total; ++i) {
-        const hm::PlannedShot &shot = shots[std::size_t(i)];
-        auto moved = head.moveHead(shot.command);
-        if (!moved)
-            return hm::Status(moved.error());
-        auto grab = head.grab(shot.camera);
-        if (!grab)
-            return hm::Status(grab.error());
-        if (!recorder.status())
-            return recorder.status();
-        progress.update(i + 1, total);
-    }
-    progress.finish();
-    return {};
 }
 
 } // namespace
@@ -224,49 +140,22 @@ int runCalibrate(const QStringList &args)
             return usage(kCmd, "--extra-sweep is --placement itself; give another station");
     }
     // The radial sweeps: one from each --radial-placement, else one from --placement.
-    std::vector<RadialSweepSpot> spots;
+    hm::net::CalibrationRequest request;
     for (const QString &text : parser.values(radialOpt)) {
         auto p = parsePlacement(text, *field, "--radial-placement", error);
         if (!p)
             return usage(kCmd, error);
-        spots.push_back({text, *p, {}});
+        request.radial_spots.push_back({str(text), *p});
     }
-    if (int(spots.size()) > kMaxRadialSweepSpots)
+    if (int(request.radial_spots.size()) > kMaxRadialSweepSpots)
         return usage(kCmd, QStringLiteral("at most %1 --radial-placement").arg(kMaxRadialSweepSpots));
-    const bool given_spots = !spots.empty();
-    if (!given_spots)
-        spots.push_back({parser.value(placementOpt), *nominal, {}});
-    std::optional<hm::RobotConfig> existing;
     if (parser.isSet(configOpt)) {
         auto c = hm::RobotConfig::read(str(parser.value(configOpt)));
         if (!c)
             return fail(kCmd, qstr(c.message()));
-        existing = *c;
+        request.existing = *c;
     }
     const bool quiet = parser.isSet(quietOpt);
-    auto note = [quiet](const QString &line) {
-        if (!quiet)
-            std::fprintf(stderr, "calibrate: %s\n", qPrintable(line));
-    };
-    std::vector<std::string> warnings;
-
-    hm::net::RobotClient client;
-    client.connectToRobot(host, port);
-    hm::net::RobotLink link(client);
-    auto hello = link.waitConnected(kConnectTimeoutMs);
-    if (!hello)
-        return fail(kCmd, QStringLiteral("robot %1:%2: %3").arg(host).arg(port).arg(qstr(hello.message())));
-    const std::string robot_id = str(hello->robot_id);
-    hm::Intrinsics size[2]; // [0] top, [1] bottom; 640x480 unless the robot says otherwise
-    for (hm::Intrinsics &s : size) {
-        s.width = 640;
-        s.height = 480;
-    }
-    for (const hm::net::CameraInfo &c : hello->cameras) {
-        hm::Intrinsics &s = size[c.camera == hm::CameraId::Top ? 0 : 1];
-        s.width = c.width;
-        s.height = c.height;
-    }
     // The image set: --save-set, else a temporary folder that is kept (its path is reported).
     QString set_dir = parser.value(saveOpt);
     if (set_dir.isEmpty()) {
@@ -276,235 +165,85 @@ int runCalibrate(const QStringList &args)
         tmp.setAutoRemove(false);
         set_dir = tmp.path();
     }
+    request.field_preset = str(parser.value(fieldOpt));
+    request.station = {str(parser.value(placementOpt)), *nominal};
+    request.extra = extra;
+    request.pitch_step_rad = hm::degToRad(step_deg);
+    request.set_dir = str(set_dir);
+    request.overwrite = parser.isSet(overwriteOpt);
+    request.tool_version = HM_VERSION;
+    request.timeout_ms = kConnectTimeoutMs;
 
-    note(QStringLiteral("connected to %1 (%2:%3); frames go to %4")
-             .arg(hello->robot_id, host).arg(port).arg(set_dir));
-
-    const hm::HeadGeometry geometry = hm::HeadGeometry::naoNominal();
-    // A station with few lines in view fits a wrong profile with small errors: say so before the
-    // sweep (the fit's warnings repeat it).
-    if (auto poor = hm::poorSweepStation(*field, geometry,
-                                         hm::naoV6NominalIntrinsics(size[1].width, size[1].height),
-                                         *nominal))
-        note(qstr(*poor));
-    hm::CapturePlanOptions plan_options;
-    plan_options.pitch_step_rad = hm::degToRad(step_deg);
-    auto sweep = hm::planCapture(hm::Plan::PitchSweep, *field, *nominal, geometry, size[0], size[1],
-                                 plan_options);
-    if (!sweep)
-        return fail(kCmd, qstr(sweep.message()));
-    std::vector<hm::PlannedShot> extra_sweep;
-    if (extra) {
-        auto planned = hm::planCapture(hm::Plan::PitchSweep, *field, *extra, geometry, size[0], size[1],
-                                       plan_options);
-        if (!planned)
-            return fail(kCmd, "--extra-sweep: " + qstr(planned.message()));
-        extra_sweep = std::move(*planned);
-    } else {
-        // The offset is read against the bottom profile where the top camera centres the mark:
-        // say so when this station's bottom camera sees no line there.
-        const hm::Intrinsics bottom = hm::naoV6NominalIntrinsics(size[1].width, size[1].height);
-        if (auto second = hm::adviseOffsetSweep(*field, geometry, bottom,
-                                                hm::adviseSweepAt(*field, geometry, bottom, *nominal))) {
-            const std::string where = hm::placementArgument(second->placement);
-            note(qstr("the bottom camera sees no line where the top camera centres the offset's "
-                      "mark from here, so the offset rests on the bottom profile extrapolated; "
-                      "--extra-sweep=" + where + " sweeps a station whose bottom camera does"));
-            warnings.push_back("the offset rests on the bottom profile extrapolated (no line under "
-                               "the bottom camera where the top camera centres the mark); "
-                               "--extra-sweep=" + where + " would carry it");
+    // The session reports on stderr as calibrate always did: notes, a progress line per step.
+    hm::net::CalibrationObserver observer;
+    observer.note = [quiet](const std::string &line) {
+        if (!quiet)
+            std::fprintf(stderr, "calibrate: %s\n", line.c_str());
+    };
+    std::unique_ptr<Progress> progress;
+    std::string progress_label;
+    observer.progress = [&](const std::string &label, int done, int total) {
+        if (!progress || label != progress_label) {
+            progress = std::make_unique<Progress>(qstr("calibrate: " + label), quiet);
+            progress_label = label;
         }
-    }
-    bool move_for_radial = false;
-    for (RadialSweepSpot &spot : spots) {
-        auto plan = hm::planCapture(hm::Plan::RadialSweep, *field, spot.placement, geometry, size[0], size[1]);
-        if (plan) {
-            spot.shots = std::move(*plan);
-            move_for_radial = move_for_radial || !samePlace(spot.placement, *nominal);
-            continue;
-        }
-        if (given_spots)
-            return fail(kCmd, "--radial-placement " + spot.text + ": " + qstr(plan.message()));
-        std::string hint;
-        if (auto s = hm::suggestRadialPlacement(*field, *nominal, geometry, size[0], size[1]))
-            hint = "; for a lens calibration give --radial-placement " + hm::placementArgument(*s);
-        warnings.push_back(plan.message() + ": radial sweep skipped, the lens of --config (else "
-                                            "the nominal Nao V6 lens) is used" + hint);
-        spots.clear(); // the one spot, --placement's
-        break;
-    }
-    const bool can_place = (hello->capabilities & hm::net::CapPlace) != 0;
-    if ((move_for_radial || extra) && !can_place && !isatty(fileno(stdin)))
-        return fail(kCmd, QStringLiteral("%1: robot %2 has to be moved by hand between the sweeps, "
-                                         "and calibrate has no terminal to wait at; run it at a "
-                                         "terminal")
-                              .arg(extra ? "--extra-sweep" : "--radial-placement", hello->robot_id));
-
-    auto writer = hm::ImageSetWriter::create(str(set_dir), str(parser.value(fieldOpt)), robot_id,
-                                             parser.isSet(overwriteOpt));
-    if (!writer)
-        return fail(kCmd, qstr(writer.message()));
-    SetRecorder recorder(*writer, *nominal, robot_id);
-    hm::net::LinkCameraHead head(link);
-    // Every frame goes into the set being captured: the main one, or the extra sweep's.
-    SetRecorder *capturing = &recorder;
-    head.setFrameObserver([&capturing](const hm::net::Image &image, const cv::Mat &) { capturing->record(image); });
-
-    // 1. Pitch sweep.
-    recorder.setPurpose(hm::Purpose::PitchSweep);
-    hm::Status st = captureShots(head, *sweep, recorder, "calibrate: pitch sweep", quiet);
-    if (!st)
-        return fail(kCmd, "pitch sweep: " + qstr(st.message()));
-
-    // 2. Top/bottom offset: the closed loop on the mark ahead; every view it takes is saved, so the
-    //    fit below measures the offset from them with the refined placement and profile.
-    recorder.setPurpose(hm::Purpose::Offset);
-    hm::OffsetModel loop_model;
-    loop_model.nominal = geometry;
-    loop_model.top_lens = hm::configuredLens(existing ? &*existing : nullptr, hm::CameraId::Top, size[0].width, size[0].height);
-    loop_model.bottom_lens = hm::configuredLens(existing ? &*existing : nullptr, hm::CameraId::Bottom, size[1].width, size[1].height);
-    loop_model.placement = *nominal;
-    std::optional<hm::OffsetResult> live_offset;
-    const auto mark = hm::offsetTargetMark(*field, *nominal);
-    if (!mark) {
-        warnings.push_back("no field mark 1-3.5 m ahead of the placement: the top/bottom offset comes "
-                           "from the sweep alone");
-    } else {
-        note(QStringLiteral("centring the mark at (%1, %2) mm in each camera")
-                 .arg(mark->x(), 0, 'f', 0).arg(mark->y(), 0, 'f', 0));
-        auto loop = hm::centreAndMeasureOffset(head, *field, loop_model, *mark);
-        if (!recorder.status())
-            return fail(kCmd, "offset: " + qstr(recorder.status().message()));
-        if (loop) {
-            live_offset = *loop;
-        } else {
-            // The loop lost the mark (or did not converge): take the planned views around it
-            // instead; the fit centres them virtually.
-            warnings.push_back("closed loop: " + loop.message() + "; the planned offset views were "
-                                                                  "taken instead");
-            auto planned = hm::planCapture(hm::Plan::Offset, *field, *nominal, geometry, size[0], size[1]);
-            if (planned) {
-                st = captureShots(head, *planned, recorder, "calibrate: offset views", quiet);
-                if (!st)
-                    return fail(kCmd, "offset: " + qstr(st.message()));
-            }
-        }
-    }
-
-    // 4. Radial sweeps of an L corner, for the intrinsic fit; the robot is put down for each
-    //    first when it has to stand elsewhere. Every frame records where, so the fit tells the
-    //    sweeps apart.
-    hm::Placement standing = *nominal;
-    // Puts the robot down at `at` for `label`: over the link where the robot can be placed (the
-    // simulator), else by hand while calibrate waits at the terminal.
-    auto putDown = [&](const hm::Placement &at, const QString &label) -> hm::Status {
-        if (samePlace(at, standing))
-            return {};
-        const std::string where = hm::placementArgument(at);
-        if (can_place) {
-            note(QStringLiteral("putting the robot down at %1 for the %2").arg(qstr(where), label));
-            const hm::Status placed = link.placeRobot(at, kConnectTimeoutMs);
-            if (!placed)
-                return placed;
-        } else {
-            std::fprintf(stderr, "calibrate: put the robot down at %s (field frame) for the %s, "
-                                 "then press Enter ",
-                         where.c_str(), qPrintable(label));
-            std::fflush(stderr);
-            std::string line;
-            if (!std::getline(std::cin, line))
-                return hm::Status(hm::makeError("no answer on the terminal; the robot was not moved"));
-        }
-        standing = at;
+        progress->update(done, total);
+    };
+    observer.stepFinished = [&](const std::string &label) {
+        if (!progress || label != progress_label) // a step without shots still ends its line
+            progress = std::make_unique<Progress>(qstr("calibrate: " + label), quiet);
+        progress->finish();
+        progress.reset();
+    };
+    // A real robot is put down by hand while calibrate waits at the terminal.
+    observer.putDownByHand = [](const hm::Placement &at, const std::string &label) -> hm::Status {
+        std::fprintf(stderr, "calibrate: put the robot down at %s (field frame) for the %s, then press Enter ",
+                     hm::placementArgument(at).c_str(), label.c_str());
+        std::fflush(stderr);
+        std::string line;
+        if (!std::getline(std::cin, line))
+            return hm::Status(hm::makeError("no answer on the terminal; the robot was not moved"));
         return {};
     };
 
-    // 3. The extra pitch sweep, into a second image set: the fit takes one station per set.
-    QString extra_dir;
-    int extra_frames = 0;
-    if (extra) {
-        extra_dir = set_dir + "-extra-sweep";
-        auto extra_writer = hm::ImageSetWriter::create(str(extra_dir), str(parser.value(fieldOpt)), robot_id,
-                                                       parser.isSet(overwriteOpt));
-        if (!extra_writer)
-            return fail(kCmd, "--extra-sweep: " + qstr(extra_writer.message()));
-        st = putDown(*extra, QStringLiteral("extra pitch sweep"));
+    hm::net::RobotClient client;
+    hm::net::CalibrationSession session(client, request, observer);
+    hm::Status st = session.connect(host, port);
+    if (!st)
+        return fail(kCmd, qstr(st.message()));
+    if (session.needsHandPlacement() && !isatty(fileno(stdin)))
+        return fail(kCmd, QStringLiteral("%1: robot %2 has to be moved by hand between the sweeps, "
+                                         "and calibrate has no terminal to wait at; run it at a "
+                                         "terminal")
+                              .arg(extra ? "--extra-sweep" : "--radial-placement", session.hello().robot_id));
+    for (auto step : {&hm::net::CalibrationSession::capturePitchSweep, &hm::net::CalibrationSession::captureOffset,
+                      &hm::net::CalibrationSession::captureExtraSweep,
+                      &hm::net::CalibrationSession::captureRadialSweeps,
+                      &hm::net::CalibrationSession::finishCapture}) {
+        st = (session.*step)();
         if (!st)
-            return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
-        SetRecorder extra_recorder(*extra_writer, *extra, robot_id);
-        extra_recorder.setPurpose(hm::Purpose::PitchSweep);
-        capturing = &extra_recorder;
-        st = captureShots(head, extra_sweep, extra_recorder, "calibrate: extra pitch sweep", quiet);
-        capturing = &recorder;
-        if (!st)
-            return fail(kCmd, "extra pitch sweep: " + qstr(st.message()));
-        auto finished = extra_writer->finish();
-        if (!finished)
-            return fail(kCmd, "extra pitch sweep: " + qstr(finished.message()));
-        extra_frames = extra_recorder.count(hm::Purpose::PitchSweep);
-        recorder.setPlacement(standing);
+            return fail(kCmd, qstr(st.message()));
     }
-
-    for (std::size_t i = 0; i < spots.size(); ++i) {
-        const RadialSweepSpot &spot = spots[i];
-        const QString label = spots.size() == 1 ? QStringLiteral("radial sweep")
-                                                : QStringLiteral("radial sweep %1 of %2").arg(i + 1).arg(spots.size());
-        if (!samePlace(spot.placement, standing)) {
-            st = putDown(spot.placement, label);
-            if (!st)
-                return fail(kCmd, label + ": " + qstr(st.message()));
-            recorder.setPlacement(standing);
-        }
-        recorder.setPurpose(hm::Purpose::RadialSweep);
-        st = captureShots(head, spot.shots, recorder, "calibrate: " + label, quiet);
-        if (!st)
-            return fail(kCmd, label + ": " + qstr(st.message()));
-    }
-    auto set = writer->finish();
-    if (!set)
-        return fail(kCmd, qstr(set.message()));
     client.disconnectFromRobot();
-
-    // 5. The fits, from the saved set: intrinsic first (its lens turns pixels into angles), then
-    //    extrinsic.
-    std::optional<hm::RobotConfig> lens_config = existing;
-    QJsonObject intrinsic;
-    intrinsic["radial_frames"] = recorder.count(hm::Purpose::RadialSweep);
-    if (recorder.count(hm::Purpose::RadialSweep) > 0) {
-        Progress progress("calibrate: fit intrinsic", quiet);
-        auto in = hm::calibrateIntrinsics({str(set_dir)}, existing,
-                                          [&](int done, int total) { progress.update(done, total); });
-        progress.finish();
-        if (in) {
-            lens_config = in->config;
-            intrinsic["status"] = "fitted";
-            for (const std::string &p : in->problems)
-                warnings.push_back("intrinsic: " + p);
-        } else {
-            intrinsic["status"] = "failed";
-            intrinsic["reason"] = qstr(in.message());
-            warnings.push_back("intrinsic fit failed (" + in.message() + "): the lens of --config (else "
-                                                                          "the nominal lens) is used");
-        }
-    } else {
-        intrinsic["status"] = "skipped";
-    }
-
-    hm::ExtrinsicRunOptions options;
-    options.tool_version = HM_VERSION;
-    Progress progress("calibrate: fit extrinsic", quiet);
-    options.progress = [&progress](const std::string &, int done, int total) { progress.update(done, total); };
-    std::vector<std::string> fit_sets = {str(set_dir)};
-    if (extra)
-        fit_sets.push_back(str(extra_dir));
-    auto cal = hm::calibrateExtrinsicFromSets(fit_sets, lens_config ? &*lens_config : nullptr, options);
-    progress.finish();
-    if (!cal)
-        return fail(kCmd, "fit (image set " + set_dir + " kept): " + qstr(cal.message()));
+    auto fitted = session.fit();
+    if (!fitted)
+        return fail(kCmd, qstr(fitted.message()));
+    hm::net::CalibrationOutcome &outcome = *fitted;
+    hm::ExtrinsicCalibration *cal = &outcome.extrinsic;
     const hm::Status saved = cal->config.write(str(parser.value(outOpt)));
     if (!saved)
         return fail(kCmd, qstr(saved.message()));
-    cal->warnings.insert(cal->warnings.begin(), warnings.begin(), warnings.end());
+    const auto count = [&](hm::Purpose p) { return outcome.frames.count(p) ? outcome.frames.at(p) : 0; };
+    const auto &spots = outcome.radial_spots;
+    const QString extra_dir = qstr(outcome.extra_dir);
+    const int extra_frames = outcome.extra_frames;
+    const auto &live_offset = outcome.live_offset;
+    const hm::net::Hello *hello = &outcome.hello;
+    QJsonObject intrinsic;
+    intrinsic["radial_frames"] = count(hm::Purpose::RadialSweep);
+    intrinsic["status"] = qstr(outcome.intrinsic_status);
+    if (!outcome.intrinsic_reason.empty())
+        intrinsic["reason"] = qstr(outcome.intrinsic_reason);
 
     if (parser.isSet(jsonOpt)) {
         QJsonObject o = extrinsicCalibrationJson(*cal);
@@ -513,14 +252,14 @@ int runCalibrate(const QStringList &args)
         o["robot"] = QStringLiteral("%1:%2").arg(host).arg(port);
         o["robot_id"] = hello->robot_id;
         QJsonObject frames;
-        frames["pitch_sweep"] = recorder.count(hm::Purpose::PitchSweep);
-        frames["offset"] = recorder.count(hm::Purpose::Offset);
-        frames["radial_sweep"] = recorder.count(hm::Purpose::RadialSweep);
+        frames["pitch_sweep"] = count(hm::Purpose::PitchSweep);
+        frames["offset"] = count(hm::Purpose::Offset);
+        frames["radial_sweep"] = count(hm::Purpose::RadialSweep);
         o["frames"] = frames;
         o["pitch_step_deg"] = step_deg;
         o["intrinsic"] = intrinsic;
         QJsonArray radial_placements;
-        for (const RadialSweepSpot &spot : spots) {
+        for (const hm::net::CalibrationRequest::Spot &spot : spots) {
             const QJsonObject rp = placementJson(spot.placement);
             if (radial_placements.isEmpty())
                 o["radial_placement"] = rp; // the first, as before there could be more
@@ -551,8 +290,8 @@ int runCalibrate(const QStringList &args)
     } else {
         std::printf("wrote %s (frames in %s)\n", qPrintable(parser.value(outOpt)), qPrintable(set_dir));
         std::printf("frames: %d pitch sweep, %d offset, %d radial sweep (%d sweep%s); intrinsic fit %s\n",
-                    recorder.count(hm::Purpose::PitchSweep), recorder.count(hm::Purpose::Offset),
-                    recorder.count(hm::Purpose::RadialSweep), int(spots.size()),
+                    count(hm::Purpose::PitchSweep), count(hm::Purpose::Offset),
+                    count(hm::Purpose::RadialSweep), int(spots.size()),
                     spots.size() == 1 ? "" : "s",
                     qPrintable(intrinsic["status"].toString()));
         if (extra)
