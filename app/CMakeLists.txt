@@ -35,3 +35,13 @@ if(HM_BUILD_GUI)
     target_link_libraries(hmanager PRIVATE hm::widgets Qt5::Widgets hm_warnings)
     target_compile_definitions(hmanager PRIVATE HM_VERSION="${PROJECT_VERSION}")
 endif()
+
+# hm-agent: the robot side (docs/agent.md). Links only hm_agent_core (no Qt, no OpenCV) and is
+# linked fully statically so that one file runs on the robot whatever libraries it carries. The
+# sanitizers need their shared runtimes, so a sanitized build links it dynamically.
+add_executable(hm-agent agent/main.cpp)
+target_link_libraries(hm-agent PRIVATE hm::agent_core hm_warnings)
+target_compile_definitions(hm-agent PRIVATE HM_VERSION="${PROJECT_VERSION}")
+if(NOT HM_SANITIZE)
+    target_link_options(hm-agent PRIVATE -static)
+endif()

@@ -37,3 +37,6 @@ get_target_property(_hm_core_sources hm_core SOURCES)
 if("src/robot_config.cpp" IN_LIST _hm_core_sources)
     target_compile_definitions(hm_net PRIVATE HM_HAVE_ROBOT_CONFIG)
 endif()
+
+# The robot side (hm-agent): Qt-free, its own targets.
+add_subdirectory(agent)
