@@ -21,3 +21,15 @@ target_compile_definitions(test_workbench PRIVATE HM_ROBOT_SIM="$<TARGET_FILE:hm
     HM_CLI="$<TARGET_FILE:hmanager-cli>" HM_GUI="$<TARGET_FILE:hmanager>")
 add_dependencies(test_workbench hm-robot-sim hmanager-cli hmanager)
 set_tests_properties(test_workbench PROPERTIES TIMEOUT 600)
+
+# The calibration wizard: quick cases (refit of a set against the CLI, cancel, push and rollback
+# against the test sshd) and, as its own slow test, the live calibration of hm-robot-sim.
+hm_add_gui_test(test_wizard test_wizard.cpp)
+target_compile_definitions(test_wizard PRIVATE HM_ROBOT_SIM="$<TARGET_FILE:hm-robot-sim>"
+    HM_CLI="$<TARGET_FILE:hmanager-cli>")
+add_dependencies(test_wizard hm-robot-sim hmanager-cli)
+set_tests_properties(test_wizard PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED sshd
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR};HM_TEST_SSHD_DIR=${CMAKE_BINARY_DIR}/tests/net/sshd")
+add_test(NAME test_wizard_e2e COMMAND test_wizard aLiveCalibrationMeetsTheTruthAndThePushedConfigurationIsLoaded)
+set_tests_properties(test_wizard_e2e PROPERTIES LABELS "gui;slow" TIMEOUT 1200 RUN_SERIAL TRUE FIXTURES_REQUIRED sshd
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR};HM_TEST_SSHD_DIR=${CMAKE_BINARY_DIR}/tests/net/sshd;HM_TEST_WIZARD_E2E=1")

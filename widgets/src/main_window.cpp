@@ -1,5 +1,6 @@
 #include "hm/widgets/main_window.h"
 
+#include "hm/widgets/calibration_wizard.h"
 #include "hm/widgets/colour_panel.h"
 #include "hm/widgets/colour_table_document.h"
 #include "hm/widgets/frame_processor.h"
@@ -137,7 +138,7 @@ MainWindow::MainWindow(Options options, QWidget *parent)
     connect(m_autosave, &QTimer::timeout, this, [this] { autosaveNow(); });
     m_autosave->start();
 
-    resize(1400, 820);
+    resize(1600, 950);
     readSettings();
     updateTitle();
 }
@@ -277,6 +278,8 @@ void MainWindow::buildDocks()
     m_slice = new LutSliceView;
     addDock("table", tr("Colour table"), m_slice, Qt::RightDockWidgetArea);
     connect(m_colour_panel, &ColourPanel::currentClassChanged, m_slice, &LutSliceView::setCurrentClass);
+    // The slice's legend picks the class too: both always paint the same one.
+    connect(m_slice, &LutSliceView::currentClassChanged, m_colour_panel, &ColourPanel::setCurrentClass);
 
     m_profile_editor = new ProfileEditor;
     addDock("profiles", tr("Landmark profiles"), m_profile_editor, Qt::RightDockWidgetArea);
@@ -307,9 +310,7 @@ void MainWindow::buildMenus()
     })->setShortcut(QKeySequence::Open);
     file->addSeparator();
     file->addAction(tr("&New colour table"), this, [this] {
-        if (m_table && m_table->isModified() &&
-            m_ask(tr("New colour table"), tr("Discard the unsaved changes to %1?").arg(m_table->displayName()),
-                  QMessageBox::Discard | QMessageBox::Cancel) != QMessageBox::Discard)
+        if (!mayDiscard(tr("New colour table"), m_table->isModified(), m_table->displayName()))
             return;
         newColourTable();
     })->setShortcut(QKeySequence::New);
@@ -418,6 +419,8 @@ void MainWindow::buildMenus()
         else
             showError(tr("Enter where the robot should stand in the Robot panel first"));
     });
+    robot->addAction(tr("&Calibrate…"), this, [this] { openCalibrationWizard(); })
+        ->setShortcut(QKeySequence(tr("Ctrl+Shift+C")));
     robot->addSeparator();
     auto *recordBar = addToolBar(tr("Recording"));
     recordBar->setObjectName("recordToolBar");
@@ -521,9 +524,7 @@ void MainWindow::newColourTable()
 
 hm::Status MainWindow::openColourTable(const QString &path)
 {
-    if (m_table && m_table->isModified() &&
-        m_ask(tr("Open colour table"), tr("Discard the unsaved changes to %1?").arg(m_table->displayName()),
-              QMessageBox::Discard | QMessageBox::Cancel) != QMessageBox::Discard)
+    if (m_table && !mayDiscard(tr("Open colour table"), m_table->isModified(), m_table->displayName()))
         return hm::makeError("cancelled");
     auto doc = ColourTableDocument::open(path);
     if (!doc) {
@@ -537,9 +538,8 @@ hm::Status MainWindow::openColourTable(const QString &path)
 
 hm::Status MainWindow::saveColourTable(const QString &path)
 {
-    QString target = path;
-    if (target.isEmpty())
-        target = askSavePath(tr("Save the colour table"), tr("Colour tables (*.hmlut)"), "colour-table.hmlut");
+    const QString target =
+        path.isEmpty() ? askSavePath(tr("Save the colour table"), tr("Colour tables (*.hmlut)"), "colour-table.hmlut") : path;
     if (target.isEmpty())
         return hm::makeError("cancelled");
     hm::Status s = m_table->save(target);
@@ -571,9 +571,7 @@ hm::Status MainWindow::mergeColourTable(const QString &path, bool other_wins)
 
 hm::Status MainWindow::openProfiles(const QString &path)
 {
-    if (m_profiles && m_profiles->isModified() &&
-        m_ask(tr("Open landmark profiles"), tr("Discard the unsaved changes to %1?").arg(m_profiles->displayName()),
-              QMessageBox::Discard | QMessageBox::Cancel) != QMessageBox::Discard)
+    if (m_profiles && !mayDiscard(tr("Open landmark profiles"), m_profiles->isModified(), m_profiles->displayName()))
         return hm::makeError("cancelled");
     auto doc = ProfilesDocument::open(path);
     if (!doc) {
@@ -587,9 +585,9 @@ hm::Status MainWindow::openProfiles(const QString &path)
 
 hm::Status MainWindow::saveProfiles(const QString &path)
 {
-    QString target = path;
-    if (target.isEmpty())
-        target = askSavePath(tr("Save the landmark profiles"), tr("Landmark profiles (*.xml)"), "landmark-profiles.xml");
+    const QString target = path.isEmpty() ? askSavePath(tr("Save the landmark profiles"), tr("Landmark profiles (*.xml)"),
+                                                        "landmark-profiles.xml")
+                                          : path;
     if (target.isEmpty())
         return hm::makeError("cancelled");
     hm::Status s = m_profiles->save(target);
@@ -974,6 +972,25 @@ void MainWindow::autoSeed()
     worker->start();
 }
 
+CalibrationWizard *MainWindow::openCalibrationWizard()
+{
+    // One wizard at a time; it keeps its own connection to the robot while it captures.
+    if (!m_wizard) {
+        m_wizard = new CalibrationWizard(this);
+        m_wizard->setAttribute(Qt::WA_DeleteOnClose, false);
+    }
+    if (m_set)
+        m_wizard->setSavedSets(qs(m_set->dir));
+    else if (m_client->state() != hm::net::RobotClient::State::Disconnected)
+        m_wizard->setRobot(m_client->host(), m_client->port());
+    m_wizard->setFieldPreset(m_robot_panel->fieldPreset());
+    if (auto p = m_robot_panel->placement())
+        m_wizard->setStation(*p);
+    m_wizard->show();
+    m_wizard->raise();
+    return m_wizard;
+}
+
 // ---- the inspector ------------------------------------------------------------------------------
 
 QString MainWindow::inspectorText() const
@@ -1159,6 +1176,12 @@ void MainWindow::readSettings()
     QSettings settings;
     restoreGeometry(settings.value("window/geometry").toByteArray());
     restoreState(settings.value("window/state").toByteArray());
+}
+
+bool MainWindow::mayDiscard(const QString &title, bool modified, const QString &name)
+{
+    return !modified || m_ask(title, tr("Discard the unsaved changes to %1?").arg(name),
+                              QMessageBox::Discard | QMessageBox::Cancel) == QMessageBox::Discard;
 }
 
 QString MainWindow::askOpenPath(const QString &title, const QString &filter, bool folder)

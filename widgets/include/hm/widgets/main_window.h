@@ -29,6 +29,7 @@ struct Image;
 
 namespace hm::widgets {
 
+class CalibrationWizard;
 class ColourPanel;
 class ColourTableDocument;
 class FrameProcessor;
@@ -90,6 +91,10 @@ public:
     void commandHead(const hm::HeadAngles &target);
     /// Turns the head so that a pixel of a camera comes to the image centre (the Look tool).
     void lookAt(hm::CameraId camera, const QPointF &pixel);
+
+    /// Opens the calibration wizard on the robot connected (or the set open), at the placement
+    /// the robot panel gives.
+    CalibrationWizard *openCalibrationWizard();
 
     // Recording.
     hm::Status startRecording(const QString &dir, hm::Purpose purpose, bool overwrite = false);
@@ -156,6 +161,8 @@ private:
     void writeSettings() const;
     void readSettings();
     void clearRecovery();
+    /// Whether a document may be replaced: unmodified, or the user says to discard its changes.
+    bool mayDiscard(const QString &title, bool modified, const QString &name);
     QString askOpenPath(const QString &title, const QString &filter, bool folder = false);
     QString askSavePath(const QString &title, const QString &filter, const QString &suggested);
     void startRecordingInteractive();
@@ -187,6 +194,7 @@ private:
     hm::CameraId m_stroke_camera = hm::CameraId::Top;
     std::optional<QPointF> m_last_stroke_px;
 
+    CalibrationWizard *m_wizard = nullptr;
     ImageView *m_views[2] = {nullptr, nullptr};
     RobotPanel *m_robot_panel = nullptr;
     ColourPanel *m_colour_panel = nullptr;
