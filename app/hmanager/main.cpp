@@ -47,8 +47,17 @@ int main(int argc, char *argv[])
                                   "a screenshot of the window to FILE and quit.",
                                   "FILE");
     const QCommandLineOption size("size", "Window size for the screenshot, WIDTHxHEIGHT.", "WxH", "1500x860");
+    const QCommandLineOption calibrate("calibrate", "Open the calibration wizard on the robot (or the set).");
+    const QCommandLineOption wizardPage("wizard-page",
+                                        "With --calibrate --screenshot: the wizard's page to save (setup, run, "
+                                        "results, push); run, results and push wait for its capture and fits.",
+                                        "PAGE", "setup");
+    const QCommandLineOption radial("radial-placement",
+                                    "With --calibrate: a radial-sweep spot X_MM,Y_MM,HEADING_DEG (repeat it).",
+                                    "X,Y,HEADING");
+    const QCommandLineOption step("pitch-step", "With --calibrate: the pitch sweep's step in degrees.", "DEG");
     parser.addOptions({robot, open, lut, profiles, config, field, placement, head, overlays, layout, dock, frame, shot,
-                       size});
+                       size, calibrate, wizardPage, radial, step});
     parser.process(app);
 
     hm::widgets::StartupPlan plan;
@@ -60,6 +69,34 @@ int main(int argc, char *argv[])
         return 2;
     }
     plan.screenshot = parser.value(shot);
+    plan.calibrate = parser.isSet(calibrate);
+    plan.wizard_page = parser.value(wizardPage);
+    if (!QStringList{"setup", "run", "results", "push"}.contains(plan.wizard_page)) {
+        std::fprintf(stderr, "hmanager: --wizard-page %s is not one of setup, run, results, push\n",
+                     qPrintable(plan.wizard_page));
+        return 2;
+    }
+    for (const QString &text : parser.values(radial)) {
+        const QStringList v = text.split(',');
+        bool ok[3] = {false, false, false};
+        if (v.size() == 3) {
+            const double x = v[0].toDouble(&ok[0]), y = v[1].toDouble(&ok[1]), h = v[2].toDouble(&ok[2]);
+            if (ok[0] && ok[1] && ok[2]) {
+                plan.radial_spots.push_back({x, y, hm::degToRad(h)});
+                continue;
+            }
+        }
+        std::fprintf(stderr, "hmanager: --radial-placement %s: expected X_MM,Y_MM,HEADING_DEG\n", qPrintable(text));
+        return 2;
+    }
+    if (parser.isSet(step)) {
+        bool ok = false;
+        plan.pitch_step_deg = parser.value(step).toDouble(&ok);
+        if (!ok || plan.pitch_step_deg < 0.25 || plan.pitch_step_deg > 5) {
+            std::fprintf(stderr, "hmanager: --pitch-step needs 0.25..5 degrees\n");
+            return 2;
+        }
+    }
     plan.layout = parser.value(layout);
     plan.dock = parser.value(dock);
 

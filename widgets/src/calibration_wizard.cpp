@@ -546,12 +546,17 @@ void CalibrationWizard::showOutcome()
                      .arg(fit.height_offset_std_mm, 0, 'f', 1);
     if (o.extrinsic.config.offset) {
         const hm::CameraOffset &off = *o.extrinsic.config.offset;
-        lines << tr("top/bottom offset: pitch %1 ± %2°, yaw %3 ± %4° from %5 samples")
-                     .arg(hm::radToDeg(off.pitch_rad), 0, 'f', 3)
-                     .arg(hm::radToDeg(off.pitch_std_rad), 0, 'f', 3)
-                     .arg(hm::radToDeg(off.yaw_rad), 0, 'f', 3)
-                     .arg(hm::radToDeg(off.yaw_std_rad), 0, 'f', 3)
-                     .arg(off.samples);
+        if (off.samples > 0)
+            lines << tr("top/bottom offset: pitch %1 ± %2°, yaw %3 ± %4° from %5 samples")
+                         .arg(hm::radToDeg(off.pitch_rad), 0, 'f', 3)
+                         .arg(hm::radToDeg(off.pitch_std_rad), 0, 'f', 3)
+                         .arg(hm::radToDeg(off.yaw_rad), 0, 'f', 3)
+                         .arg(hm::radToDeg(off.yaw_std_rad), 0, 'f', 3)
+                         .arg(off.samples);
+        else // no offset frames: the pitch difference of the two fitted profiles, no yaw
+            lines << tr("top/bottom offset from the two profiles alone (no offset frames): pitch %1 ± %2°, yaw not measured")
+                         .arg(hm::radToDeg(off.pitch_rad), 0, 'f', 3)
+                         .arg(hm::radToDeg(off.pitch_std_rad), 0, 'f', 3);
     }
     lines << tr("lens: %1%2").arg(qs(o.intrinsic_status), o.intrinsic_reason.empty() ? QString() : " — " + qs(o.intrinsic_reason));
     m_summary->setText(lines.join("\n"));

@@ -1,5 +1,6 @@
 #include "hm/widgets/startup.h"
 
+#include "hm/widgets/calibration_wizard.h"
 #include "hm/widgets/frame_processor.h"
 #include "hm/widgets/main_window.h"
 #include "hm/widgets/robot_panel.h"
@@ -163,6 +164,8 @@ bool StartupSession::start()
             m_plan.placement.reset();
             m_plan.head.reset();
         });
+        if (m_plan.calibrate)
+            openWizard();
         return true;
     }
     if (m_plan.set_dir.isEmpty() && m_plan.robot_host.isEmpty()) {
@@ -185,11 +188,39 @@ bool StartupSession::start()
     return true;
 }
 
+void StartupSession::openWizard()
+{
+    CalibrationWizard *wizard = m_window->openCalibrationWizard();
+    if (!m_plan.radial_spots.empty() || m_plan.pitch_step_deg > 0) {
+        QStringList spots;
+        for (const hm::Placement &p : m_plan.radial_spots)
+            spots << QString::fromStdString(hm::placementArgument(p));
+        if (!m_plan.radial_spots.empty())
+            wizard->setRadialSpots(spots.join("; "));
+        if (m_plan.pitch_step_deg > 0)
+            wizard->setPitchStepDeg(m_plan.pitch_step_deg);
+    }
+}
+
 void StartupSession::enter(Phase phase)
 {
     m_phase = phase;
     m_complete[0] = m_complete[1] = 0;
     MainWindow *w = m_window;
+    if (phase == Phase::Wizard) {
+        openWizard();
+        CalibrationWizard *wizard = w->calibrationWizard();
+        if (!m_plan.screenshot.isEmpty())
+            wizard->resize(m_plan.size);
+        connect(wizard, &CalibrationWizard::runFinished, this, [this](bool ok) {
+            m_wizard_done = true;
+            m_wizard_ok = ok;
+        });
+        connect(wizard->runner(), &CalibrationRunner::progress, this, [this](const QString &, int, int) { ++m_wizard_shots; });
+        if (m_plan.wizard_page != "setup")
+            wizard->next(); // starts the capture (or the refit of the set)
+        return;
+    }
     if (phase == Phase::Placing) {
         m_placed = false;
         w->placeRobot(*m_plan.placement);
@@ -237,8 +268,30 @@ void StartupSession::poll()
         } else {
             ready = ready && m_complete[0] >= kFramesBeforeShot && m_complete[1] >= kFramesBeforeShot;
         }
-        if (ready)
-            finish(true, {});
+        if (ready) {
+            if (m_plan.calibrate)
+                enter(Phase::Wizard);
+            else
+                finish(true, {});
+        }
+        return;
+    }
+    case Phase::Wizard: {
+        CalibrationWizard *wizard = w->calibrationWizard();
+        const QString &page = m_plan.wizard_page;
+        if (page == "setup")
+            return finish(true, {});
+        if (page == "run" && m_wizard_shots >= 8)
+            return finish(true, {});
+        if (m_wizard_done) {
+            if (!m_wizard_ok)
+                return finish(false, "the calibration stopped: " + wizard->lastError());
+            if (page == "results" && wizard->currentId() == CalibrationWizard::ResultsPage)
+                return finish(true, {});
+            if (page == "push" && wizard->currentId() == CalibrationWizard::PushPage)
+                return finish(true, {});
+            wizard->next();
+        }
         return;
     }
     case Phase::Done:
@@ -251,7 +304,10 @@ void StartupSession::finish(bool ok, const QString &message)
     m_phase = Phase::Done;
     if (ok) {
         QApplication::processEvents();
-        ok = m_window->grab().save(m_plan.screenshot);
+        QWidget *shown = m_plan.calibrate && m_window->calibrationWizard()
+                             ? static_cast<QWidget *>(m_window->calibrationWizard())
+                             : m_window;
+        ok = shown->grab().save(m_plan.screenshot);
         if (!ok)
             std::fprintf(stderr, "hmanager: could not save %s\n", qPrintable(m_plan.screenshot));
         else

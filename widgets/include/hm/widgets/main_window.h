@@ -95,6 +95,8 @@ public:
     /// Opens the calibration wizard on the robot connected (or the set open), at the placement
     /// the robot panel gives.
     CalibrationWizard *openCalibrationWizard();
+    /// The wizard opened last (null before the first).
+    CalibrationWizard *calibrationWizard() const { return m_wizard; }
 
     // Recording.
     hm::Status startRecording(const QString &dir, hm::Purpose purpose, bool overwrite = false);

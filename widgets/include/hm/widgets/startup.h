@@ -9,6 +9,7 @@
 #include <QString>
 
 #include <optional>
+#include <vector>
 
 namespace hm::widgets {
 
@@ -28,6 +29,12 @@ struct StartupPlan {
     QString screenshot;
     QString layout;
     QString dock;
+    /// Open the calibration wizard; with a screenshot, of this page: setup, run, results, push
+    /// (run, results and push wait for the wizard's capture and fits).
+    bool calibrate = false;
+    QString wizard_page = "setup";
+    std::vector<hm::Placement> radial_spots; ///< the wizard's radial-sweep spots, when given
+    double pitch_step_deg = 0.0;             ///< the wizard's pitch step, when given
     int timeout_ms = 90000;
 };
 
@@ -49,7 +56,7 @@ public:
     bool start();
 
 private:
-    enum class Phase { Connecting, Placing, Turning, Frames, Done };
+    enum class Phase { Connecting, Placing, Turning, Frames, Wizard, Done };
     void poll();
     void enter(Phase phase);
     void finish(bool ok, const QString &message);
@@ -59,6 +66,10 @@ private:
     Phase m_phase = Phase::Connecting;
     int m_complete[2] = {0, 0};
     bool m_placed = false;
+    bool m_wizard_done = false;
+    bool m_wizard_ok = false;
+    int m_wizard_shots = 0;
+    void openWizard();
     bool m_settled = false;
 };
 
