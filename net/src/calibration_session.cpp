@@ -233,6 +233,14 @@ hm::Status CalibrationSession::capturePitchSweep()
         if (m_observer.frame)
             m_observer.frame(image, bgr);
     });
+    // A robot that can be put down over the link (a simulator) is put on the station first: it
+    // may still stand where an earlier calibration's last sweep left it. A real robot stands
+    // where the person put it.
+    if (m_can_place) {
+        const hm::Status placed = m_link.placeRobot(m_request.station.placement, m_request.timeout_ms);
+        if (!placed)
+            return abandon("pitch sweep", placed);
+    }
     m_recorder->setPurpose(hm::Purpose::PitchSweep);
     hm::Status st = captureShots(m_sweep, "pitch sweep");
     return st ? st : abandon("pitch sweep", st);

@@ -105,6 +105,7 @@ private slots:
     void opensASavedSetWithItsFrameList();
     void aClickClassifiesAndUndoRestoresTheTableBitForBit();
     void aBrushStrokeIsOneUndoStep();
+    void anEditedProfileChangesTheRecognitionInView();
     void thePixelInspectorGivesColourClassAndGroundPoint();
     void closingWithUnsavedChangesAsks();
     void autosaveWritesARecoveryCopyThatTheNextStartOffers();
@@ -373,6 +374,64 @@ void TestWorkbench::aBrushStrokeIsOneUndoStep()
     QCOMPARE(w->colourTable()->lut().classify(hm::yuvFromBgr(235, 235, 235)), line);
     w->colourTable()->undoStack()->undo();
     QVERIFY(w->colourTable()->lut() == before);
+}
+
+void TestWorkbench::anEditedProfileChangesTheRecognitionInView()
+{
+    auto w = makeWindow();
+    w->setOverlays({true, false, true, false, false});
+    QVERIFY(w->openImageSet(m_set).ok());
+    QVERIFY(waitUntil([&] { return w->latest(CameraId::Top) && w->latest(CameraId::Top)->complete; }));
+    w->colourPanel()->setCurrentClass(*w->colourTable()->lut().classes().find("goal"));
+    w->colourPanel()->setTool(ImageTool::Classify);
+    w->toolPress(CameraId::Top, {410, 200});
+    // The post, now of the goal class, is a goal-post candidate in the top camera's frame.
+    auto postCandidate = [&]() -> const hm::LandmarkCandidate * {
+        const auto &r = w->latest(CameraId::Top);
+        if (!r || !r->complete || !r->landmarks || r->lut_generation == 0)
+            return nullptr;
+        for (const hm::LandmarkCandidate &c : r->landmarks->candidates)
+            if (c.profile == "goal-post" && c.min_u <= 410 && c.max_u >= 410)
+                return &c;
+        return nullptr;
+    };
+    QVERIFY(waitUntil([&] { return postCandidate() != nullptr; }));
+    QVERIFY(!postCandidate()->value("area_px") || *postCandidate()->value("area_px") < 1e6);
+    for (const hm::LandmarkCheck &f : postCandidate()->failed)
+        QVERIFY(f.quantity != "area_px");
+
+    // A goal post now needs a million pixels: the same post is rejected, and says by which limit.
+    std::vector<hm::LandmarkProfile> edited = w->profilesDocument()->profiles().profiles();
+    bool found = false;
+    for (hm::LandmarkProfile &p : edited)
+        if (p.name == "goal-post")
+            for (hm::LandmarkLimit &l : p.limits)
+                if (l.quantity == "area_px") {
+                    l.min = 1e6;
+                    found = true;
+                }
+    QVERIFY(found);
+    QVERIFY(w->profilesDocument()->applyEdit("area_px min 1e6", edited).ok());
+    QVERIFY(waitUntil([&] {
+        const hm::LandmarkCandidate *c = postCandidate();
+        if (!c || c->accepted)
+            return false;
+        for (const hm::LandmarkCheck &f : c->failed)
+            if (f.quantity == "area_px")
+                return true;
+        return false;
+    }));
+    // Undo takes the edit back, and with it the rejection.
+    w->profilesDocument()->undoStack()->undo();
+    QVERIFY(waitUntil([&] {
+        const hm::LandmarkCandidate *c = postCandidate();
+        if (!c)
+            return false;
+        for (const hm::LandmarkCheck &f : c->failed)
+            if (f.quantity == "area_px")
+                return false;
+        return true;
+    }));
 }
 
 void TestWorkbench::thePixelInspectorGivesColourClassAndGroundPoint()

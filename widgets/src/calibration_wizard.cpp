@@ -15,6 +15,8 @@
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QEventLoop>
+#include <QFile>
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QGridLayout>
@@ -33,6 +35,7 @@
 #include <QStandardPaths>
 #include <QTabWidget>
 #include <QTableWidget>
+#include <QThread>
 #include <QVBoxLayout>
 
 namespace hm::widgets {
@@ -232,7 +235,7 @@ QWizardPage *CalibrationWizard::buildSetup()
     form->addRow(tr("Radial sweeps"), m_radial);
     m_step = new QDoubleSpinBox;
     m_step->setRange(0.25, 5);
-    m_step->setValue(1.0);
+    m_step->setValue(0.5); // calibrate's default
     m_step->setSingleStep(0.25);
     m_step->setSuffix(tr("°"));
     m_step->setToolTip(tr("Pitch step of the sweep: coarser is faster, with fewer profile points"));
@@ -332,6 +335,15 @@ void CalibrationWizard::setRobot(const QString &host, quint16 port)
     m_source->setCurrentIndex(0);
     m_host->setText(host);
     m_port->setValue(port);
+    m_ssh_host->setText(host); // the same robot's SSH server, for the push
+}
+
+void CalibrationWizard::reject()
+{
+    // Closing the wizard stops a capture (the frames so far stay a valid set).
+    if (m_runner->isRunning())
+        m_runner->cancel();
+    QWizard::reject();
 }
 
 void CalibrationWizard::setSavedSets(const QString &set_dir, const QString &extra_dir)
@@ -472,6 +484,10 @@ void CalibrationWizard::startRun()
     request.radial_spots = *spots;
     request.pitch_step_rad = hm::degToRad(m_step->value());
     request.existing = existing;
+    // A folder that already holds a set (an earlier run of this wizard) gets a fresh name.
+    if (QFile::exists(m_set_out->text() + "/manifest.xml"))
+        m_set_out->setText(m_set_out->text().section("-run", 0, 0) + "-run" +
+                           QDateTime::currentDateTimeUtc().toString("HHmmss"));
     request.set_dir = m_set_out->text().toStdString();
     request.tool_version = HM_VERSION;
     QDir().mkpath(QFileInfo(m_set_out->text()).absolutePath());
@@ -671,8 +687,8 @@ QWizardPage *CalibrationWizard::buildPush()
     hp->addWidget(m_ssh_host, 1);
     hp->addWidget(m_ssh_port);
     form->addRow(tr("Robot (SSH)"), hp);
-    m_ssh_user = new QLineEdit;
-    m_ssh_user->setPlaceholderText(tr("the local user name"));
+    m_ssh_user = new QLineEdit("nao"); // as hmanager-cli push
+    m_ssh_user->setToolTip(tr("The login name on the robot"));
     form->addRow(tr("User"), m_ssh_user);
     m_ssh_key = new QLineEdit;
     m_ssh_key->setPlaceholderText(tr("key file; empty: ssh-agent, then ~/.ssh/id_*"));
@@ -734,20 +750,21 @@ hm::Status CalibrationWizard::saveConfig(const QString &path)
 
 hm::Result<std::unique_ptr<hm::net::SshSession>> CalibrationWizard::openSsh()
 {
-    hm::net::SshTarget target;
-    target.host = m_ssh_host->text();
-    target.port = m_ssh_port->value();
-    target.user = m_ssh_user->text();
-    target.identity_file = m_ssh_key->text();
-    target.known_hosts_file = m_known_hosts->text();
+    // Runs on the SSH worker thread: the fields were read before it started, questions go to
+    // the UI thread and wait for the answer there.
+    hm::net::SshTarget target = m_ssh_target;
     target.accept_new_host_key = m_accept_new_key;
     auto session = std::make_unique<hm::net::SshSession>(target);
     hm::Status s = session->connect();
     if (!s && session->hostKey().verdict == hm::net::HostKeyCheck::Verdict::Unknown) {
         // An unknown key: its fingerprint is shown and the user decides. A changed key is refused
         // by connect() with its explanation and never offered.
-        if (!m_ask(tr("Unknown host key"),
-                   tr("%1\n\nAccept this key and add it to the known hosts?").arg(qs(s.message()))))
+        bool accept = false;
+        QMetaObject::invokeMethod(
+            this,
+            [&] { accept = m_ask(tr("Unknown host key"), tr("%1\n\nAccept this key and add it to the known hosts?").arg(qs(s.message()))); },
+            Qt::BlockingQueuedConnection);
+        if (!accept)
             return hm::makeError(s.message());
         m_accept_new_key = true;
         target.accept_new_host_key = true;
@@ -759,27 +776,55 @@ hm::Result<std::unique_ptr<hm::net::SshSession>> CalibrationWizard::openSsh()
     return session;
 }
 
+template <typename F>
+void CalibrationWizard::runSsh(const QString &what, F &&job)
+{
+    // SSH is synchronous (libssh): it runs on a thread of its own while the window goes on; the
+    // push page waits, disabled, with the step in its log.
+    m_ssh_target.host = m_ssh_host->text();
+    m_ssh_target.port = m_ssh_port->value();
+    m_ssh_target.user = m_ssh_user->text();
+    m_ssh_target.identity_file = m_ssh_key->text();
+    m_ssh_target.known_hosts_file = m_known_hosts->text();
+    m_ssh_path = hm::net::RemoteConfigPath{m_remote_dir->text(), m_remote_name};
+    m_push_log->appendPlainText(what + "…");
+    QWidget *pageWidget = page(PushPage);
+    pageWidget->setEnabled(false);
+    QEventLoop loop;
+    QThread *thread = QThread::create(std::forward<F>(job));
+    connect(thread, &QThread::finished, &loop, &QEventLoop::quit);
+    thread->start();
+    loop.exec();
+    thread->wait();
+    delete thread;
+    // An accepted key is in known_hosts now: the next unknown key is asked about again.
+    m_accept_new_key = false;
+    pageWidget->setEnabled(true);
+}
+
 hm::Status CalibrationWizard::pullAndCompare()
 {
     if (!m_outcome)
         return hm::makeError("no calibration yet");
-    auto ssh = openSsh();
-    if (!ssh) {
-        m_push_log->appendPlainText(qs(ssh.message()));
-        return hm::makeError(ssh.message());
+    std::optional<hm::Result<hm::RobotConfig>> old;
+    runSsh(tr("reading the robot's configuration"), [this, &old] {
+        auto ssh = openSsh();
+        if (!ssh) {
+            old = hm::Result<hm::RobotConfig>(ssh.error());
+            return;
+        }
+        auto bytes = (*ssh)->pull(m_ssh_path);
+        if (!bytes) {
+            old = hm::Result<hm::RobotConfig>(hm::makeError("nothing to compare with: " + bytes.message()));
+            return;
+        }
+        old = hm::RobotConfig::parse(bytes->toStdString(), m_ssh_path.file().toStdString());
+    });
+    if (!*old) {
+        m_push_log->appendPlainText(qs(old->message()));
+        return hm::makeError(old->message());
     }
-    hm::net::RemoteConfigPath path{m_remote_dir->text(), m_remote_name};
-    auto bytes = (*ssh)->pull(path);
-    if (!bytes) {
-        m_push_log->appendPlainText(tr("nothing to compare with: %1").arg(qs(bytes.message())));
-        return hm::makeError(bytes.message());
-    }
-    auto old = hm::RobotConfig::parse(bytes->toStdString(), path.file().toStdString());
-    if (!old) {
-        m_push_log->appendPlainText(tr("the robot's configuration does not read: %1").arg(qs(old.message())));
-        return hm::makeError(old.message());
-    }
-    const hm::ConfigComparison cmp = hm::compareConfigs(*old, m_outcome->extrinsic.config);
+    const hm::ConfigComparison cmp = hm::compareConfigs(**old, m_outcome->extrinsic.config);
     m_diff->setColumnCount(5);
     m_diff->setHorizontalHeaderLabels({tr("value"), tr("on the robot"), tr("new"), tr("change"), tr("in std. errors")});
     m_diff->setRowCount(int(cmp.values.size()));
@@ -794,7 +839,7 @@ hm::Status CalibrationWizard::pullAndCompare()
     }
     m_diff->resizeColumnsToContents();
     m_push_log->appendPlainText(tr("compared with %1: %2 values, %3 moved beyond 3 standard errors")
-                                    .arg(path.file())
+                                    .arg(m_ssh_path.file())
                                     .arg(cmp.values.size())
                                     .arg(cmp.moved().size()));
     return hm::Status::success();
@@ -807,44 +852,51 @@ hm::Status CalibrationWizard::push()
     hm::Status valid = m_outcome->extrinsic.config.validate();
     if (!valid)
         return valid;
-    auto ssh = openSsh();
-    if (!ssh) {
-        m_push_log->appendPlainText(qs(ssh.message()));
-        return hm::makeError(ssh.message());
-    }
     const QByteArray bytes = QByteArray::fromStdString(m_outcome->extrinsic.config.toXml());
-    hm::net::RemoteConfigPath path{m_remote_dir->text(), m_remote_name};
-    auto report = (*ssh)->push(bytes, path);
-    if (!report) {
-        m_push_log->appendPlainText(tr("not pushed (the robot's file is unchanged): %1").arg(qs(report.message())));
-        return hm::makeError(report.message());
+    std::optional<hm::Result<hm::net::PushReport>> report;
+    QStringList backups;
+    runSsh(tr("pushing the configuration"), [this, &report, &backups, &bytes] {
+        auto ssh = openSsh();
+        if (!ssh) {
+            report = hm::Result<hm::net::PushReport>(ssh.error());
+            return;
+        }
+        report = (*ssh)->push(bytes, m_ssh_path);
+        if (*report)
+            if (auto listed = (*ssh)->listBackups(m_ssh_path))
+                backups = *listed;
+    });
+    if (!*report) {
+        m_push_log->appendPlainText(tr("not pushed (the robot's file is unchanged): %1").arg(qs(report->message())));
+        return hm::makeError(report->message());
     }
     m_push_log->appendPlainText(tr("pushed %1 bytes (sha256 %2) to %3; previous kept as %4")
-                                    .arg(report->bytes)
+                                    .arg((*report)->bytes)
                                     .arg(qs(hm::sha256Hex(bytes.toStdString())))
-                                    .arg(path.file())
-                                    .arg(report->backup.isEmpty() ? tr("(none)") : report->backup));
+                                    .arg(m_ssh_path.file())
+                                    .arg((*report)->backup.isEmpty() ? tr("(none)") : (*report)->backup));
     m_backups->clear();
-    if (auto backups = (*ssh)->listBackups(path))
-        m_backups->addItems(*backups);
+    m_backups->addItems(backups);
     return hm::Status::success();
 }
 
 hm::Status CalibrationWizard::rollback()
 {
-    auto ssh = openSsh();
-    if (!ssh) {
-        m_push_log->appendPlainText(qs(ssh.message()));
-        return hm::makeError(ssh.message());
-    }
-    hm::net::RemoteConfigPath path{m_remote_dir->text(), m_remote_name};
     const QString chosen = m_backups->currentItem() ? m_backups->currentItem()->text() : QString();
-    auto restored = (*ssh)->rollback(path, chosen);
-    if (!restored) {
-        m_push_log->appendPlainText(tr("rollback failed: %1").arg(qs(restored.message())));
-        return hm::makeError(restored.message());
+    std::optional<hm::Result<QString>> restored;
+    runSsh(tr("rolling back"), [this, &restored, chosen] {
+        auto ssh = openSsh();
+        if (!ssh) {
+            restored = hm::Result<QString>(ssh.error());
+            return;
+        }
+        restored = (*ssh)->rollback(m_ssh_path, chosen);
+    });
+    if (!*restored) {
+        m_push_log->appendPlainText(tr("rollback failed: %1").arg(qs(restored->message())));
+        return hm::makeError(restored->message());
     }
-    m_push_log->appendPlainText(tr("rolled back to %1").arg(*restored));
+    m_push_log->appendPlainText(tr("rolled back to %1").arg(**restored));
     return hm::Status::success();
 }
 

@@ -176,6 +176,9 @@ bool StartupSession::start()
     auto *timer = new QTimer(this);
     connect(timer, &QTimer::timeout, this, &StartupSession::poll);
     timer->start(50);
+    // A live capture and its fits take minutes: a screenshot of their results waits for them.
+    if (m_plan.calibrate && (m_plan.wizard_page == "results" || m_plan.wizard_page == "push"))
+        m_plan.timeout_ms = std::max(m_plan.timeout_ms, 1800000);
     QTimer::singleShot(m_plan.timeout_ms, this, [this] {
         if (m_phase != Phase::Done)
             finish(false, QString("the screenshot timed out after %1 s waiting for %2")
@@ -216,7 +219,9 @@ void StartupSession::enter(Phase phase)
             m_wizard_done = true;
             m_wizard_ok = ok;
         });
-        connect(wizard->runner(), &CalibrationRunner::progress, this, [this](const QString &, int, int) { ++m_wizard_shots; });
+        connect(wizard->runner(), &CalibrationRunner::frameCaptured, this,
+                [this](hm::CameraId camera, const QImage &) { ++m_wizard_frames[camera == hm::CameraId::Top ? 0 : 1]; });
+
         if (m_plan.wizard_page != "setup")
             wizard->next(); // starts the capture (or the refit of the set)
         return;
@@ -281,7 +286,7 @@ void StartupSession::poll()
         const QString &page = m_plan.wizard_page;
         if (page == "setup")
             return finish(true, {});
-        if (page == "run" && m_wizard_shots >= 8)
+        if (page == "run" && m_wizard_frames[0] > 0 && m_wizard_frames[1] > 0)
             return finish(true, {});
         if (m_wizard_done) {
             if (!m_wizard_ok)

@@ -8,6 +8,7 @@
 
 #include <QWizard>
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -66,12 +67,14 @@ public:
     hm::Status evaluate(const QString &validation_dir);
     /// The SSH target of the push page.
     void setSshTarget(const hm::net::SshTarget &target, const hm::net::RemoteConfigPath &path);
-    /// Compares with the configuration on the robot, pushes, rolls back (synchronously, for tests
-    /// and the page's buttons, which run them off the UI thread).
+    /// Compares with the configuration on the robot, pushes, rolls back. Each returns when done;
+    /// the SSH work runs on a thread of its own meanwhile and the window keeps answering.
     hm::Status pullAndCompare();
     hm::Status push();
     hm::Status rollback();
     QString pushLog() const;
+
+    void reject() override;
 
 signals:
     void runFinished(bool ok);
@@ -86,6 +89,8 @@ private:
     void startRun();
     void showOutcome();
     hm::Result<std::unique_ptr<hm::net::SshSession>> openSsh();
+    template <typename F>
+    void runSsh(const QString &what, F &&job);
     void log(const QString &line);
     bool fromSets() const;
     std::optional<hm::Placement> station() const;
@@ -134,7 +139,9 @@ private:
     QPlainTextEdit *m_push_log = nullptr;
     QListWidget *m_backups = nullptr;
     QString m_remote_name = "config.xml";
-    bool m_accept_new_key = false;
+    hm::net::SshTarget m_ssh_target;      ///< read from the fields before each SSH job
+    hm::net::RemoteConfigPath m_ssh_path;
+    std::atomic<bool> m_accept_new_key{false};
 };
 
 } // namespace hm::widgets

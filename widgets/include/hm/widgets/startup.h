@@ -68,7 +68,7 @@ private:
     bool m_placed = false;
     bool m_wizard_done = false;
     bool m_wizard_ok = false;
-    int m_wizard_shots = 0;
+    int m_wizard_frames[2] = {0, 0};
     void openWizard();
     bool m_settled = false;
 };
