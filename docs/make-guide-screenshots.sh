@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Takes the screenshots of the user guide (docs/guide.md) from the real program:
-# docs/images/guide-*.png and docs/images/gui-simulated-robot.png (the README's picture).
+# docs/images/guide-*.png (the calibration wizard's pages: guide-wizard-*.png) and
+# docs/images/gui-simulated-robot.png (the README's picture).
 #
 #   bash docs/make-guide-screenshots.sh        # from anywhere, after the build (bash .ci/build)
 #
@@ -8,8 +9,12 @@
 # a free port, prepares in a temporary folder what the pictures need (a colour image set of the
 # same robot and the colour table seeded from it; a pitch sweep and an offset set and the
 # configuration fitted from them, which the simulated robot reports as loaded), then runs
-# `hmanager --screenshot` once per picture. Settings, recent robots and autosaves of these runs
-# stay in the temporary folder, so the pictures do not depend on your own window layout.
+# `hmanager --screenshot` once per picture. For the wizard's results and push pages it also
+# records one full calibration set, as .ci/demo's headless run does: a second simulated robot 7,
+# fresh on its own penalty mark, calibrated by `hmanager-cli calibrate` (about three and a half
+# minutes, in the background while the other pictures are taken); the wizard then re-fits that
+# set. Settings, recent robots, autosaves and the wizard's own frames of these runs stay in the
+# temporary folder, so the pictures do not depend on your own window layout.
 # HM_BUILD_DIR overrides the build folder (default build/); HM_GUIDE_KEEP=1 keeps the temporary
 # folder and prints where it is.
 set -euo pipefail
@@ -18,9 +23,11 @@ cd "$root"
 bin="${HM_BUILD_DIR:-$root/build}/app"
 images="$root/docs/images"
 # Side by side pictures at 1700x950; one camera large at 1500x860, which keeps those PNGs (a
-# noisy camera image scaled up compresses badly) near 600 KB.
+# noisy camera image scaled up compresses badly) near 600 KB. The wizard at 1400x1000: the
+# results page's tabs all fit in one row, and Fig. 4's panels (a) and (b) above the fold.
 size=1700x950
 large=1500x860
+wizard=1400x1000
 
 for b in hmanager hmanager-cli hm-robot-sim; do
     if [ ! -x "$bin/$b" ]; then
@@ -36,12 +43,16 @@ export XDG_CONFIG_HOME="$work/config" XDG_DATA_HOME="$work/data" XDG_RUNTIME_DIR
 mkdir -p "$XDG_CONFIG_HOME" "$XDG_DATA_HOME" "$XDG_RUNTIME_DIR" "$work/robot"
 chmod 700 "$XDG_RUNTIME_DIR"
 
-sim=""
+# Processes started here, ended on exit: the simulated robots, and the background calibration
+# while it runs.
+pids=()
+calibration=""
 cleanup() {
-    if [ -n "$sim" ]; then
-        kill "$sim" 2>/dev/null || true
-        wait "$sim" 2>/dev/null || true
-    fi
+    local pid
+    for pid in $calibration "${pids[@]}"; do
+        kill "$pid" 2>/dev/null || true
+        wait "$pid" 2>/dev/null || true
+    done
     if [ "${HM_GUIDE_KEEP:-0}" = 1 ]; then
         echo "make-guide-screenshots: the temporary files are in $work"
     else
@@ -66,23 +77,44 @@ for plan in pitch-sweep offset; do
 done
 cli fit extrinsic "$work/pitch-sweep" "$work/offset" --out "$work/robot/config.xml"
 
-# One render per still head pose (--noise-variants 1): the frames a screenshot waits for are the
-# same picture. (The sensor noise still differs from run to run.)
-"$bin/hm-robot-sim" --random-truth 7 --port 0 --config-dir "$work/robot" --noise-variants 1 \
-    > "$work/robot-sim.log" 2>&1 &
-sim=$!
-port=""
-for _ in $(seq 100); do
-    port=$(sed -n 's/.*listening on 127\.0\.0\.1:\([0-9]*\).*/\1/p' "$work/robot-sim.log")
-    [ -n "$port" ] && break
-    kill -0 "$sim" 2>/dev/null || { cat "$work/robot-sim.log" >&2; exit 1; }
-    sleep 0.1
-done
-[ -n "$port" ] || { echo "make-guide-screenshots: hm-robot-sim did not start" >&2; cat "$work/robot-sim.log" >&2; exit 1; }
+# start_sim LOG ARGS...: a simulated robot 7 on a free loopback port; sets sim_port.
+start_sim() {
+    local log=$1 pid
+    shift
+    "$bin/hm-robot-sim" --random-truth 7 --port 0 "$@" > "$log" 2>&1 &
+    pid=$!
+    pids+=("$pid")
+    sim_port=""
+    for _ in $(seq 100); do
+        sim_port=$(sed -n 's/.*listening on 127\.0\.0\.1:\([0-9]*\).*/\1/p' "$log")
+        [ -n "$sim_port" ] && return 0
+        kill -0 "$pid" 2>/dev/null || { cat "$log" >&2; exit 1; }
+        sleep 0.1
+    done
+    echo "make-guide-screenshots: hm-robot-sim did not start" >&2
+    cat "$log" >&2
+    exit 1
+}
+
+# The full calibration set for the wizard's results and push pages, exactly as .ci/demo's
+# headless run takes it: a fresh robot 7 (it starts on its own penalty mark), calibrated over
+# the link from there, the radial sweep after putting it down before an L corner.
+mkdir -p "$work/robot-calibrate"
+start_sim "$work/robot-sim-calibrate.log" --config-dir "$work/robot-calibrate"
+"$bin/hmanager-cli" calibrate --robot "127.0.0.1:$sim_port" --placement own-penalty-mark \
+    --radial-placement=-1340,40,135 --pitch-step 2 --out "$work/config.xml" \
+    --save-set "$work/calibration" --quiet > "$work/calibrate.log" 2>&1 &
+calibration=$!
+echo "make-guide-screenshots: calibrating a second robot 7 in the background (about 3.5 minutes)"
+
+# The robot of the pictures. One render per still head pose (--noise-variants 1): the frames a
+# screenshot waits for are the same picture. (The sensor noise still differs from run to run.)
+start_sim "$work/robot-sim.log" --config-dir "$work/robot" --noise-variants 1
+port=$sim_port
 robot="127.0.0.1:$port"
 
-# shot NAME ARGS...: one screenshot of the window into docs/images/NAME.png (a --size in ARGS
-# wins over the default, being the later one).
+# shot NAME ARGS...: one screenshot of the window (with --calibrate: of the wizard) into
+# docs/images/NAME.png (a --size in ARGS wins over the default, being the later one).
 shot() {
     local name=$1
     shift
@@ -126,6 +158,30 @@ shot guide-profiles --robot "$robot" --placement=-2700,400,90 --head 0,-15 --lut
     --overlays landmarks --dock profiles
 # A saved image set (the colour set above) with its frame list; row 11 is frames/0010.png.
 shot guide-imageset --open "$work/colour" --frame 11 --lut "$work/seeded.hmlut" --dock frames
+
+# The calibration wizard (Robot > Calibrate…), on the own penalty mark where the calibration set
+# above was taken, with its radial-sweep spot and pitch step. Setup: the station and the advice.
+# shellcheck disable=SC2054
+penalty_mark=(--placement=-1200,0,0 --radial-placement=-1340,40,135 --pitch-step 2)
+shot guide-wizard-setup --robot "$robot" "${penalty_mark[@]}" --calibrate --wizard-page setup --size "$wizard"
+# Capture and fit: saved during the pitch sweep, after its eighth shot (the wizard's frames go to
+# the temporary data folder; the capture is cancelled as the program quits).
+shot guide-wizard-run --robot "$robot" "${penalty_mark[@]}" --calibrate --wizard-page run --size "$wizard"
+
+echo "make-guide-screenshots: waiting for the calibration"
+status=0
+wait "$calibration" || status=$?
+calibration=""
+if [ "$status" != 0 ]; then
+    cat "$work/calibrate.log" >&2
+    echo "make-guide-screenshots: the calibration failed" >&2
+    exit 1
+fi
+# Results and push: the wizard re-fits the saved set (lens from the radial sweep, then profile,
+# placement and offset), so the lens tabs are there too. The results page opens on its first
+# tab, the bottom camera's Fig. 4; no option picks another tab.
+shot guide-wizard-results --open "$work/calibration" --calibrate --wizard-page results --size "$wizard"
+shot guide-wizard-push --open "$work/calibration" --calibrate --wizard-page push --size "$wizard"
 
 cp "$images/guide-segmentation.png" "$images/gui-simulated-robot.png"
 echo "  docs/images/gui-simulated-robot.png (a copy of guide-segmentation.png)"
