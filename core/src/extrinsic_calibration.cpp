@@ -85,6 +85,17 @@ Result<ExtrinsicCalibration> calibrateExtrinsicFromSets(const std::vector<std::s
         // that an earlier refinement from this sweep is not counted twice.
         const SweepLenses lenses{intrinsicFitLens(existing, CameraId::Top, w, h),
                                  intrinsicFitLens(existing, CameraId::Bottom, w, h)};
+        // A calibrated lens of another image size cannot be used; say so rather than fall back
+        // to the nominal lens in silence.
+        for (CameraId cam : {CameraId::Bottom, CameraId::Top})
+            if (existing && existing->camera(cam).lens && !calibratedLens(existing, cam, w, h)) {
+                const Intrinsics &in = existing->camera(cam).lens->intrinsics;
+                out.warnings.push_back(s.dir + ": the configuration's " + toString(cam) +
+                                       " lens is for " + std::to_string(in.width) + "x" +
+                                       std::to_string(in.height) + " images, the sweep's are " +
+                                       std::to_string(w) + "x" + std::to_string(h) +
+                                       "; the nominal lens is used instead");
+            }
         for (CameraId cam : {CameraId::Bottom, CameraId::Top})
             if (const LensCalibration *l = calibratedLens(existing, cam, w, h))
                 fit_options.lens_std_px[cam == CameraId::Top] = {l->intrinsics_std[1], l->intrinsics_std[3],

@@ -310,8 +310,9 @@ void fillCrossings(const Problem &pb, const std::vector<Placement> &placements,
 {
     cache.per_frame.resize(pb.frames.size());
     for (int gf : frames)
-        fillFrame(pb, placements[std::size_t(pb.frames[std::size_t(gf)].sweep)], std::size_t(gf),
-                  cache.per_frame[std::size_t(gf)]);
+        if (std::size_t(pb.frames[std::size_t(gf)].sweep) < placements.size()) // never past the end
+            fillFrame(pb, placements[std::size_t(pb.frames[std::size_t(gf)].sweep)],
+                      std::size_t(gf), cache.per_frame[std::size_t(gf)]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -2004,6 +2005,13 @@ Result<ExtrinsicFit> fitExtrinsic(const std::vector<SweepMeasurement> &sweeps,
         if (r.cost < best_fit.cost)
             best_fit = r;
     }
+    // Every start failed (no finite cost, hence no placements): the readings cannot describe a
+    // robot looking at the field, and what follows would index the placements it has not got.
+    if (!(best_fit.cost < std::numeric_limits<double>::infinity()) ||
+        best_fit.est.placements.size() != S)
+        return makeError("extrinsic fit: no placement around the nominal one explains the line "
+                         "points (no start of the search reached a finite cost); are the head "
+                         "angles and camera heights of the sweep physical?");
     // Then the points seen where two paints crowd each other along the ray (markCrowdedPaint): each
     // point associated with a crowded crossing at the placement found is dropped, and the fit
     // refined again without them. The set stays fixed from here on, at the cost of an

@@ -1,6 +1,9 @@
 #include "hm/core/imageset.h"
 
+#include "hm/core/head_aiming.h"
 #include "hm/core/yuyv.h"
+
+#include "xml_util.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -9,7 +12,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -29,6 +34,7 @@ namespace {
 constexpr const char *kManifestName = "manifest.xml";
 constexpr const char *kTruthName = "truth.xml";
 constexpr const char *kFramesDir = "frames";
+constexpr std::uintmax_t kMaxManifestBytes = 64u << 20;
 
 // ---- names --------------------------------------------------------------------------------------
 
@@ -106,6 +112,36 @@ bool parseInt(const char *text, int &value)
     return result.ec == std::errc() && result.ptr == end;
 }
 
+// ---- physical limits ----------------------------------------------------------------------------
+
+// Head readings may exceed the joint ranges (HeadLimits) a little: sensor noise and a servo pushed
+// past its stop. 0.1 rad (5.7 degrees) is far beyond both and refuses every reading no Nao makes.
+constexpr double kHeadMarginRad = 0.1;
+// The camera's optical centre above the ground: a Nao is 574 mm tall; its top camera is about
+// 510 mm up standing, its bottom camera about 460 mm, and a deep crouch or sitting brings them
+// to about 350 mm. 300..700 mm holds every posture with room to spare (0: not recorded).
+constexpr double kMinCameraHeightMm = 300.0;
+constexpr double kMaxCameraHeightMm = 700.0;
+// The reader does not know the field's size: 10 m either way holds every SPL carpet (the 2020
+// field is 10.4 x 7.4 m) with its surround.
+constexpr double kMaxPlacementMm = 10000.0;
+// A heading beyond one turn either way is no orientation a recorder writes.
+constexpr double kMaxHeadingRad = 2.0 * 3.14159265358979323846;
+
+/// Six significant digits: a limit reads "-2.1857", not its double's last bits.
+std::string limitText(double value)
+{
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value,
+                                      std::chars_format::general, 6);
+    return std::string(buffer, result.ptr);
+}
+
+std::string rangeText(double min, double max)
+{
+    return "[" + limitText(min) + ", " + limitText(max) + "]";
+}
+
 // ---- manifest parsing ---------------------------------------------------------------------------
 
 /// Reads attributes of one element and reports errors as "manifest.xml:LINE: <element> ...".
@@ -146,6 +182,18 @@ public:
         return std::nullopt;
     }
 
+    /// A finite number within [min, max]; `why` names the limit in the message.
+    std::optional<Error> requireDoubleIn(const char *name, double &out, double min, double max,
+                                         const char *why) const
+    {
+        if (std::optional<Error> bad = requireDouble(name, out))
+            return bad;
+        if (out < min || out > max)
+            return error(std::string("attribute ") + name + "=\"" + text(name) +
+                         "\" is outside " + rangeText(min, max) + " (" + why + ")");
+        return std::nullopt;
+    }
+
     std::optional<Error> requirePositiveInt(const char *name, int &out) const
     {
         const char *value = text(name);
@@ -174,9 +222,12 @@ private:
 Result<FramePlacement> readPlacement(const AttributeReader &reader)
 {
     FramePlacement placement;
-    HM_TRY(reader.requireDouble("x_mm", placement.placement.x_mm));
-    HM_TRY(reader.requireDouble("y_mm", placement.placement.y_mm));
-    HM_TRY(reader.requireDouble("heading_rad", placement.placement.heading_rad));
+    HM_TRY(reader.requireDoubleIn("x_mm", placement.placement.x_mm, -kMaxPlacementMm,
+                                  kMaxPlacementMm, "off any field's carpet"));
+    HM_TRY(reader.requireDoubleIn("y_mm", placement.placement.y_mm, -kMaxPlacementMm,
+                                  kMaxPlacementMm, "off any field's carpet"));
+    HM_TRY(reader.requireDoubleIn("heading_rad", placement.placement.heading_rad,
+                                  -kMaxHeadingRad, kMaxHeadingRad, "more than one turn"));
     std::string kind;
     HM_TRY(reader.requireText("kind", kind));
     const std::optional<PlacementKind> parsed = placementKindFromString(kind);
@@ -195,6 +246,11 @@ Result<FrameInfo> readFrame(const std::string &manifest_path, const tinyxml2::XM
     HM_TRY(reader.requireText("file", frame.file));
     if (frame.file.empty())
         return reader.error("has an empty file attribute");
+    // A tab or newline is valid XML but no file name a recorder writes; it would split messages.
+    for (const char c : frame.file)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+            return reader.error("file name holds control character " + std::to_string(int(c)) +
+                                " (not allowed in frame file names)");
 
     std::string name;
     HM_TRY(reader.requireText("camera", name));
@@ -221,9 +277,22 @@ Result<FrameInfo> readFrame(const std::string &manifest_path, const tinyxml2::XM
         return reader.error("width " + std::to_string(frame.width) +
                             " is odd; YUYV needs an even width");
 
-    HM_TRY(reader.requireDouble("head_yaw_rad", frame.head.yaw_rad));
-    HM_TRY(reader.requireDouble("head_pitch_rad", frame.head.pitch_rad));
+    const HeadLimits head;
+    HM_TRY(reader.requireDoubleIn("head_yaw_rad", frame.head.yaw_rad,
+                                  head.min_yaw_rad - kHeadMarginRad,
+                                  head.max_yaw_rad + kHeadMarginRad,
+                                  "the Nao's head yaw range with a margin of 0.1 rad"));
+    HM_TRY(reader.requireDoubleIn("head_pitch_rad", frame.head.pitch_rad,
+                                  head.min_pitch_rad - kHeadMarginRad,
+                                  head.max_pitch_rad + kHeadMarginRad,
+                                  "the Nao's head pitch range with a margin of 0.1 rad"));
     HM_TRY(reader.requireDouble("camera_height_mm", frame.camera_height_mm));
+    if (frame.camera_height_mm != 0.0 && (frame.camera_height_mm < kMinCameraHeightMm ||
+                                          frame.camera_height_mm > kMaxCameraHeightMm))
+        return reader.error(std::string("attribute camera_height_mm=\"") +
+                            reader.text("camera_height_mm") +
+                            "\" is outside " + rangeText(kMinCameraHeightMm, kMaxCameraHeightMm) +
+                            " (a Nao's camera heights; 0 means not recorded)");
     HM_TRY(reader.requireDouble("timestamp_s", frame.timestamp_s));
 
     const char *robot = reader.text("robot");
@@ -281,6 +350,66 @@ Result<fs::path> resolveInside(const std::string &dir, const std::string &file)
 }
 
 // ---- file io ------------------------------------------------------------------------------------
+
+/// The format the bytes' signature names: PNG's eight bytes or JPEG's SOI marker; Yuyv (raw,
+/// no signature) for anything else.
+ImageFormat signatureFormat(const std::vector<unsigned char> &b)
+{
+    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (b.size() >= 8 && std::equal(kPng, kPng + 8, b.begin()))
+        return ImageFormat::Png;
+    if (b.size() >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
+        return ImageFormat::Jpeg;
+    return ImageFormat::Yuyv;
+}
+
+/// Width and height as the header declares them: PNG's IHDR, or a JPEG's first start-of-frame
+/// marker. Nothing when the header cannot be read (the decoder then says what is wrong).
+std::optional<std::pair<int, int>> headerSize(const std::vector<unsigned char> &b,
+                                              ImageFormat format)
+{
+    auto be16 = [&](std::size_t at) { return int(b[at]) << 8 | int(b[at + 1]); };
+    if (format == ImageFormat::Png) {
+        if (b.size() < 24 || std::memcmp(&b[12], "IHDR", 4) != 0)
+            return std::nullopt;
+        const std::uint32_t w = std::uint32_t(be16(16)) << 16 | std::uint32_t(be16(18));
+        const std::uint32_t h = std::uint32_t(be16(20)) << 16 | std::uint32_t(be16(22));
+        if (w > 0x7fffffffu || h > 0x7fffffffu)
+            return std::pair<int, int>{-1, -1};
+        return std::pair<int, int>{int(w), int(h)};
+    }
+    if (format == ImageFormat::Jpeg) {
+        // Markers after SOI: FF xx, then a 16-bit length covering the segment; SOFn (C0..CF but
+        // C4 DHT, C8 JPG, CC DAC) holds precision, height, width.
+        std::size_t at = 2;
+        while (at + 4 <= b.size()) {
+            if (b[at] != 0xff)
+                return std::nullopt;
+            const unsigned char marker = b[at + 1];
+            if (marker == 0xff) { // fill byte
+                ++at;
+                continue;
+            }
+            if (marker == 0xd8 || (marker >= 0xd0 && marker <= 0xd7) || marker == 0x01) {
+                at += 2;
+                continue;
+            }
+            if (marker == 0xd9 || marker == 0xda) // end of image, start of scan: no frame header
+                return std::nullopt;
+            const std::size_t length = std::size_t(be16(at + 2));
+            if (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 &&
+                marker != 0xcc) {
+                if (length < 7 || at + 9 > b.size())
+                    return std::nullopt;
+                return std::pair<int, int>{be16(at + 7), be16(at + 5)};
+            }
+            if (length < 2)
+                return std::nullopt;
+            at += 2 + length;
+        }
+    }
+    return std::nullopt;
+}
 
 Result<std::vector<unsigned char>> readBytes(const fs::path &path)
 {
@@ -399,18 +528,18 @@ Result<ImageSet> ImageSet::read(const std::string &dir)
     if (!fs::is_regular_file(manifest_path, ec))
         return makeError(manifest_path + ": missing (not an image set?)");
 
+    // Bounded before it is read: a manifest of 100,000 frames is about 30 MB.
+    const std::uintmax_t bytes = fs::file_size(manifest_path, ec);
+    if (!ec && bytes > kMaxManifestBytes)
+        return makeError(manifest_path + ": " + std::to_string(bytes) + " bytes, more than the " +
+                         std::to_string(kMaxManifestBytes) + " a manifest may have");
+    Result<std::vector<unsigned char>> raw = readBytes(manifest_path);
+    if (!raw)
+        return raw.error();
+    const std::string text(raw->begin(), raw->end());
     tinyxml2::XMLDocument doc;
-    if (doc.LoadFile(manifest_path.c_str()) != tinyxml2::XML_SUCCESS) {
-        // ErrorStr() reads "Error=NAME ErrorID=N (0xN) Line number=L: detail"; keep the detail.
-        std::string detail = tinyxml2::XMLDocument::ErrorIDToName(doc.ErrorID());
-        const std::string full = doc.ErrorStr() ? doc.ErrorStr() : "";
-        const std::size_t colon = full.find(": ", full.find("Line number="));
-        if (colon != std::string::npos)
-            detail += " (" + full.substr(colon + 2) + ")";
-        const std::string line =
-            doc.ErrorLineNum() > 0 ? ":" + std::to_string(doc.ErrorLineNum()) : "";
-        return makeError(manifest_path + line + ": malformed XML: " + detail);
-    }
+    if (std::optional<Error> error = xml::parseXml(manifest_path, text, doc))
+        return std::move(*error);
 
     const tinyxml2::XMLElement *root = doc.RootElement();
     if (!root)
@@ -418,6 +547,8 @@ Result<ImageSet> ImageSet::read(const std::string &dir)
     if (std::string(root->Name()) != "imageset")
         return makeError(manifest_path + ":" + std::to_string(root->GetLineNum()) +
                          ": root element is <" + root->Name() + ">, expected <imageset>");
+    if (std::optional<Error> error = xml::secondRootError(manifest_path, root))
+        return std::move(*error);
 
     const AttributeReader root_reader(manifest_path, root);
     const char *version_text = root->Attribute("version");
@@ -547,6 +678,20 @@ Result<cv::Mat> ImageSet::loadBgr(const FrameInfo &frame) const
     Result<std::vector<unsigned char>> bytes = readBytes(*path);
     if (!bytes)
         return bytes.error();
+    // The format decides the decoder (docs/imageset.md): a JPEG in a "png" frame is an error, and
+    // the size the header declares is checked before decoding, so that a small file declaring
+    // 30000x30000 is never decoded into gigabytes.
+    const ImageFormat found = signatureFormat(*bytes);
+    if (found != frame.format)
+        return makeError(path->string() + ": manifest says " + toString(frame.format) +
+                         ", but the file " +
+                         (found == ImageFormat::Yuyv ? std::string("has no PNG or JPEG signature")
+                                                     : "is a " + toString(found)));
+    if (const std::optional<std::pair<int, int>> size = headerSize(*bytes, frame.format))
+        if (size->first != frame.width || size->second != frame.height)
+            return makeError(path->string() + " declares " +
+                             sizeString(size->first, size->second) + " in its header, manifest "
+                             "says " + sizeString(frame.width, frame.height));
 
     cv::Mat image;
     try {

@@ -7,6 +7,7 @@
 #include <tinyxml2.h>
 
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -19,6 +20,15 @@ using tinyxml2::XMLElement;
 using xml::ElementReader;
 
 constexpr const char *kRootName = "hmanager-landmark-profiles";
+// A team's file holds a handful of profiles (the shipped one 4); 64 is far beyond any, and keeps
+// the recognition, which checks every candidate against every profile, bounded (5,000 took 48 s).
+constexpr int kMaxProfiles = 64;
+// A name is a label in menus and messages, copied into every candidate: 64 bytes say enough (a
+// 50 MB name took 2.9 GB). The class list names at most a few classes of at most 255 bytes.
+constexpr std::size_t kMaxNameBytes = 64;
+constexpr std::size_t kMaxClassesBytes = 1024;
+// The shipped file is 2 kB; 1 MB holds kMaxProfiles profiles with every limit many times over.
+constexpr std::uintmax_t kMaxFileBytes = 1u << 20;
 
 const std::vector<LandmarkQuantity> kGoalPost = {
     {"area_px", "px", false, "pixels of the post (after splitting it from the crossbar)"},
@@ -101,6 +111,10 @@ Result<LandmarkProfile> readProfile(const std::string &source, const XMLElement 
     p.line = e->GetLineNum();
     std::string kind, classes;
     HM_XML_TRY(r.nonEmptyText("name", p.name));
+    if (p.name.size() > kMaxNameBytes)
+        return r.attributeError("name", "name of " + std::to_string(p.name.size()) +
+                                            " bytes is longer than " +
+                                            std::to_string(kMaxNameBytes));
     HM_XML_TRY(r.nonEmptyText("kind", kind));
     const auto k = landmarkKindFromString(kind);
     if (!k)
@@ -108,6 +122,10 @@ Result<LandmarkProfile> readProfile(const std::string &source, const XMLElement 
                                             "' is not one of goal-post, ball, field-border, l-corner");
     p.kind = *k;
     HM_XML_TRY(r.nonEmptyText("classes", classes));
+    if (classes.size() > kMaxClassesBytes)
+        return r.attributeError("classes", "classes of " + std::to_string(classes.size()) +
+                                               " bytes is longer than " +
+                                               std::to_string(kMaxClassesBytes));
     p.classes = splitWords(classes);
     if (p.classes.empty())
         return r.attributeError("classes", "names no colour class");
@@ -223,11 +241,13 @@ const LandmarkLimit *LandmarkProfile::limit(const std::string &quantity) const
 Result<LandmarkProfiles> LandmarkProfiles::parse(const std::string &text, const std::string &source)
 {
     tinyxml2::XMLDocument doc;
-    if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS)
-        return xml::malformedXmlError(source, doc);
+    if (std::optional<Error> error = xml::parseXml(source, text, doc))
+        return std::move(*error);
     const XMLElement *root = doc.RootElement();
     if (!root || std::string(root->Name()) != kRootName)
         return makeError(source + ": root element is not <" + kRootName + ">");
+    if (std::optional<Error> error = xml::secondRootError(source, root))
+        return std::move(*error);
     ElementReader r(source, root);
     int version = 0;
     HM_XML_TRY(r.integer("version", version));
@@ -252,6 +272,9 @@ Result<LandmarkProfiles> LandmarkProfiles::parse(const std::string &text, const 
         if (std::string(e->Name()) != "landmark")
             return r.errorAtLine(e->GetLineNum(),
                                  std::string("holds unexpected element <") + e->Name() + ">");
+        if (out.m_profiles.size() >= std::size_t(kMaxProfiles))
+            return makeError(xml::lineOf(source, e->GetLineNum()) + "more than " +
+                             std::to_string(kMaxProfiles) + " <landmark> profiles in one file");
         auto p = readProfile(source, e);
         if (!p)
             return p.error();
@@ -268,6 +291,12 @@ Result<LandmarkProfiles> LandmarkProfiles::parse(const std::string &text, const 
 
 Result<LandmarkProfiles> LandmarkProfiles::load(const std::string &path)
 {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        return makeError(path + ": cannot open the landmark profiles: not a regular file");
+    if (std::filesystem::file_size(path, ec) > kMaxFileBytes)
+        return makeError(path + ": more than " + std::to_string(kMaxFileBytes) +
+                         " bytes; not a landmark profiles file");
     std::ifstream in(path, std::ios::binary);
     if (!in)
         return makeError(path + ": cannot open the landmark profiles");

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +35,7 @@ using xml::formatDouble;
 using xml::lineOf;
 
 constexpr const char *kRootName = "hmanager-config";
+constexpr std::uintmax_t kMaxConfigBytes = 1u << 20;
 constexpr const char *kManifestName = "manifest.xml";
 /// Source name of the XML validate() generates; it shows up in its messages.
 constexpr const char *kGeneratedSource = "generated XML";
@@ -124,6 +126,14 @@ bool isSha256Hex(const std::string &text)
     return true;
 }
 
+/// The day of the month exists (30 February does not): Gregorian leap years.
+bool isRealDate(int year, int month, int day)
+{
+    static constexpr int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+    return day <= kDays[month - 1] + (month == 2 && leap ? 1 : 0);
+}
+
 /// YYYY-MM-DDTHH:MM:SS[.fraction]Z, UTC only: a local time would make "which fit is newer"
 /// depend on where the laptop was.
 bool isUtcTimestamp(const std::string &text)
@@ -156,6 +166,13 @@ bool isUtcTimestamp(const std::string &text)
     return at + 1 == text.size() && text[at] == 'Z';
 }
 
+/// The date of a well-formed timestamp exists (isUtcTimestamp checks only 1..31).
+bool dateExists(const std::string &timestamp)
+{
+    return isRealDate(std::stoi(timestamp.substr(0, 4)), std::stoi(timestamp.substr(5, 2)),
+                      std::stoi(timestamp.substr(8, 2)));
+}
+
 /// A referenced file must stay inside the configuration's folder on the robot.
 bool isSafeRelativePath(const std::string &path)
 {
@@ -169,6 +186,48 @@ bool isSafeRelativePath(const std::string &path)
         start = slash + 1;
     }
     return true;
+}
+
+// ---- physical limits ----------------------------------------------------------------------------
+
+// Image sizes the Nao's cameras deliver: 1280x960 at most (the V6 sensor's full frame); 160x120
+// is the smallest mode, and a lens for a smaller "image" (width_px="1") describes no camera.
+constexpr int kMinWidthPx = 160;
+constexpr int kMaxWidthPx = 1280;
+constexpr int kMinHeightPx = 120;
+constexpr int kMaxHeightPx = 960;
+// fx / width from 0.05 to 5: horizontal fields of view from about 11 to 169 degrees, far around
+// the Nao's 57 degrees (fx = 0.88 * width); anything beyond is no lens (fx_px="1e-300").
+constexpr double kMinFocalPerWidth = 0.05;
+constexpr double kMaxFocalPerWidth = 5.0;
+// Distortion coefficients in normalised coordinates: the Nao's are about 0.1; 100 would move a
+// corner pixel by several image widths, so no lens has one beyond it.
+constexpr double kMaxDistortion = 100.0;
+// A mount's roll or tilt and the top/bottom offset's deviation beyond 0.5 rad (29 degrees) is a
+// broken head, not a calibration: the offset is nominally 0.672 rad, so it may reach 1.2 rad.
+constexpr double kMaxMountRad = 0.5;
+constexpr double kMaxOffsetRad = 1.2;
+// The same field bound as the image-set manifest's placements: 10 m either way, one turn.
+constexpr double kMaxPlacementMm = 10000.0;
+constexpr double kMaxHeadingRad = 2.0 * 3.14159265358979323846;
+
+/// Six significant digits: a limit reads "0.05", not its double's last bits.
+std::string limitText(double value)
+{
+    char buffer[32];
+    const auto result =
+        std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 6);
+    return std::string(buffer, result.ptr);
+}
+
+std::optional<Error> requireWithin(const ElementReader &r, const char *name, double value,
+                                   double min, double max, const std::string &why)
+{
+    if (value < min || value > max)
+        return r.attributeError(name, std::string(name) + " " + formatDouble(value) +
+                                          " is outside [" + limitText(min) + ", " +
+                                          limitText(max) + "] (" + why + ")");
+    return std::nullopt;
 }
 
 std::optional<Error> requirePositive(const ElementReader &r, const char *name, double value)
@@ -241,18 +300,29 @@ std::optional<Error> readIntrinsics(const std::string &source, const XMLElement 
     Intrinsics &in = lens.intrinsics;
     HM_XML_TRY(r.integer("width_px", in.width));
     HM_XML_TRY(r.integer("height_px", in.height));
-    if (in.width <= 0)
+    if (in.width < kMinWidthPx || in.width > kMaxWidthPx)
         return r.attributeError("width_px", "width_px " + std::to_string(in.width) +
-                                                " must be positive");
-    if (in.height <= 0)
+                                                " is outside [" + std::to_string(kMinWidthPx) +
+                                                ", " + std::to_string(kMaxWidthPx) +
+                                                "] (the image widths a Nao camera delivers)");
+    if (in.height < kMinHeightPx || in.height > kMaxHeightPx)
         return r.attributeError("height_px", "height_px " + std::to_string(in.height) +
-                                                 " must be positive");
+                                                 " is outside [" + std::to_string(kMinHeightPx) +
+                                                 ", " + std::to_string(kMaxHeightPx) +
+                                                 "] (the image heights a Nao camera delivers)");
+    const double w = in.width;
+    const std::string fov = "0.05 to 5 times width_px: a field of view of 11 to 169 degrees";
     HM_XML_TRY(r.number("fx_px", in.fx));
-    HM_XML_TRY(requirePositive(r, "fx_px", in.fx));
+    HM_XML_TRY(requireWithin(r, "fx_px", in.fx, kMinFocalPerWidth * w, kMaxFocalPerWidth * w, fov));
     HM_XML_TRY(r.number("fy_px", in.fy));
-    HM_XML_TRY(requirePositive(r, "fy_px", in.fy));
+    HM_XML_TRY(requireWithin(r, "fy_px", in.fy, kMinFocalPerWidth * w, kMaxFocalPerWidth * w, fov));
+    // The principal point lies near the image's centre; half an image beyond its edges is none.
     HM_XML_TRY(r.number("u0_px", in.u0));
+    HM_XML_TRY(requireWithin(r, "u0_px", in.u0, -0.5 * w, 1.5 * w,
+                             "within half an image of the image"));
     HM_XML_TRY(r.number("v0_px", in.v0));
+    HM_XML_TRY(requireWithin(r, "v0_px", in.v0, -0.5 * in.height, 1.5 * in.height,
+                             "within half an image of the image"));
     for (int i = 0; i < 4; ++i) {
         HM_XML_TRY(r.optionalNumber(kIntrinsicsStdNames[i], lens.intrinsics_std[i]));
         HM_XML_TRY(requireNonNegative(r, kIntrinsicsStdNames[i], lens.intrinsics_std[i]));
@@ -272,10 +342,15 @@ std::optional<Error> readDistortion(const std::string &source, const XMLElement 
         return r.attributeError("model", "unknown model '" + model +
                                              "' (expected none, per-axis-radial or brown)");
     d.model = *parsed;
-    for (int i = 0; i < 3; ++i)
+    const std::string bend = "no lens bends that far";
+    for (int i = 0; i < 3; ++i) {
         HM_XML_TRY(r.number(kKuNames[i], d.k_u[i]));
-    for (int i = 0; i < 3; ++i)
+        HM_XML_TRY(requireWithin(r, kKuNames[i], d.k_u[i], -kMaxDistortion, kMaxDistortion, bend));
+    }
+    for (int i = 0; i < 3; ++i) {
         HM_XML_TRY(r.number(kKvNames[i], d.k_v[i]));
+        HM_XML_TRY(requireWithin(r, kKvNames[i], d.k_v[i], -kMaxDistortion, kMaxDistortion, bend));
+    }
     for (int i = 0; i < 3; ++i) {
         HM_XML_TRY(r.optionalNumber(kKuStdNames[i], lens.k_u_std[i]));
         HM_XML_TRY(requireNonNegative(r, kKuStdNames[i], lens.k_u_std[i]));
@@ -521,10 +596,14 @@ std::optional<Error> readMount(const std::string &source, int version, const XML
 {
     ElementReader r(source, e);
     HM_XML_TRY(r.number("roll_rad", m.roll_rad));
+    HM_XML_TRY(requireWithin(r, "roll_rad", m.roll_rad, -kMaxMountRad, kMaxMountRad,
+                             "a camera mount's roll"));
     HM_XML_TRY(r.optionalNumber("roll_std_rad", m.roll_std_rad));
     HM_XML_TRY(requireNonNegative(r, "roll_std_rad", m.roll_std_rad));
     if (version >= 4) {
         HM_XML_TRY(r.optionalNumber("tilt_rad", m.tilt_rad));
+        HM_XML_TRY(requireWithin(r, "tilt_rad", m.tilt_rad, -kMaxMountRad, kMaxMountRad,
+                                 "a camera mount's tilt"));
         HM_XML_TRY(r.optionalNumber("tilt_std_rad", m.tilt_std_rad));
         HM_XML_TRY(requireNonNegative(r, "tilt_std_rad", m.tilt_std_rad));
     }
@@ -567,7 +646,11 @@ std::optional<Error> readOffset(const std::string &source, const XMLElement *e, 
 {
     ElementReader r(source, e);
     HM_XML_TRY(r.number("pitch_rad", o.pitch_rad));
+    HM_XML_TRY(requireWithin(r, "pitch_rad", o.pitch_rad, -kMaxOffsetRad, kMaxOffsetRad,
+                             "a Nao's top/bottom camera offset"));
     HM_XML_TRY(r.number("yaw_rad", o.yaw_rad));
+    HM_XML_TRY(requireWithin(r, "yaw_rad", o.yaw_rad, -kMaxMountRad, kMaxMountRad,
+                             "a Nao's top/bottom camera offset"));
     HM_XML_TRY(r.optionalNumber("pitch_std_rad", o.pitch_std_rad));
     HM_XML_TRY(requireNonNegative(r, "pitch_std_rad", o.pitch_std_rad));
     HM_XML_TRY(r.optionalNumber("yaw_std_rad", o.yaw_std_rad));
@@ -581,8 +664,14 @@ std::optional<Error> readPlacement(const std::string &source, const XMLElement *
 {
     ElementReader r(source, e);
     HM_XML_TRY(r.number("x_mm", p.x_mm));
+    HM_XML_TRY(requireWithin(r, "x_mm", p.x_mm, -kMaxPlacementMm, kMaxPlacementMm,
+                             "off any field's carpet"));
     HM_XML_TRY(r.number("y_mm", p.y_mm));
+    HM_XML_TRY(requireWithin(r, "y_mm", p.y_mm, -kMaxPlacementMm, kMaxPlacementMm,
+                             "off any field's carpet"));
     HM_XML_TRY(r.number("heading_rad", p.heading_rad));
+    HM_XML_TRY(requireWithin(r, "heading_rad", p.heading_rad, -kMaxHeadingRad, kMaxHeadingRad,
+                             "more than one turn"));
     return finishLeaf(source, r);
 }
 
@@ -618,6 +707,9 @@ std::optional<Error> readProvenance(const std::string &source, const XMLElement 
     if (!isUtcTimestamp(p.date_utc))
         return r.attributeError("date_utc", "date_utc '" + p.date_utc +
                                                 "' is not a UTC time like 2026-12-14T10:00:00Z");
+    if (!dateExists(p.date_utc))
+        return r.attributeError("date_utc", "date_utc '" + p.date_utc +
+                                                "' names a day its month does not have");
     HM_XML_TRY(r.finishAttributes());
     HM_XML_TRY(r.noText());
 
@@ -809,6 +901,14 @@ std::optional<PitchProfile::Form> pitchProfileFormFromString(const std::string &
 
 Result<RobotConfig> RobotConfig::read(const std::string &path)
 {
+    // Only a regular file of bounded size: a FIFO would block, a device never end. A full
+    // configuration is about 5 kB.
+    std::error_code ec;
+    if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+        return makeError(path + ": not a regular file");
+    if (const std::uintmax_t bytes = fs::file_size(path, ec); !ec && bytes > kMaxConfigBytes)
+        return makeError(path + ": " + std::to_string(bytes) + " bytes, more than the " +
+                         std::to_string(kMaxConfigBytes) + " a configuration may have");
     std::ifstream in(path, std::ios::binary);
     if (!in)
         return makeError(path + ": cannot open: " + std::strerror(errno));
@@ -821,8 +921,8 @@ Result<RobotConfig> RobotConfig::read(const std::string &path)
 Result<RobotConfig> RobotConfig::parse(const std::string &xml, const std::string &source_name)
 {
     tinyxml2::XMLDocument doc;
-    if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
-        return xml::malformedXmlError(source_name, doc);
+    if (std::optional<Error> error = xml::parseXml(source_name, xml, doc))
+        return std::move(*error);
     const XMLElement *root = doc.RootElement();
     if (!root)
         return makeError(source_name + ": no root element");

@@ -8,10 +8,12 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <set>
@@ -67,6 +69,119 @@ inline std::string lineOf(const std::string &source, int line)
     return source + ":" + std::to_string(line) + ": ";
 }
 
+// ---- bounded, linear parsing --------------------------------------------------------------------
+
+/// At most this many attributes on one element: the widest element of our formats has 26 (a
+/// <distortion>); tinyxml2 checks each new attribute against all before it, so its parse is
+/// quadratic in their count (200,000 on one element took 84 s). Checked before tinyxml2 parses.
+constexpr int kMaxAttributesPerElement = 100;
+
+/// A character XML 1.0 does not allow, even as a reference: a NUL (&#0;) would cut a file name
+/// short where tinyxml2 hands out C strings, and the other controls have no place in our files.
+inline bool isForbiddenXmlChar(unsigned long c)
+{
+    return (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || (c >= 0xD800 && c <= 0xDFFF) ||
+           c == 0xFFFE || c == 0xFFFF || c > 0x10FFFF;
+}
+
+/// One linear pass over the text before tinyxml2 sees it: refuses more than
+/// kMaxAttributesPerElement attributes on an element, and control characters, literal or as
+/// character references, outside comments and CDATA. "source:LINE: what" on failure.
+inline std::optional<Error> checkXmlText(const std::string &source, const std::string &text)
+{
+    const std::size_t n = text.size();
+    int line = 1;
+    auto fail = [&](const std::string &what) { return makeError(lineOf(source, line) + what); };
+    // Skips to just past `end`, counting lines; false when the text ends first.
+    auto skipPast = [&](std::size_t &i, const char *end) {
+        const std::size_t at = text.find(end, i);
+        const std::size_t stop = at == std::string::npos ? n : at + std::strlen(end);
+        for (; i < stop; ++i)
+            line += text[i] == '\n';
+        return at != std::string::npos;
+    };
+    for (std::size_t i = 0; i < n;) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (c == '<' && text.compare(i, 4, "<!--") == 0) {
+            skipPast(i, "-->");
+        } else if (c == '<' && text.compare(i, 9, "<![CDATA[") == 0) {
+            skipPast(i, "]]>");
+        } else if (c == '<' && i + 1 < n && text[i + 1] != '/' && text[i + 1] != '?' &&
+                   text[i + 1] != '!') {
+            // A start tag: each '=' outside quotes begins an attribute.
+            const int tag_line = line;
+            int attributes = 0;
+            char quote = 0;
+            for (++i; i < n && (quote || text[i] != '>'); ++i) {
+                const char t = text[i];
+                line += t == '\n';
+                if (quote && t == quote)
+                    quote = 0;
+                else if (!quote && (t == '"' || t == '\''))
+                    quote = t;
+                else if (!quote && t == '=' && ++attributes > kMaxAttributesPerElement)
+                    return makeError(lineOf(source, tag_line) + "an element has more than " +
+                                     std::to_string(kMaxAttributesPerElement) +
+                                     " attributes (the limit of every hmanager format)");
+                else if (isForbiddenXmlChar(static_cast<unsigned char>(t)))
+                    return fail("control character " + std::to_string(int(t)) + " in a tag");
+                else if (t == '&' && text.compare(i, 2, "&#") == 0) {
+                    const std::size_t semi = text.find(';', i);
+                    const bool hex = i + 2 < n && (text[i + 2] == 'x' || text[i + 2] == 'X');
+                    if (semi != std::string::npos && semi - i < 12) {
+                        const unsigned long value = std::strtoul(
+                            text.substr(i + (hex ? 3 : 2), semi - i - (hex ? 3 : 2)).c_str(),
+                            nullptr, hex ? 16 : 10);
+                        if (isForbiddenXmlChar(value))
+                            return fail("character reference " + text.substr(i, semi - i + 1) +
+                                        " names a control character XML does not allow");
+                    }
+                }
+            }
+        } else {
+            if (isForbiddenXmlChar(c))
+                return fail("control character " + std::to_string(int(c)) +
+                            " (XML does not allow it)");
+            if (c == '&' && text.compare(i, 2, "&#") == 0) {
+                const std::size_t semi = text.find(';', i);
+                const bool hex = i + 2 < n && (text[i + 2] == 'x' || text[i + 2] == 'X');
+                if (semi != std::string::npos && semi - i < 12) {
+                    const unsigned long value =
+                        std::strtoul(text.substr(i + (hex ? 3 : 2), semi - i - (hex ? 3 : 2)).c_str(),
+                                     nullptr, hex ? 16 : 10);
+                    if (isForbiddenXmlChar(value))
+                        return fail("character reference " + text.substr(i, semi - i + 1) +
+                                    " names a control character XML does not allow");
+                }
+            }
+            line += c == '\n';
+            ++i;
+        }
+    }
+    return std::nullopt;
+}
+
+/// checkXmlText, then tinyxml2's parse; its errors as malformedXmlError.
+inline std::optional<Error> parseXml(const std::string &source, const std::string &text,
+                                     tinyxml2::XMLDocument &doc)
+{
+    if (std::optional<Error> error = checkXmlText(source, text))
+        return error;
+    if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
+        return malformedXmlError(source, doc);
+    return std::nullopt;
+}
+
+/// A second element after the root (tinyxml2 accepts it) would be data a reader ignores.
+inline std::optional<Error> secondRootError(const std::string &source,
+                                            const tinyxml2::XMLElement *root)
+{
+    if (const tinyxml2::XMLElement *second = root ? root->NextSiblingElement() : nullptr)
+        return makeError(lineOf(source, second->GetLineNum()) + "second root element <" +
+                         second->Name() + ">");
+    return std::nullopt;
+}
+
 // ---- strict element reader ----------------------------------------------------------------------
 
 /// Reads the attributes of one element and remembers which it consumed, so that finish() can
@@ -86,8 +201,11 @@ public:
     std::string describe() const
     {
         std::string text = std::string("<") + m_element->Name();
-        if (const char *name = m_element->Attribute("name"))
-            text += std::string(" name='") + name + "'";
+        // At most 64 bytes of it: a message must stay a line even for a megabyte of name.
+        if (const char *name = m_element->Attribute("name")) {
+            const std::string shown(name, std::min<std::size_t>(std::strlen(name), 64));
+            text += " name='" + shown + (shown.size() < std::strlen(name) ? "...'" : "'");
+        }
         return text + ">";
     }
 

@@ -9,7 +9,53 @@
 #include <QFile>
 #include <QFileInfo>
 
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace hm::net {
+
+namespace {
+
+/// Reads a regular file of at most ConfigWatcher::kMaxConfigBytes without ever blocking the
+/// event loop: opened non-blocking (a FIFO would wait for a writer forever, a device never
+/// end), then refused unless fstat says it is a regular file. An error text, or empty.
+QString readRegularFile(const QString &file, QByteArray &bytes)
+{
+    const int fd = ::open(QFile::encodeName(file).constData(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return QStringLiteral("cannot read %1: %2").arg(file, QString::fromLocal8Bit(std::strerror(errno)));
+    QString error;
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        error = QStringLiteral("cannot read %1: %2").arg(file, QString::fromLocal8Bit(std::strerror(errno)));
+    } else if (!S_ISREG(st.st_mode)) {
+        error = QStringLiteral("%1 is not a regular file").arg(file);
+    } else if (st.st_size > ConfigWatcher::kMaxConfigBytes) {
+        error = QStringLiteral("%1 is %2 bytes, more than the limit of %3")
+                    .arg(file).arg(qint64(st.st_size)).arg(ConfigWatcher::kMaxConfigBytes);
+    } else {
+        // At most the limit, even if the file grows while it is read.
+        bytes.resize(int(st.st_size));
+        qint64 done = 0;
+        while (done < bytes.size()) {
+            const ssize_t n = ::read(fd, bytes.data() + done, std::size_t(bytes.size() - done));
+            if (n < 0 && errno == EINTR)
+                continue;
+            if (n <= 0)
+                break;
+            done += n;
+        }
+        bytes.resize(int(done));
+    }
+    ::close(fd);
+    return error;
+}
+
+} // namespace
 
 ConfigWatcher::ConfigWatcher(QString dir, QString name, QObject *parent)
     : QObject(parent), m_dir(std::move(dir)), m_name(std::move(name))
@@ -48,19 +94,12 @@ void ConfigWatcher::check()
 {
     rewatch();
     const QString file = path();
-    QFile f(file);
     QString error;
     QByteArray bytes;
-    if (!f.exists()) {
+    if (!QFileInfo::exists(file))
         error = QStringLiteral("%1 does not exist").arg(file);
-    } else if (f.size() > kMaxConfigBytes) {
-        error = QStringLiteral("%1 is %2 bytes, more than the limit of %3")
-                    .arg(file).arg(f.size()).arg(kMaxConfigBytes);
-    } else if (!f.open(QIODevice::ReadOnly)) {
-        error = QStringLiteral("cannot read %1: %2").arg(file, f.errorString());
-    } else {
-        bytes = f.read(kMaxConfigBytes + 1);
-    }
+    else
+        error = readRegularFile(file, bytes);
     const QString digest = error.isEmpty()
         ? QString::fromLatin1(QCryptographicHash::hash(bytes, QCryptographicHash::Sha256).toHex())
         : QString();

@@ -407,8 +407,8 @@ Result<Message> decodeMessage(const Frame &frame)
         m.camera = r.camera("camera");
         m.format = r.format("format");
         m.rate_hz = r.f64("rate_hz");
-        if (r.ok() && !(m.rate_hz > 0.0 && m.rate_hz <= kMaxStreamRateHz))
-            r.fail("rate_hz " + std::to_string(m.rate_hz) + " outside (0, " +
+        if (r.ok() && !(m.rate_hz >= kMinStreamRateHz && m.rate_hz <= kMaxStreamRateHz))
+            r.fail("rate_hz " + std::to_string(m.rate_hz) + " outside [0.1, " +
                    std::to_string(int(kMaxStreamRateHz)) + "]");
         return done(r, m);
     }

@@ -3,6 +3,7 @@
 #include "hm/net/config_watcher.h"
 #include "hm/net/sim_robot.h"
 
+#include <QElapsedTimer>
 #include <QTcpServer>
 #include <QTcpSocket>
 #include <QTimer>
@@ -37,11 +38,17 @@ struct RobotServer::Connection {
     std::array<std::vector<Pending>, 2> pending; ///< image requests per camera
     std::array<Stream, 2> streams;
     bool closing = false;
+    QElapsedTimer last_message; ///< since the last complete message (or the connect)
+    QElapsedTimer partial_since; ///< since a message began arriving; invalid between messages
+    QElapsedTimer backlog_since; ///< since the unread replies passed kMaxQueuedBytes; or invalid
 };
 
 RobotServer::RobotServer(SimRobot *robot, ConfigWatcher *config, QObject *parent)
-    : QObject(parent), m_robot(robot), m_config(config), m_server(new QTcpServer(this))
+    : QObject(parent), m_robot(robot), m_config(config), m_server(new QTcpServer(this)),
+      m_watchdog(new QTimer(this))
 {
+    connect(m_watchdog, &QTimer::timeout, this, [this] { checkTimeouts(); });
+    setTimeouts(kDefaultIdleTimeoutMs, kDefaultSlowClientTimeoutMs);
     m_server->setMaxPendingConnections(kMaxConnections);
     connect(m_server, &QTcpServer::newConnection, this, [this] { onNewConnection(); });
     connect(m_robot, &SimRobot::frameRendered, this,
@@ -68,6 +75,38 @@ QString RobotServer::errorString() const { return m_server->errorString(); }
 quint16 RobotServer::serverPort() const { return m_server->serverPort(); }
 QHostAddress RobotServer::serverAddress() const { return m_server->serverAddress(); }
 
+void RobotServer::setTimeouts(int idle_ms, int slow_client_ms)
+{
+    m_idle_ms = std::max(1, idle_ms);
+    m_slow_ms = std::max(1, slow_client_ms);
+    // Checked four times per the shorter timeout: a connection goes at most a quarter late.
+    m_watchdog->start(std::clamp(std::min(m_idle_ms, m_slow_ms) / 4, 10, 1000));
+}
+
+void RobotServer::checkTimeouts()
+{
+    for (auto &conn : m_connections) {
+        Connection *c = conn.get();
+        if (c->closing)
+            continue;
+        const bool streaming = c->streams[0].active || c->streams[1].active;
+        if (c->socket->bytesToWrite() > kMaxQueuedBytes) {
+            if (!c->backlog_since.isValid())
+                c->backlog_since.start();
+        } else {
+            c->backlog_since.invalidate();
+        }
+        if (c->partial_since.isValid() && c->partial_since.elapsed() > m_slow_ms)
+            close(c, QStringLiteral("slow client: a message half-sent for more than %1 ms")
+                         .arg(m_slow_ms));
+        else if (c->backlog_since.isValid() && c->backlog_since.elapsed() > m_slow_ms)
+            close(c, QStringLiteral("slow client: more than %1 bytes of replies unread for more "
+                                    "than %2 ms").arg(kMaxQueuedBytes).arg(m_slow_ms));
+        else if (!streaming && c->last_message.elapsed() > m_idle_ms)
+            close(c, QStringLiteral("idle for more than %1 ms").arg(m_idle_ms));
+    }
+}
+
 int RobotServer::connectionCount() const
 {
     return int(std::count_if(m_connections.begin(), m_connections.end(),
@@ -78,6 +117,21 @@ void RobotServer::onNewConnection()
 {
     while (QTcpSocket *socket = m_server->nextPendingConnection()) {
         const QString peer = QStringLiteral("%1:%2").arg(socket->peerAddress().toString()).arg(socket->peerPort());
+        // Full: an idle connection (no message for the slow-client timeout, no stream) gives its
+        // slot to the newcomer, so that idle sockets cannot lock well-behaved clients out.
+        if (connectionCount() >= kMaxConnections) {
+            Connection *idlest = nullptr;
+            for (auto &conn : m_connections) {
+                Connection *o = conn.get();
+                if (o->closing || o->streams[0].active || o->streams[1].active ||
+                    o->last_message.elapsed() <= m_slow_ms)
+                    continue;
+                if (!idlest || o->last_message.elapsed() > idlest->last_message.elapsed())
+                    idlest = o;
+            }
+            if (idlest)
+                close(idlest, QStringLiteral("idle, its slot given to a new connection"));
+        }
         if (connectionCount() >= kMaxConnections) {
             std::fprintf(stderr, "hm-robot-sim: refusing %s: %d connections already\n",
                          qPrintable(peer), kMaxConnections);
@@ -91,6 +145,7 @@ void RobotServer::onNewConnection()
         Connection *c = conn.get();
         c->socket = socket;
         c->peer = peer;
+        c->last_message.start();
         socket->setSocketOption(QAbstractSocket::LowDelayOption, 1);
         m_connections.push_back(std::move(conn));
         connect(socket, &QTcpSocket::readyRead, this, [this, c] { onReadyRead(c); });
@@ -113,6 +168,8 @@ void RobotServer::onReadyRead(Connection *c)
         return;
     c->decoder.feed(c->socket->readAll());
     while (auto frame = c->decoder.next()) {
+        c->last_message.start();
+        c->partial_since.invalidate();
         auto message = decodeMessage(*frame);
         if (!message) {
             close(c, QString::fromStdString(message.message()));
@@ -122,13 +179,29 @@ void RobotServer::onReadyRead(Connection *c)
         if (c->closing)
             return;
     }
-    if (c->decoder.failed())
+    if (c->decoder.failed()) {
         close(c, c->decoder.error());
+        return;
+    }
+    // The slow-client clock runs from the first byte of a message to its last.
+    if (c->decoder.buffered() == 0)
+        c->partial_since.invalidate();
+    else if (!c->partial_since.isValid())
+        c->partial_since.start();
 }
 
 void RobotServer::handle(Connection *c, const Message &m)
 {
     if (auto *req = std::get_if<ImageRequest>(&m)) {
+        // A client asking faster than it reads: refuse rather than queue its replies.
+        auto &pending = c->pending[std::size_t(index(req->camera))];
+        if (c->socket->bytesToWrite() > kMaxQueuedBytes ||
+            pending.size() >= std::size_t(kMaxPendingRequests)) {
+            send(c, ErrorMessage{ErrorMessage::Busy, req->request_id,
+                                 QStringLiteral("too many replies unread or requests pending; "
+                                                "read the images asked for first")});
+            return;
+        }
         if (auto frame = m_robot->cachedFrame(req->camera)) {
             send(c, m_robot->makeImage(*frame, req->format, req->request_id));
         } else {
@@ -139,7 +212,10 @@ void RobotServer::handle(Connection *c, const Message &m)
         Stream &s = c->streams[std::size_t(index(start->camera))];
         s.active = true;
         s.format = start->format;
-        s.timer->start(std::max(1, int(std::lround(1000.0 / start->rate_hz))));
+        // The codec keeps the rate within [kMinStreamRateHz, kMaxStreamRateHz]; clamped again
+        // so that the period in ms can never overflow.
+        const double rate_hz = std::clamp(start->rate_hz, kMinStreamRateHz, kMaxStreamRateHz);
+        s.timer->start(std::max(1, int(std::lround(1000.0 / rate_hz))));
         onStreamTick(c, start->camera); // first frame now, not one period later
     } else if (auto *stop = std::get_if<StreamStop>(&m)) {
         Stream &s = c->streams[std::size_t(index(stop->camera))];
@@ -221,16 +297,22 @@ void RobotServer::onFrameRendered(CameraId camera, const std::shared_ptr<const S
 
 void RobotServer::send(Connection *c, const Message &m)
 {
-    if (!c->closing)
-        c->socket->write(encodeMessageBytes(m));
+    if (c->closing)
+        return;
+    // Whatever else queues replies (Busy errors, head states), a peer that reads none of them
+    // is dropped before it costs more than this.
+    if (c->socket->bytesToWrite() > kMaxQueuedBytes + kMaxOverflowBytes) {
+        close(c, QStringLiteral("does not read its replies (%1 bytes queued)")
+                     .arg(c->socket->bytesToWrite()));
+        return;
+    }
+    c->socket->write(encodeMessageBytes(m));
 }
 
 void RobotServer::broadcast(const Message &m)
 {
-    const QByteArray bytes = encodeMessageBytes(m);
     for (auto &c : m_connections)
-        if (!c->closing)
-            c->socket->write(bytes);
+        send(c.get(), m);
 }
 
 void RobotServer::close(Connection *c, const QString &reason)

@@ -76,6 +76,10 @@ void SimRobot::place(const Placement &nominal)
 
 std::optional<ErrorMessage> SimRobot::commandHead(const HeadCommand &command)
 {
+    // 0 is HeadState's "no command accepted yet": a command with it could never be told apart.
+    // Refused as the robot agent refuses it.
+    if (command.command_id == 0)
+        return ErrorMessage{ErrorMessage::BadRequest, 0, QStringLiteral("head command_id 0 is reserved")};
     if (!m_limits.contains(command.target)) {
         ErrorMessage e;
         e.code = ErrorMessage::OutOfRange;

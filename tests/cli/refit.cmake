@@ -20,6 +20,13 @@ file(READ "${victim}" head LIMIT 200 HEX)
 file(WRITE "${victim}" "${head}")
 get_filename_component(victim_name "${victim}" NAME)
 
+# A set whose head pitch readings are 1e300: the fit crashed on it (SIGSEGV) and took the whole
+# batch down. The reader refuses it now, and the batch reports each set on its own.
+file(COPY ${WORK}/sweep8/ DESTINATION ${WORK}/impossible)
+file(READ "${WORK}/impossible/manifest.xml" manifest)
+string(REGEX REPLACE "head_pitch_rad=\"[^\"]*\"" "head_pitch_rad=\"1e300\"" manifest "${manifest}")
+file(WRITE "${WORK}/impossible/manifest.xml" "${manifest}")
+
 run_rc(0 ${CLI} refit --help)
 require_contains("${last_out}" "Usage: hmanager-cli refit" "refit --help")
 run_rc(2 ${CLI} refit ${WORK}/session6)  # no --out
@@ -49,6 +56,20 @@ require_contains("${reason}" "${victim_name}" "the failed set's reason names the
 if(EXISTS "${WORK}/out/broken/config.xml" OR NOT EXISTS "${WORK}/out/broken/report.html")
     message(FATAL_ERROR "a failed set gets a report and no configuration")
 endif()
+run_rc(1 ${CLI} refit ${WORK}/impossible ${WORK}/broken --out ${WORK}/out-impossible --jobs 2 --json --quiet)
+string(JSON nsets LENGTH "${last_out}" sets)
+string(JSON nfailed GET "${last_out}" failed)
+if(NOT nsets EQUAL 2 OR NOT nfailed EQUAL 2)
+    message(FATAL_ERROR "expected 2 sets, both failed, each with its reason:\n${last_out}")
+endif()
+foreach(i RANGE 1)
+    string(JSON name GET "${last_out}" sets ${i} name)
+    string(JSON reason GET "${last_out}" sets ${i} reason)
+    set(reason_${name} "${reason}")
+endforeach()
+require_contains("${reason_impossible}" "head_pitch_rad=\"1e300\" is outside" "the impossible set's reason gives the limit")
+require_contains("${reason_broken}" "${victim_name}" "the broken set is still reported on its own")
+
 # The session: all four kinds of frames used, headline figures present, outputs valid.
 foreach(key extrinsic intrinsic evaluation)
     string(JSON part ERROR_VARIABLE missing GET "${summary}" sets ${index_session6} ${key})

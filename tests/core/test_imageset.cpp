@@ -333,6 +333,179 @@ TEST_F(ImageSetTest, MissingOrNonNumericAngleIsRefused)
     expectErrorContains(comma.message(), "0,5");
 }
 
+// A reading no Nao can produce never reaches a fit (head pitch 1e300 crashed the extrinsic fit).
+TEST_F(ImageSetTest, PhysicallyImpossibleReadingsAreRefusedWithTheLimit)
+{
+    struct Case {
+        std::string reading;
+        std::string needle;
+    };
+    const Case cases[] = {
+        {"head_yaw_rad=\"1e300\" head_pitch_rad=\"0.1\" camera_height_mm=\"480\"",
+         "head_yaw_rad=\"1e300\" is outside [-2.1857, 2.1857]"},
+        {"head_yaw_rad=\"0\" head_pitch_rad=\"1e300\" camera_height_mm=\"480\"",
+         "head_pitch_rad=\"1e300\" is outside [-0.772, 0.6149]"},
+        {"head_yaw_rad=\"0\" head_pitch_rad=\"1e10\" camera_height_mm=\"480\"",
+         "head pitch range"},
+        {"head_yaw_rad=\"0\" head_pitch_rad=\"0.1\" camera_height_mm=\"-500\"",
+         "camera_height_mm=\"-500\" is outside [300, 700]"},
+        {"head_yaw_rad=\"0\" head_pitch_rad=\"0.1\" camera_height_mm=\"2000\"",
+         "is outside [300, 700]"},
+    };
+    for (const Case &c : cases) {
+        writeManualSet("file=\"frames/0000.png\" camera=\"top\" purpose=\"pitch-sweep\" "
+                       "format=\"png\" width=\"8\" height=\"6\" " + c.reading +
+                       " timestamp_s=\"0\"");
+        auto set = ImageSet::read(m_dir);
+        ASSERT_FALSE(set) << c.reading;
+        expectErrorContains(set.message(), "manifest.xml:3:");
+        expectErrorContains(set.message(), c.needle);
+    }
+    // Within the joint ranges' margin, and a height of 0 (not recorded), are read.
+    writeManualSet("file=\"frames/0000.png\" camera=\"top\" purpose=\"colour\" format=\"png\" "
+                   "width=\"8\" height=\"6\" head_yaw_rad=\"2.1\" head_pitch_rad=\"0.55\" "
+                   "camera_height_mm=\"0\" timestamp_s=\"0\"");
+    auto fine = ImageSet::read(m_dir);
+    EXPECT_TRUE(fine) << fine.message();
+
+    const std::string placements[] = {"x_mm=\"1e300\" y_mm=\"0\" heading_rad=\"0\"",
+                                      "x_mm=\"0\" y_mm=\"-10001\" heading_rad=\"0\"",
+                                      "x_mm=\"0\" y_mm=\"0\" heading_rad=\"1e300\""};
+    for (const std::string &placement : placements) {
+        writeText(fs::path(m_dir) / "manifest.xml",
+                  "<?xml version=\"1.0\"?>\n<imageset version=\"1\">\n  <frame " +
+                      frameAttributes() + ">\n    <placement " + placement +
+                      " kind=\"nominal\"/>\n  </frame>\n</imageset>\n");
+        auto set = ImageSet::read(m_dir);
+        ASSERT_FALSE(set) << placement;
+        expectErrorContains(set.message(), "manifest.xml:4: <placement>");
+        expectErrorContains(set.message(), "is outside [");
+    }
+}
+
+TEST_F(ImageSetTest, ASecondRootElementIsRefused)
+{
+    writeManualSet(frameAttributes());
+    writeText(fs::path(m_dir) / "manifest.xml",
+              readText(fs::path(m_dir) / "manifest.xml") + "<imageset version=\"1\"/>\n");
+    auto set = ImageSet::read(m_dir);
+    ASSERT_FALSE(set);
+    expectErrorContains(set.message(), "manifest.xml:5: second root element <imageset>");
+}
+
+// "&#0;" became a NUL, and tinyxml2's C string cut the name there: "frames/0000.png&#0;x" read
+// as frames/0000.png. Control characters have no place in a file name.
+TEST_F(ImageSetTest, ControlCharactersInFileNamesAreRefused)
+{
+    writeManualSet(frameAttributes("frames/0000.png&#0;.txt"));
+    auto nul = ImageSet::read(m_dir);
+    ASSERT_FALSE(nul);
+    expectErrorContains(nul.message(), "manifest.xml:3: character reference &#0;");
+    writeManualSet(frameAttributes("frames/0000.png&#x1;"));
+    EXPECT_FALSE(ImageSet::read(m_dir));
+    writeManualSet(frameAttributes("frames/00&#10;00.png"));
+    auto newline = ImageSet::read(m_dir);
+    ASSERT_FALSE(newline);
+    expectErrorContains(newline.message(), "manifest.xml:3: <frame> file name holds control "
+                                           "character 10");
+}
+
+TEST_F(ImageSetTest, TheFileMustBeInTheDeclaredFormat)
+{
+    writeManualSet(frameAttributes());
+    std::vector<unsigned char> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", gradient(8, 6), jpeg));
+    const fs::path frame = fs::path(m_dir) / "frames" / "0000.png";
+    writeText(frame, std::string(jpeg.begin(), jpeg.end()));
+    auto set = ImageSet::read(m_dir);
+    ASSERT_TRUE(set) << set.message();
+    auto loaded = set->loadBgr(set->frames[0]);
+    ASSERT_FALSE(loaded) << "a JPEG in a png frame was decoded";
+    expectErrorContains(loaded.message(), "manifest says png, but the file is a jpeg");
+    // The other way round, through loadYuyv's conversion as well.
+    writeManualSet(frameAttributes("frames/0000.png", "bottom", "pitch-sweep", "jpeg"));
+    auto as_jpeg = ImageSet::read(m_dir);
+    ASSERT_TRUE(as_jpeg) << as_jpeg.message();
+    auto png = as_jpeg->loadYuyv(as_jpeg->frames[0]);
+    ASSERT_FALSE(png);
+    expectErrorContains(png.message(), "manifest says jpeg, but the file is a png");
+}
+
+namespace {
+std::uint32_t crc32(const unsigned char *data, std::size_t size)
+{
+    std::uint32_t crc = 0xffffffffu;
+    for (std::size_t i = 0; i < size; ++i) {
+        crc ^= data[i];
+        for (int k = 0; k < 8; ++k)
+            crc = crc & 1 ? (crc >> 1) ^ 0xedb88320u : crc >> 1;
+    }
+    return ~crc;
+}
+} // namespace
+
+// A 100-byte PNG declaring 30000x30000 was decoded into 2.7 GB before its size was compared.
+TEST_F(ImageSetTest, AFrameDeclaringAnotherSizeIsRefusedBeforeDecoding)
+{
+    writeManualSet(frameAttributes());
+    const fs::path frame = fs::path(m_dir) / "frames" / "0000.png";
+    std::string png = readText(frame);
+    for (int at : {16, 20}) { // IHDR width, height: 30000 big-endian
+        png[std::size_t(at)] = 0;
+        png[std::size_t(at) + 1] = 0;
+        png[std::size_t(at) + 2] = char(30000 >> 8);
+        png[std::size_t(at) + 3] = char(30000 & 0xff);
+    }
+    const std::uint32_t crc =
+        crc32(reinterpret_cast<const unsigned char *>(png.data()) + 12, 17); // "IHDR" + 13 bytes
+    for (int k = 0; k < 4; ++k)
+        png[std::size_t(29 + k)] = char(crc >> (24 - 8 * k));
+    writeText(frame, png);
+    auto set = ImageSet::read(m_dir);
+    ASSERT_TRUE(set) << set.message();
+    auto loaded = set->loadBgr(set->frames[0]);
+    ASSERT_FALSE(loaded);
+    expectErrorContains(loaded.message(), "declares 30000x30000 in its header, manifest says 8x6");
+
+    std::vector<unsigned char> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", gradient(16, 6), jpeg));
+    writeText(frame, std::string(jpeg.begin(), jpeg.end()));
+    writeManualSet(frameAttributes("frames/0000.png", "bottom", "pitch-sweep", "jpeg"));
+    writeText(frame, std::string(jpeg.begin(), jpeg.end()));
+    auto jpeg_set = ImageSet::read(m_dir);
+    ASSERT_TRUE(jpeg_set) << jpeg_set.message();
+    auto jpeg_loaded = jpeg_set->loadBgr(jpeg_set->frames[0]);
+    ASSERT_FALSE(jpeg_loaded);
+    expectErrorContains(jpeg_loaded.message(), "declares 16x6 in its header, manifest says 8x6");
+}
+
+// tinyxml2 checks every attribute against those before it: 200,000 on one frame took 84 s. The
+// count is capped before tinyxml2 parses, by one linear pass.
+TEST_F(ImageSetTest, TheAttributesOfAnElementAreCapped)
+{
+    std::string many;
+    for (int i = 0; i < 90; ++i)
+        many += " x" + std::to_string(i) + "=\"1\"";
+    writeManualSet(frameAttributes() + many); // 10 + 90 = 100: the limit itself is fine
+    auto at_limit = ImageSet::read(m_dir);
+    EXPECT_TRUE(at_limit) << at_limit.message();
+
+    writeManualSet(frameAttributes() + many + " y=\"'>'\"");
+    auto over = ImageSet::read(m_dir);
+    ASSERT_FALSE(over);
+    EXPECT_EQ(over.message(), (fs::path(m_dir) / "manifest.xml").string() +
+                                  ":3: an element has more than 100 attributes (the limit of "
+                                  "every hmanager format)");
+
+    std::string flood;
+    for (int i = 0; i < 200000; ++i)
+        flood += " u" + std::to_string(i) + "=\"1\"";
+    writeManualSet(frameAttributes() + flood);
+    auto flooded = ImageSet::read(m_dir);
+    ASSERT_FALSE(flooded);
+    expectErrorContains(flooded.message(), "more than 100 attributes");
+}
+
 TEST_F(ImageSetTest, MissingFrameFileIsRefused)
 {
     writeManualSet(frameAttributes("frames/0003.png"));
@@ -418,7 +591,9 @@ TEST_F(ImageSetTest, DecodedSizeDifferentFromManifestIsAnError)
     ASSERT_TRUE(set) << set.message();
     auto loaded = set->loadBgr(set->frames[0]);
     ASSERT_FALSE(loaded);
-    expectErrorContains(loaded.message(), "frames/0003.png is 320x240, manifest says 640x480");
+    // The header says so before anything is decoded.
+    expectErrorContains(loaded.message(),
+                        "frames/0003.png declares 320x240 in its header, manifest says 640x480");
     EXPECT_FALSE(set->loadYuyv(set->frames[0]));
 }
 

@@ -165,6 +165,40 @@ TEST(LandmarkProfiles, MalformedFilesSayWhatAndWhichLine)
     EXPECT_FALSE(LandmarkProfiles::load("/nonexistent/p.xml").ok());
 }
 
+// 5,000 profiles took 48 s and a 50 MB name 2.9 GB: both are bounded by the reader.
+TEST(LandmarkProfiles, ProfileCountsAndNameLengthsAreCapped)
+{
+    const std::string tail = "</hmanager-landmark-profiles>\n";
+    auto profiles = [&](int n) {
+        std::string body;
+        for (int i = 0; i < n; ++i)
+            body += "<landmark name=\"b" + std::to_string(i) + "\" kind=\"ball\" classes=\"ball\"/>\n";
+        return std::string(kHead) + body + tail;
+    };
+    EXPECT_EQ(parseError(profiles(64)), "(parsed)");
+    EXPECT_EQ(parseError(profiles(65)), "p.xml:67: more than 64 <landmark> profiles in one file");
+    EXPECT_NE(parseError(profiles(5000)).find("more than 64 <landmark> profiles"), std::string::npos);
+
+    const std::string name(64, 'n');
+    EXPECT_EQ(parseError(std::string(kHead) + "<landmark name=\"" + name +
+                         "\" kind=\"ball\" classes=\"ball\"/>\n" + tail),
+              "(parsed)");
+    const std::string huge = parseError(std::string(kHead) + "<landmark name=\"" +
+                                        std::string(5u << 20, 'n') +
+                                        "\" kind=\"ball\" classes=\"ball\"/>\n" + tail);
+    EXPECT_NE(huge.find("p.xml:3: <landmark name='" + name +
+                        "...'> name of 5242880 bytes is longer than 64"),
+              std::string::npos)
+        << huge.substr(0, 300);
+    EXPECT_LT(huge.size(), 300u) << "the message stays one short line";
+    EXPECT_NE(parseError(std::string(kHead) + "<landmark name=\"b\" kind=\"ball\" classes=\"" +
+                         std::string(2000, 'c') + "\"/>\n" + tail)
+                  .find("classes of 2000 bytes is longer than 1024"),
+              std::string::npos);
+    EXPECT_NE(parseError(profiles(1) + "<hmanager-landmark-profiles/>\n").find("second root element"),
+              std::string::npos);
+}
+
 TEST(Blobs, EveryRunKnowsItsBlob)
 {
     cv::Mat classes(60, 80, CV_8UC1);

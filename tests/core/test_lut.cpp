@@ -114,6 +114,45 @@ TEST(ColourClasses, BadFilesAreRefusedWithFileAndLine)
     EXPECT_NE(newer.message().find("version 2"), std::string::npos) << newer.message();
 }
 
+// A name is shown in menus and one-line messages: invalid UTF-8, a NUL (which cut the name short)
+// or a newline (a two-line error from merge) are refused where the file says so.
+TEST(ColourClasses, NamesMustBeUtf8WithoutControlCharacters)
+{
+    const std::string path = tempPath("names.xml");
+    auto load = [&](const std::string &name) {
+        std::ofstream(path, std::ios::binary)
+            << "<hmanager-colour-classes version=\"1\">\n"
+               "<class name=\"unknown\" display=\"#000000\"/>\n"
+               "<class name=\"" + name + "\" display=\"#00ff00\"/>\n"
+               "</hmanager-colour-classes>\n";
+        return ColourClasses::load(path);
+    };
+    for (const std::string &bad : {std::string("fi\xff" "eld"), std::string("\xc0\xaf"),
+                                   std::string("\xed\xa0\x80"), std::string("fi&#10;eld"),
+                                   std::string("fi&#9;eld")}) {
+        auto classes = load(bad);
+        ASSERT_FALSE(classes.ok()) << bad;
+        EXPECT_NE(classes.message().find(path + ":3: <class> name '"), std::string::npos)
+            << classes.message();
+        EXPECT_EQ(classes.message().find('\n'), std::string::npos) << "one line";
+    }
+    auto nul = load("fi&#0;eld");
+    ASSERT_FALSE(nul.ok()) << "the NUL cut the name to 'fi'";
+    EXPECT_NE(nul.message().find(path + ":3: character reference &#0;"), std::string::npos)
+        << nul.message();
+    auto good = load("gr\xc3\xbcn \xe2\x9c\x93"); // "grün ✓"
+    EXPECT_TRUE(good.ok()) << good.message();
+
+    std::vector<hm::ColourClass> list(2);
+    list[0].name = "unknown";
+    list[1].name = "two\nlines";
+    auto from_list = ColourClasses::fromList(list);
+    ASSERT_FALSE(from_list.ok());
+    EXPECT_NE(from_list.message().find("'two\\x0alines' holds control character 10"),
+              std::string::npos)
+        << from_list.message();
+}
+
 TEST(ColourLut, IndexesSixOrSevenBitsPerChannel)
 {
     const ColourLut six = emptyLut(6);

@@ -2,6 +2,8 @@
 // end from the command line in tests/cli/refit.cmake.
 #include "hm/core/config_compare.h"
 #include "hm/core/config_history.h"
+#include "hm/core/extrinsic_fit.h"
+#include "hm/core/field_model.h"
 #include "hm/core/refit.h"
 #include "hm/core/refit_report.h"
 #include "hm/core/units.h"
@@ -245,6 +247,32 @@ TEST(RefitSet, FailsClearlyWhenNothingCanBeFitted)
     }
     EXPECT_NE(results[1].reason.find("--lut"), std::string::npos) << results[1].reason;
     EXPECT_NE(results[2].reason.find("pitch sweep"), std::string::npos) << results[2].reason;
+}
+
+// Head pitch readings of 1e300 (a manifest the reader now refuses) left the fit without any
+// placement, and it indexed the empty list (SIGSEGV): it must say why instead.
+TEST(ExtrinsicFit, ImpossibleReadingsGiveAnErrorNotACrash)
+{
+    auto field = hm::FieldModel::preset("spl2012");
+    ASSERT_TRUE(field) << field.message();
+    hm::SweepMeasurement sweep;
+    sweep.set_dir = "impossible";
+    sweep.nominal_placement = {-1200.0, 0.0, 0.0};
+    for (int i = 0; i < 60; ++i) {
+        hm::SweepFrame f;
+        f.frame = i;
+        f.camera = i % 2 ? CameraId::Top : CameraId::Bottom;
+        f.reading = {0.0, (i % 4 < 2 ? 1.0 : -1.0) * 1e300};
+        f.camera_height_mm = 480.0;
+        f.v_px = {100.0, 240.0, 380.0};
+        f.pixel_angle_rad = {0.2, 0.0, -0.2};
+        sweep.frames.push_back(f);
+    }
+    const auto fit = hm::fitExtrinsic({sweep}, *field, hm::HeadGeometry::naoNominal());
+    ASSERT_FALSE(fit);
+    EXPECT_NE(fit.message().find("extrinsic fit: no placement around the nominal one explains"),
+              std::string::npos)
+        << fit.message();
 }
 
 TEST(RefitSet, ColourStatisticsOnAGivenTable)

@@ -757,7 +757,60 @@ TEST(RobotConfig, BadNumbersAreRefusedWithTheLine)
               "config.xml:3: <offset> yaw_std_rad -1 is negative");
     std::string zero_width = document(kLens);
     zero_width.replace(zero_width.find("width_px=\"640\""), 14, "width_px=\"0\"");
-    EXPECT_EQ(parseError(zero_width), "config.xml:5: <intrinsics> width_px 0 must be positive");
+    EXPECT_EQ(parseError(zero_width), "config.xml:5: <intrinsics> width_px 0 is outside [160, "
+                                      "1280] (the image widths a Nao camera delivers)");
+}
+
+// Values no Nao camera or head can have are refused with the limit, so that no fit or view is
+// ever built on them (a bottom lens with width_px="1" was silently replaced by the nominal one).
+TEST(RobotConfig, PhysicallyImpossibleValuesAreRefusedWithTheLimit)
+{
+    struct Case {
+        const char *good;
+        const char *bad;
+        const char *needle;
+    };
+    const Case lens_cases[] = {
+        {"fx_px=\"560\"", "fx_px=\"1e-300\"",
+         "config.xml:5: <intrinsics> fx_px 1e-300 is outside [32, 3200]"},
+        {"fy_px=\"560\"", "fy_px=\"1e300\"", "<intrinsics> fy_px 1e+300 is outside [32, 3200]"},
+        {"width_px=\"640\"", "width_px=\"2147483647\"",
+         "<intrinsics> width_px 2147483647 is outside [160, 1280]"},
+        {"width_px=\"640\"", "width_px=\"1\"", "<intrinsics> width_px 1 is outside [160, 1280]"},
+        {"height_px=\"480\"", "height_px=\"961\"", "height_px 961 is outside [120, 960]"},
+        {"u0_px=\"319.5\"", "u0_px=\"5000\"", "u0_px 5000 is outside [-320, 960]"},
+        {"k1u=\"-0.1\"", "k1u=\"1e300\"",
+         "config.xml:6: <distortion> k1u 1e+300 is outside [-100, 100] (no lens bends that far)"},
+        {"k1u=\"-0.1\"", "k1u=\"-1e300\"", "k1u -1e+300 is outside [-100, 100]"},
+        {"k2v=\"0.01\"", "k2v=\"-101\"", "k2v -101 is outside [-100, 100]"},
+    };
+    for (const Case &c : lens_cases) {
+        std::string xml = document(kLens);
+        xml.replace(xml.find(c.good), std::strlen(c.good), c.bad);
+        expectErrorContains(parseError(xml), c.needle);
+    }
+    expectErrorContains(
+        parseError(document("  <camera name=\"top\">\n    <mount roll_rad=\"1e300\"/>\n"
+                            "  </camera>\n",
+                            "version=\"2\" robot=\"nao-5\"")),
+        "config.xml:4: <mount> roll_rad 1e+300 is outside [-0.5, 0.5] (a camera mount's roll)");
+    expectErrorContains(parseError(document("  <offset pitch_rad=\"40\" yaw_rad=\"0\"/>\n")),
+                        "<offset> pitch_rad 40 is outside [-1.2, 1.2]");
+    expectErrorContains(parseError(document("  <calibration-placement x_mm=\"1e300\" y_mm=\"0\" "
+                                            "heading_rad=\"0\"/>\n")),
+                        "x_mm 1e+300 is outside [-10000, 10000] (off any field's carpet)");
+    for (const char *date : {"2026-02-30T10:00:00Z", "2025-02-29T10:00:00Z", "2026-04-31T00:00:00Z"})
+        EXPECT_EQ(parseError(document(std::string("  <provenance fit=\"x\" tool_version=\"1\" "
+                                                  "date_utc=\"") +
+                                      date + "\"/>\n")),
+                  std::string("config.xml:3: <provenance> date_utc '") + date +
+                      "' names a day its month does not have");
+    EXPECT_TRUE(parseError(document("  <provenance fit=\"x\" tool_version=\"1\" "
+                                    "date_utc=\"2028-02-29T10:00:00Z\"/>\n"))
+                    .empty())
+        << "29 February of a leap year exists";
+    // The lens the documentation shows stays valid.
+    EXPECT_TRUE(parseError(document(kLens)).empty()) << parseError(document(kLens));
 }
 
 TEST(RobotConfig, NumbersOnAttributeLinesOfMultiLineTags)

@@ -23,8 +23,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+
+#include <sys/stat.h>
 
 using namespace hm::net;
 using hmtest::waitFor;
@@ -203,6 +206,30 @@ TEST(Link, HeadCommandOutsideTheJointRangeIsRefusedWithAReason)
     EXPECT_TRUE(client.isConnected());
 }
 
+// Ids are non-zero (0 is HeadState's "none yet"): a command with id 0 was carried out and answered.
+TEST(Link, AHeadCommandWithIdZeroIsRefused)
+{
+    Robot r;
+    QTcpSocket raw;
+    raw.connectToHost("127.0.0.1", r.server.serverPort());
+    ASSERT_TRUE(waitFor([&] { return raw.state() == QAbstractSocket::ConnectedState; }));
+    const hm::HeadAngles before = r.robot.headState().target;
+    raw.write(encodeMessageBytes(HeadCommand{0, {before.yaw_rad + 0.3, 0.1}, 0.0}));
+    FrameDecoder decoder;
+    std::optional<ErrorMessage> error;
+    ASSERT_TRUE(waitFor([&] {
+        decoder.feed(raw.readAll());
+        while (auto frame = decoder.next())
+            if (auto m = decodeMessage(*frame); m.ok())
+                if (auto *e = std::get_if<ErrorMessage>(&*m))
+                    error = *e;
+        return error.has_value();
+    }, 20000));
+    EXPECT_EQ(error->code, ErrorMessage::BadRequest);
+    EXPECT_NE(error->message.toStdString().find("command_id 0 is reserved"), std::string::npos);
+    EXPECT_EQ(r.robot.headState().target.yaw_rad, before.yaw_rad) << "the head was commanded";
+}
+
 TEST(Link, StreamDeliversFramesOfTheRequestedCameraUntilStopped)
 {
     Robot r;
@@ -296,6 +323,82 @@ TEST(Link, GarbageFromOneClientClosesOnlyThatConnection)
     EXPECT_TRUE(link.captureImage(hm::CameraId::Top, ImageFormat::Yuyv, 60000).ok());
 }
 
+// 16 idle sockets (or 16 sending a byte a second) held every slot for good: idle and slow
+// connections are closed, and an idle one gives its slot to a newcomer.
+TEST(Link, IdleAndSlowClientsAreClosedAndCannotHoldTheSlots)
+{
+    Robot r;
+    r.server.setTimeouts(300, 300);
+    QStringList reasons;
+    QObject::connect(&r.server, &RobotServer::connectionClosed,
+                     [&](const QString &, const QString &reason) { reasons << reason; });
+    auto closedWith = [&](const QString &what) {
+        return std::any_of(reasons.begin(), reasons.end(), [&](const QString &s) { return s.contains(what); });
+    };
+
+    QTcpSocket idle;
+    idle.connectToHost("127.0.0.1", r.server.serverPort());
+    EXPECT_TRUE(waitFor([&] { return closedWith("idle for more than 300 ms"); }, 10000));
+    EXPECT_TRUE(waitFor([&] { return idle.state() == QAbstractSocket::UnconnectedState; }, 10000));
+
+    QTcpSocket slow;
+    slow.connectToHost("127.0.0.1", r.server.serverPort());
+    ASSERT_TRUE(waitFor([&] { return slow.state() == QAbstractSocket::ConnectedState; }));
+    slow.write(encodeMessageBytes(HeadStateRequest{}).left(5)); // and the rest never
+    EXPECT_TRUE(waitFor([&] { return closedWith("slow client: a message half-sent"); }, 10000));
+
+    // Every slot held by a silent socket: a well-behaved client still gets in.
+    r.server.setTimeouts(60000, 300);
+    std::vector<std::unique_ptr<QTcpSocket>> squatters;
+    for (int i = 0; i < RobotServer::kMaxConnections; ++i) {
+        squatters.push_back(std::make_unique<QTcpSocket>());
+        squatters.back()->connectToHost("127.0.0.1", r.server.serverPort());
+    }
+    ASSERT_TRUE(waitFor([&] { return r.server.connectionCount() == RobotServer::kMaxConnections; }));
+    waitFor([] { return false; }, 500); // the squatters are idle past the slow-client timeout
+    RobotClient good;
+    good.connectToRobot("127.0.0.1", r.server.serverPort());
+    RobotLink link(good);
+    ASSERT_TRUE(link.waitConnected(20000).ok());
+    EXPECT_TRUE(link.captureImage(hm::CameraId::Top, ImageFormat::Yuyv, 60000).ok());
+    EXPECT_TRUE(closedWith("idle, its slot given to a new connection"));
+}
+
+// A client asking for images without reading them grew the server by 600 KB a request: beyond
+// the queue's bound requests are answered Busy, and a peer reading nothing at all is dropped.
+TEST(Link, AClientThatDoesNotReadItsRepliesIsAnsweredBusy)
+{
+    Robot r;
+    QTcpSocket greedy;
+    greedy.setReadBufferSize(1); // Qt then leaves the replies in the kernel: nothing is read
+    greedy.connectToHost("127.0.0.1", r.server.serverPort());
+    ASSERT_TRUE(waitFor([&] { return greedy.state() == QAbstractSocket::ConnectedState; }));
+    constexpr int kRequests = 200;
+    for (int i = 1; i <= kRequests; ++i)
+        greedy.write(encodeMessageBytes(ImageRequest{std::uint32_t(i), hm::CameraId::Top, ImageFormat::Yuyv}));
+    waitFor([] { return false; }, 3000); // the server answers what it can
+
+    greedy.setReadBufferSize(0);
+    FrameDecoder decoder;
+    int images = 0, busy = 0;
+    ASSERT_TRUE(waitFor([&] {
+        decoder.feed(greedy.readAll());
+        while (auto frame = decoder.next()) {
+            auto m = decodeMessage(*frame);
+            if (!m.ok())
+                continue;
+            if (std::holds_alternative<Image>(*m))
+                ++images;
+            else if (auto *e = std::get_if<ErrorMessage>(&*m); e && e->code == ErrorMessage::Busy)
+                ++busy;
+        }
+        return images + busy >= kRequests;
+    }, 60000)) << images << " images, " << busy << " busy";
+    EXPECT_GT(images, 0);
+    EXPECT_GT(busy, 0);
+    EXPECT_LT(images, kRequests / 2) << "the replies queued were not bounded";
+}
+
 TEST(Link, ClientReconnectsAndReplaysWhatWasPending)
 {
     auto r = std::make_unique<Robot>(3);
@@ -365,6 +468,20 @@ TEST(Link, ConfigWatcherReportsTheDigestAndReloadsOnReplace)
     ASSERT_TRUE(waitFor([&] { return !watcher.status().error.isEmpty(); }));
     EXPECT_EQ(watcher.status().digest.toLatin1(), sha256(second));
     EXPECT_TRUE(watcher.status().loaded);
+}
+
+// A FIFO named config.xml blocked the simulator's event loop for good: only regular files are
+// read, opened without blocking.
+TEST(Link, ConfigWatcherRefusesAFifoWithoutBlocking)
+{
+    hmtest::app();
+    QTemporaryDir dir;
+    ASSERT_TRUE(dir.isValid());
+    ASSERT_EQ(::mkfifo(qPrintable(dir.filePath("config.xml")), 0600), 0);
+    ConfigWatcher watcher(dir.path(), "config.xml"); // reads at once: must return
+    EXPECT_FALSE(watcher.status().loaded);
+    EXPECT_TRUE(watcher.status().error.contains("is not a regular file"))
+        << watcher.status().error.toStdString();
 }
 
 // --- against the executable --------------------------------------------------------------------

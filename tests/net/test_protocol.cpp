@@ -220,6 +220,19 @@ TEST(Protocol, InvalidFieldValuesAreRefusedWithTheFieldNamed)
     EXPECT_FALSE(decodeMessage(encodeMessage(PlaceRobot{1, 0.0, std::numeric_limits<double>::infinity(), 0.0})).ok());
 }
 
+// 2.5e-7 Hz overflowed the stream timer's period (900 frames/s).
+TEST(Protocol, StreamRatesBelowTheMinimumAreRefused)
+{
+    for (double rate : {2.5e-7, 1e-300, 0.0999})
+        EXPECT_FALSE(decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, rate})).ok())
+            << rate;
+    auto slow = decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, 2.5e-7}));
+    ASSERT_FALSE(slow.ok());
+    EXPECT_NE(slow.message().find("outside [0.1, 60]"), std::string::npos) << slow.message();
+    EXPECT_TRUE(decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, kMinStreamRateHz})).ok());
+    EXPECT_TRUE(decodeMessage(encodeMessage(StreamStart{hm::CameraId::Top, ImageFormat::Yuyv, kMaxStreamRateHz})).ok());
+}
+
 TEST(Protocol, OverlongStringsAreCutAtACharacterBoundaryAndStillDecode)
 {
     ErrorMessage e;

@@ -467,8 +467,8 @@ Result<Message> decodeMessage(const Frame &frame)
         m.camera = r.camera("camera");
         m.format = r.format("format");
         m.rate_hz = r.f64("rate_hz");
-        if (r.ok() && !(m.rate_hz > 0.0 && m.rate_hz <= kMaxStreamRateHz))
-            r.fail("rate_hz " + std::to_string(m.rate_hz) + " outside (0, 60]");
+        if (r.ok() && !(m.rate_hz >= kMinStreamRateHz && m.rate_hz <= kMaxStreamRateHz))
+            r.fail("rate_hz " + std::to_string(m.rate_hz) + " outside [0.1, 60]");
         return done(r, m);
     }
     case MessageType::StreamStop: {

@@ -41,6 +41,9 @@ constexpr int kMaxImageWidth = 1280;  ///< Nao V6 cameras deliver at most 1280x9
 constexpr int kMaxImageHeight = 960;
 constexpr int kMaxCameras = 2;
 constexpr double kMaxStreamRateHz = 60.0;
+/// At least one frame in 10 s: below it the timer's period in ms overflows (2.5e-7 Hz streamed
+/// at 900 frames/s), and no client wants fewer.
+constexpr double kMinStreamRateHz = 0.1;
 
 /// Capability bits of Hello.
 enum Capability : std::uint32_t {
@@ -76,7 +79,7 @@ struct ImageRequest {
 struct StreamStart {
     CameraId camera = CameraId::Top;
     ImageFormat format = ImageFormat::Yuyv;
-    double rate_hz = 30.0; ///< (0, kMaxStreamRateHz]
+    double rate_hz = 30.0; ///< [kMinStreamRateHz, kMaxStreamRateHz]
 };
 
 struct StreamStop {

@@ -46,6 +46,8 @@ constexpr int kMaxImageWidth = 1280;
 constexpr int kMaxImageHeight = 960;
 constexpr std::size_t kMaxCameras = 2;
 constexpr double kMaxStreamRateHz = 60.0;
+/// At least one frame in 10 s (as hm::net: a slower stream has no use and its period overflows).
+constexpr double kMinStreamRateHz = 0.1;
 constexpr double kMaxHeadWireAngleRad = 4.0;
 constexpr double kMaxHeadSpeedRadS = 100.0;
 constexpr double kMaxPlaceMm = 20000.0;
