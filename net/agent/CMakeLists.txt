@@ -1,6 +1,6 @@
 # hm_agent_core: the robot side (hm-agent) without Qt or OpenCV, so that hm-agent links as one
 # static executable: the robot protocol codec, LoLA (MessagePack) client and body control, V4L2
-# capture. Only the standard library, Linux headers and header-only msgpack-cxx.
+# capture, the TCP server, camera heights and the configuration folder. Only the standard library, Linux headers and header-only msgpack-cxx.
 add_library(hm_agent_core STATIC
     src/protocol.cpp
     src/lola_codec.cpp
@@ -8,6 +8,11 @@ add_library(hm_agent_core STATIC
     src/body_controller.cpp
     src/lola_client.cpp
     src/v4l2_camera.cpp
+    src/sha256.cpp
+    src/xml_scan.cpp
+    src/kinematics.cpp
+    src/config_folder.cpp
+    src/agent_server.cpp
 )
 add_library(hm::agent_core ALIAS hm_agent_core)
 target_include_directories(hm_agent_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -291,3 +291,28 @@ TEST(AgentLola, ALolaRestartIsAFreshSmoothTakeOver)
     }
     EXPECT_LE(larger, 1);
 }
+
+// The joints at a frame's timestamp: interpolated between the cycles around it, clamped outside
+// the history.
+TEST(AgentLola, PositionsAtAMomentFollowTheMeasuredHead)
+{
+    Rig rig;
+    JointArray q{};
+    EXPECT_FALSE(rig.loop->positionsAt(monotonicSeconds(), q)) << "no packet yet";
+    ASSERT_TRUE(rig.standing());
+    ASSERT_FALSE(rig.loop->commandHead(HeadCommand{3, 0.0, 0.4, 0.5}));
+    const double start_s = monotonicSeconds();
+    ASSERT_TRUE(waitFor([&] { return rig.loop->headState().settled; }, 5.0));
+    const double end_s = monotonicSeconds();
+    // While the head moved at 0.5 rad/s, readings at later moments are further down.
+    JointArray early{}, late{}, after{}, future{};
+    ASSERT_TRUE(rig.loop->positionsAt(start_s + 0.2, early));
+    ASSERT_TRUE(rig.loop->positionsAt(start_s + 0.6, late));
+    ASSERT_TRUE(rig.loop->positionsAt(end_s, after));
+    ASSERT_TRUE(rig.loop->positionsAt(end_s + 100.0, future));
+    EXPECT_LT(early[HeadPitch], late[HeadPitch] - 0.1);
+    EXPECT_NEAR(late[HeadPitch] - early[HeadPitch], 0.5 * 0.4, 0.05);
+    EXPECT_NEAR(after[HeadPitch], 0.4, 0.01);
+    EXPECT_NEAR(future[HeadPitch], 0.4, 0.01) << "clamped to the newest cycle";
+    EXPECT_NEAR(after[LKneePitch], rig.stand.position_rad[LKneePitch], 0.01);
+}

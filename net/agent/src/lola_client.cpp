@@ -1,5 +1,8 @@
 #include "hm/agent/lola_client.h"
 
+#include <algorithm>
+#include <iterator>
+
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -150,15 +153,20 @@ void LolaLoop::run()
             std::lock_guard lock(m_mutex);
             m_lastError = client.error();
             m_body.lolaLost();
+            m_history.clear(); // no readings of a body LoLA no longer reports
             continue;
         }
         std::optional<LolaActuators> answer;
         {
             std::lock_guard lock(m_mutex);
             if (got == LolaClient::Received::Packet) {
-                answer = m_body.cycle(sensors, monotonicSeconds());
+                const double now_s = monotonicSeconds();
+                answer = m_body.cycle(sensors, now_s);
                 m_sensors = sensors;
                 m_haveSensors = true;
+                m_history.push_back({now_s, sensors.position_rad});
+                if (m_history.size() > kHistoryCycles)
+                    m_history.pop_front();
             } else {
                 // A packet we could not read: answer with the last command so that LoLA's cycle
                 // goes on and the robot holds still.
@@ -221,6 +229,29 @@ bool LolaLoop::lastSensors(LolaSensors &sensors) const
     std::lock_guard lock(m_mutex);
     sensors = m_sensors;
     return m_haveSensors;
+}
+
+bool LolaLoop::positionsAt(double timestamp_s, JointArray &position_rad) const
+{
+    std::lock_guard lock(m_mutex);
+    if (m_history.empty())
+        return false;
+    if (timestamp_s <= m_history.front().time_s) {
+        position_rad = m_history.front().position_rad;
+        return true;
+    }
+    if (timestamp_s >= m_history.back().time_s) {
+        position_rad = m_history.back().position_rad;
+        return true;
+    }
+    auto after = std::lower_bound(m_history.begin(), m_history.end(), timestamp_s,
+                                  [](const Sample &s, double t) { return s.time_s < t; });
+    auto before = std::prev(after);
+    const double span = after->time_s - before->time_s;
+    const double f = span > 0.0 ? (timestamp_s - before->time_s) / span : 1.0;
+    for (std::size_t i = 0; i < kJointCount; ++i)
+        position_rad[i] = before->position_rad[i] + f * (after->position_rad[i] - before->position_rad[i]);
+    return true;
 }
 
 std::string LolaLoop::lastError() const

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -68,6 +69,10 @@ public:
     BodyController::State state() const;
     /// The last measured joint angles (for camera heights) and whether any arrived yet.
     bool lastSensors(LolaSensors &sensors) const;
+    /// The measured joint angles at a moment of the last few seconds (CLOCK_MONOTONIC seconds),
+    /// interpolated between the LoLA cycles around it; clamped to the oldest or newest cycle
+    /// outside them. False before the first packet.
+    bool positionsAt(double timestamp_s, JointArray &position_rad) const;
 
     std::uint64_t cycles() const { return m_cycles; }
     std::uint64_t malformedPackets() const { return m_malformed; }
@@ -82,6 +87,12 @@ private:
     BodyController m_body;
     LolaSensors m_sensors;
     bool m_haveSensors = false;
+    struct Sample {
+        double time_s;
+        JointArray position_rad;
+    };
+    std::deque<Sample> m_history; ///< the last kHistoryCycles packets' positions
+    static constexpr std::size_t kHistoryCycles = 256; ///< 3 s at 83 Hz
     std::string m_lastError;
     std::atomic<bool> m_running{false};
     std::atomic<std::uint64_t> m_cycles{0};
