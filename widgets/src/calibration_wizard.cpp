@@ -38,6 +38,9 @@
 #include <QThread>
 #include <QVBoxLayout>
 
+#include <algorithm>
+#include <cmath>
+
 namespace hm::widgets {
 
 namespace {
@@ -49,7 +52,11 @@ QString qs(const std::string &s)
 
 QString placementText(const hm::Placement &p)
 {
-    return QString("(%1, %2, %3°)").arg(p.x_mm, 0, 'f', 0).arg(p.y_mm, 0, 'f', 0).arg(hm::radToDeg(p.heading_rad), 0, 'f', 0);
+    // Headings in (-180, 180], whole degrees, without a "-0".
+    double heading_deg = std::round(hm::radToDeg(std::remainder(p.heading_rad, 2 * M_PI)));
+    if (heading_deg == 0.0 || heading_deg == -180.0)
+        heading_deg = std::abs(heading_deg);
+    return QString("(%1, %2, %3°)").arg(p.x_mm, 0, 'f', 0).arg(p.y_mm, 0, 'f', 0).arg(heading_deg, 0, 'f', 0);
 }
 
 /// "X,Y,HEADING; X,Y,HEADING" (mm, mm, degrees) as --radial-placement takes each.
@@ -296,7 +303,12 @@ void CalibrationWizard::refreshAdvice()
     m_advice->clear();
     const auto advice = hm::adviseSweepPlacements(*m_field, hm::HeadGeometry::naoNominal(), hm::naoV6NominalIntrinsics(), 5);
     int n = 0;
+    std::vector<QString> seen; // one entry per spot: +-180 degrees is the same heading
     for (const hm::SweepAdvice &a : advice) {
+        const QString where = placementText(a.placement);
+        if (std::find(seen.begin(), seen.end(), where) != seen.end())
+            continue;
+        seen.push_back(where);
         const hm::SweepAccuracy &p = a.predicted;
         QString text = tr("%1. %2 — %3 crossings%4").arg(++n).arg(placementText(a.placement)).arg(a.crossings)
                            .arg(a.offset_mark ? tr(", a mark ahead for the offset") : QString());

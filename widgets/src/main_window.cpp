@@ -978,6 +978,18 @@ CalibrationWizard *MainWindow::openCalibrationWizard()
     if (!m_wizard) {
         m_wizard = new CalibrationWizard(this);
         m_wizard->setAttribute(Qt::WA_DeleteOnClose, false);
+        // While the wizard captures, the window's own streams pause: the robot's cameras serve
+        // the sweep (the wizard shows its frames), and a simulator renders for one client.
+        connect(m_wizard, &QWizard::currentIdChanged, this, [this](int id) {
+            if (id == CalibrationWizard::RunPage && m_client->isConnected())
+                for (hm::CameraId c : {hm::CameraId::Top, hm::CameraId::Bottom})
+                    m_client->stopStream(c);
+        });
+        connect(m_wizard, &CalibrationWizard::runFinished, this, [this](bool) {
+            if (m_client->state() != hm::net::RobotClient::State::Disconnected)
+                for (hm::CameraId c : {hm::CameraId::Top, hm::CameraId::Bottom})
+                    m_client->startStream(c, m_robot_panel->streamRateHz());
+        });
     }
     if (m_set)
         m_wizard->setSavedSets(qs(m_set->dir));
