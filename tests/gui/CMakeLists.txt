@@ -31,5 +31,5 @@ add_dependencies(test_wizard hm-robot-sim hmanager-cli)
 set_tests_properties(test_wizard PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED sshd
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR};HM_TEST_SSHD_DIR=${CMAKE_BINARY_DIR}/tests/net/sshd")
 add_test(NAME test_wizard_e2e COMMAND test_wizard aLiveCalibrationMeetsTheTruthAndThePushedConfigurationIsLoaded)
-set_tests_properties(test_wizard_e2e PROPERTIES LABELS "gui;slow" TIMEOUT 1200 RUN_SERIAL TRUE FIXTURES_REQUIRED sshd
+set_tests_properties(test_wizard_e2e PROPERTIES LABELS "gui;slow" TIMEOUT 1200 FIXTURES_REQUIRED sshd
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR};HM_TEST_SSHD_DIR=${CMAKE_BINARY_DIR}/tests/net/sshd;HM_TEST_WIZARD_E2E=1;QTEST_FUNCTION_TIMEOUT=1150000")

@@ -10,6 +10,8 @@
 #include "hm/core/sim_truth.h"
 #include "hm/core/units.h"
 #include "hm/net/robot_client.h"
+#include "gui_test_util.h"
+
 #include "hm/widgets/calibration_wizard.h"
 #include "hm/widgets/field_view.h"
 
@@ -31,14 +33,7 @@ namespace {
 
 bool waitUntil(const std::function<bool()> &done, int safety_ms = 120000)
 {
-    QElapsedTimer t;
-    t.start();
-    while (!done()) {
-        if (t.elapsed() > safety_ms)
-            return false;
-        QTest::qWait(20);
-    }
-    return true;
+    return hmtest::waitUntil(done, safety_ms);
 }
 
 QByteArray readAll(const QString &path)

@@ -7,6 +7,8 @@
 #include "hm/core/imageset.h"
 #include "hm/core/lut.h"
 #include "hm/net/robot_client.h"
+#include "gui_test_util.h"
+
 #include "hm/widgets/colour_panel.h"
 #include "hm/widgets/colour_table_document.h"
 #include "hm/widgets/frame_processor.h"
@@ -36,20 +38,9 @@ using hm::CameraId;
 using hm::widgets::ImageTool;
 using hm::widgets::ColourTableDocument;
 using hm::widgets::MainWindow;
+using hmtest::waitUntil;
 
 namespace {
-
-bool waitUntil(const std::function<bool()> &done, int safety_ms = 60000)
-{
-    QElapsedTimer t;
-    t.start();
-    while (!done()) {
-        if (t.elapsed() > safety_ms)
-            return false;
-        QTest::qWait(20);
-    }
-    return true;
-}
 
 // A set of two synthetic frames: carpet green with a white line and a yellow post, one per camera.
 QString writeSet(const QString &dir)
