@@ -6,9 +6,11 @@
 #include "hm/core/colour_classes.h"
 #include "hm/core/imageset.h"
 #include "hm/core/lut.h"
+#include "hm/core/units.h"
 #include "hm/net/robot_client.h"
 #include "gui_test_util.h"
 
+#include "hm/widgets/calibration_wizard.h"
 #include "hm/widgets/colour_panel.h"
 #include "hm/widgets/colour_table_document.h"
 #include "hm/widgets/frame_processor.h"
@@ -18,6 +20,9 @@
 #include "hm/widgets/profiles_document.h"
 #include "hm/widgets/robot_panel.h"
 
+#include <QDoubleSpinBox>
+#include <QLineEdit>
+#include <QSpinBox>
 #include <QTableWidget>
 
 #include <QApplication>
@@ -92,6 +97,7 @@ private slots:
     void connectsToTheSimulatedRobotAndShowsBothCameras();
     void recordsASetThatValidates();
     void theLookToolTurnsTheHeadTowardsTheClickedPixel();
+    void calibrateOpensTheWizardOnTheConnectedRobotAndItsPlacement();
     void aLostConnectionIsShownAndResumesWithoutLosingEdits();
     void opensASavedSetWithItsFrameList();
     void aClickClassifiesAndUndoRestoresTheTableBitForBit();
@@ -255,6 +261,22 @@ void TestWorkbench::theLookToolTurnsTheHeadTowardsTheClickedPixel()
         const auto &r = w->latest(CameraId::Top);
         return r && std::abs(r->frame->meta.head.yaw_rad - t.yaw_rad) < 0.01;
     }));
+}
+
+void TestWorkbench::calibrateOpensTheWizardOnTheConnectedRobotAndItsPlacement()
+{
+    auto w = makeWindow();
+    w->setPlacement({-1200, 0, hm::degToRad(90)});
+    w->connectToRobot("127.0.0.1", m_port);
+    QVERIFY(waitUntil([&] { return w->client()->isConnected(); }));
+    hm::widgets::CalibrationWizard *wizard = w->openCalibrationWizard();
+    QVERIFY(wizard && wizard->isVisible());
+    QCOMPARE(wizard->findChild<QLineEdit *>("wizardHost")->text(), QString("127.0.0.1"));
+    QCOMPARE(wizard->findChild<QSpinBox *>("wizardPort")->value(), int(m_port));
+    QCOMPARE(wizard->findChild<QDoubleSpinBox *>("stationX")->value(), -1200.0);
+    QCOMPARE(wizard->findChild<QDoubleSpinBox *>("stationHeading")->value(), 90.0);
+    QCOMPARE(w->openCalibrationWizard(), wizard); // one wizard at a time
+    wizard->reject();
 }
 
 void TestWorkbench::aLostConnectionIsShownAndResumesWithoutLosingEdits()

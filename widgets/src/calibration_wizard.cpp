@@ -178,7 +178,9 @@ QWizardPage *CalibrationWizard::buildSetup()
     m_source->addItems({tr("the robot, over the robot protocol"), tr("saved image sets (re-fit, nothing captured)")});
     sf->addRow(tr("Source"), m_source);
     m_host = new QLineEdit("127.0.0.1");
+    m_host->setObjectName("wizardHost");
     m_port = new QSpinBox;
+    m_port->setObjectName("wizardPort");
     m_port->setRange(1, 65535);
     m_port->setValue(5710);
     auto *hp = new QHBoxLayout;
@@ -228,6 +230,8 @@ QWizardPage *CalibrationWizard::buildSetup()
     m_y = spin(-4500, 4500, tr(" mm"), 50);
     m_heading = spin(-180, 180, tr("°"), 5);
     m_x->setValue(-500);
+    m_x->setObjectName("stationX");
+    m_heading->setObjectName("stationHeading");
     for (QDoubleSpinBox *s : {m_x, m_y, m_heading})
         connect(s, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, &CalibrationWizard::refreshMarkers);
     form->addRow(tr("Station x"), m_x);
