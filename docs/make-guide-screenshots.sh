@@ -164,7 +164,7 @@ shot guide-imageset --open "$work/colour" --frame 11 --lut "$work/seeded.hmlut" 
 # shellcheck disable=SC2054
 penalty_mark=(--placement=-1200,0,0 --radial-placement=-1340,40,135 --pitch-step 2)
 shot guide-wizard-setup --robot "$robot" "${penalty_mark[@]}" --calibrate --wizard-page setup --size "$wizard"
-# Capture and fit: saved during the pitch sweep, after its eighth shot (the wizard's frames go to
+# Capture and fit: saved during the pitch sweep, once both cameras have a live frame (the frames go to
 # the temporary data folder; the capture is cancelled as the program quits).
 shot guide-wizard-run --robot "$robot" "${penalty_mark[@]}" --calibrate --wizard-page run --size "$wizard"
 
