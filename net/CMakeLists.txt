@@ -25,7 +25,7 @@ add_library(hm::net ALIAS hm_net)
 set_target_properties(hm_net PROPERTIES AUTOMOC ON)
 target_include_directories(hm_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(hm_net PUBLIC cxx_std_17)
-# libssh's CMake target is named plain `ssh` (TOOLCHAIN.md); it stays PRIVATE: no libssh type
+# libssh's CMake target (Debian's libssh-dev) is named plain `ssh`; it stays PRIVATE: no libssh type
 # appears in our headers.
 target_link_libraries(hm_net
     PUBLIC hm::core Qt5::Core Qt5::Network opencv_core

@@ -7,7 +7,7 @@ function(hm_add_test name)
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} hm_warnings GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
-        HM_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+        HM_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/core/data"
         HM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
         PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HMANAGER_RESOURCES=${HM_RESOURCE_DIR}")

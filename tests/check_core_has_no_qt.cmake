@@ -1,4 +1,4 @@
-# Fails when any file under core/ includes a Qt header: hm_core is the Qt-free layer (DESIGN §2).
+# Fails when any file under core/ includes a Qt header: hm_core is the Qt-free layer (README.md, Layout).
 file(GLOB_RECURSE sources "${CORE_DIR}/*.h" "${CORE_DIR}/*.cpp")
 set(offenders "")
 foreach(f IN LISTS sources)

@@ -1,5 +1,5 @@
 // hmanager-cli advise [--field F] [--placement X,Y,HEADING]... [--count N] [--json]: before a
-// pitch sweep, where to put the robot and which head pitch range to sweep (DESIGN §4.3).
+// pitch sweep, where to put the robot and which head pitch range to sweep (docs/extrinsic.md).
 #include "cli_common.h"
 
 #include "hm/core/sweep_advice.h"

@@ -42,7 +42,7 @@ constexpr double kMaxOutlierFraction = 0.25;
 // stay under 3.5 (robots f1-f4, 31-34 at three stations each).
 constexpr double kMaxFyDisagreementZ = 5.0;
 
-// The largest servo pitch error the search expects (DESIGN: up to 5 degrees), with margin.
+// The largest servo pitch error the search expects (a Nao's pitch servo reads up to about 5 degrees off), with margin.
 constexpr double kMaxBiasRad = degToRad(8.0);
 // Width of painted lines in every SPL field file; measurePitchSweep gets no field.
 constexpr double kSplLineWidthMm = 50.0;

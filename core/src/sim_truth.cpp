@@ -72,7 +72,7 @@ constexpr double kSplBallDiameterMm = 100.0; // SPL rule book ball
 constexpr double kNaoBodyWidthMm = 275.0;    // shoulder to shoulder, arms down
 constexpr int kDistractorAttempts = 1000;
 
-// Nao V6 cameras (DESIGN §3).
+// Nao V6 cameras (docs/simulation.md).
 constexpr int kNaoV6Width = 640;
 constexpr int kNaoV6Height = 480;
 

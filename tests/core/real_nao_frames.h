@@ -1,6 +1,7 @@
 #pragma once
-// The real Nao V6 frames of ../shared/data/nao-v6-uva/ (pointN/ folders, each with a record.csv of
-// the robot's sensor readings): where they are and how to read a point's head angles.
+// The real Nao V6 frames of tests/core/data/nao-v6-uva/ (pointN/ folders, each with a record.csv of
+// the robot's sensor readings; its README says where they come from): where they are and how to
+// read a point's head angles.
 #include "hm/core/nao_head.h"
 
 #include <fstream>

@@ -1,4 +1,4 @@
-// The top/bottom offset from views of one field mark (DESIGN §4.4): views that are not centred
+// The top/bottom offset from views of one field mark (docs/extrinsic.md): views that are not centred
 // count as centred ones, and views of another blob are set aside.
 #include "hm/core/camera_offset.h"
 

@@ -295,8 +295,7 @@ std::vector<RealLabel> readRealLabels(const std::filesystem::path &csv)
 TEST(CornerDetector, FindsTheLabelledJunctionsOfRealNaoFrames)
 {
     const std::filesystem::path dir = std::filesystem::path(HM_TEST_DATA_DIR) / "nao-v6-uva";
-    if (!std::filesystem::exists(dir))
-        GTEST_SKIP() << "real frames not present at " << dir;
+    ASSERT_TRUE(std::filesystem::exists(dir)) << "real frames missing at " << dir;
     const std::vector<RealLabel> labels =
         readRealLabels(std::filesystem::path(HM_SOURCE_DIR) / "tests/core/data/real_junctions.csv");
     ASSERT_FALSE(labels.empty());

@@ -1017,8 +1017,7 @@ const std::string kRealDir = hmtest::realNaoDir();
 
 TEST(LandmarksReal, FieldBorderAndBallsOnAHandCheckedNaoFrame)
 {
-    if (!fs::is_directory(kRealDir))
-        GTEST_SKIP() << "real frames not found in " << kRealDir;
+    ASSERT_TRUE(fs::is_directory(kRealDir)) << "real frames missing in " << kRealDir;
     auto classes = ColourClasses::standard();
     ASSERT_TRUE(classes.ok());
     // The table of LutSeedReal: seeded from the ten frames, the dark curtains erased from field.

@@ -218,8 +218,7 @@ std::vector<RealFrame> realFrames()
 
 TEST(LutSeedReal, SeededTablePinsTheClassProportionsOfAHandCheckedFrame)
 {
-    if (!fs::is_directory(kRealDir))
-        GTEST_SKIP() << "real frames not found in " << kRealDir;
+    ASSERT_TRUE(fs::is_directory(kRealDir)) << "real frames missing in " << kRealDir;
     const std::vector<RealFrame> frames = realFrames();
     ASSERT_EQ(frames.size(), 10u) << "expected 5 points x 2 cameras in " << kRealDir;
     auto classes = ColourClasses::standard();

@@ -95,7 +95,7 @@ struct OffsetResult {
 OffsetSample offsetSample(const OffsetModel &model, CameraId camera, const HeadAngles &reading,
                           const Eigen::Vector2d &pixel, const Eigen::Vector2d &target_field_xy);
 
-/// Combines samples of both cameras into the offset (DESIGN §4.4), correcting each for the servo
+/// Combines samples of both cameras into the offset (docs/extrinsic.md), correcting each for the servo
 /// pitch error at its reading with the bottom profile, and for parallax. Views that are not
 /// centred count as centred ones by a line through them per camera, taken at the principal
 /// point: a mount's roll turns a pixel's depression with its column and its bearing with its

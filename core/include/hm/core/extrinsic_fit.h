@@ -219,7 +219,7 @@ std::optional<ProfileUncertainty> angleProfileSweepWorstStd(const ExtrinsicFit &
 /// ", bottom degree 3, top degree 2".
 std::string profileDegrees(const ExtrinsicFit &fit);
 
-/// Fits the pitch profile jointly with each sweep's placement (DESIGN §4.2–4.3): a coarse grid
+/// Fits the pitch profile jointly with each sweep's placement (docs/extrinsic.md): a coarse grid
 /// over placements around the nominal one, each scored by the best constant pitch bias, then a
 /// robust Levenberg–Marquardt over placement, camera height, the cameras' mount roll and yaw and
 /// the profile (QR on the linearised system); line association and outlier rejection are redone

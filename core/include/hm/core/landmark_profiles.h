@@ -9,7 +9,7 @@
 
 namespace hm {
 
-/// What a landmark profile describes (DESIGN §4.7). The recogniser for each kind is in
+/// What a landmark profile describes (docs/colour.md). The recogniser for each kind is in
 /// landmarks.h; the quantities it measures are listed by landmarkQuantities().
 enum class LandmarkKind { GoalPost, Ball, FieldBorder, LCorner };
 

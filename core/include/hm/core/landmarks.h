@@ -107,7 +107,7 @@ struct Landmarks {
     std::optional<double> borderVAt(double u) const;
 };
 
-/// Recognition (DESIGN §4.7): field border lines from the top edge of the field colour (column
+/// Recognition (docs/colour.md): field border lines from the top edge of the field colour (column
 /// scan + RANSAC), goal posts and balls from blobs of their profile's classes (a goal blob loses
 /// its crossbar to a vertical opening and falls apart into posts, measured along their principal axes),
 /// L-corners from the line junctions of detectJunctions() on the frame at full, 1/sqrt(2) and half

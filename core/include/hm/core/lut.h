@@ -31,7 +31,7 @@ inline Yuv yuvFromBgr(int b, int g, int r)
     return Yuv{clamp(y), clamp(u), clamp(v)};
 }
 
-/// The YUV -> colour class lookup table (DESIGN §4.7): a 3-D table indexed by Y, U and V shifted
+/// The YUV -> colour class lookup table (docs/colour.md): a 3-D table indexed by Y, U and V shifted
 /// down to `bits` bits each, one ClassId per cell. 6 bits (2^18 cells, 256 KiB) is the default
 /// because it fits in a core's L2 cache, which is what makes per-pixel lookups cheap; 7 bits
 /// (2 MiB) separates close colours at the price of cache misses and of more clicks to fill it.

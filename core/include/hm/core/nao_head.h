@@ -38,7 +38,7 @@ struct HeadGeometry {
     CameraMount top;
     CameraMount bottom;
 
-    /// Nominal Nao geometry (DESIGN §3): tilts 1.2° / 39.7°, offsets (58.71, 0, 63.64) and
+    /// Nominal Nao geometry (docs/conventions.md): tilts 1.2° / 39.7°, offsets (58.71, 0, 63.64) and
     /// (50.71, 0, 17.74) mm, top camera about 520 mm above the ground at zero pitch.
     static HeadGeometry naoNominal();
     const CameraMount &mount(CameraId camera) const;

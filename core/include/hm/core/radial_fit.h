@@ -20,7 +20,7 @@ struct RadialLandmark {
     double sigma_px = 0.5;
 };
 
-/// One view of the radial sweep (DESIGN §4.5): an L corner of known field position seen at head
+/// One view of the radial sweep (docs/intrinsic.md): an L corner of known field position seen at head
 /// angles read from the servos, with its detected pixel and the traced centre lines of its arms.
 struct RadialObservation {
     std::string frame;            ///< where it came from, for messages
@@ -146,7 +146,7 @@ struct RadialFit {
     CameraModel cameraModel() const { return CameraModel(intrinsics, distortion); }
 };
 
-/// Zhang's estimation by alternation (DESIGN §4.5): with the pinhole and poses fixed, the
+/// Zhang's estimation by alternation (docs/intrinsic.md): with the pinhole and poses fixed, the
 /// distortion terms are linear (eq. 1) and solved by QR; with the distortion fixed the pinhole
 /// (fx, fy, u0, v0) and pose terms are re-estimated; repeated until the cost stops falling, then
 /// everything is refined jointly by Levenberg-Marquardt. The pose of each view comes from the

@@ -1,5 +1,5 @@
 #pragma once
-// Headless batch re-fitting (DESIGN §1 "headless"): every fit a set's frames allow, for many sets
+// Headless batch re-fitting (docs/refit.md): every fit a set's frames allow, for many sets
 // in parallel. See docs/refit.md.
 #include "hm/core/colour_statistics.h"
 #include "hm/core/distance_eval.h"

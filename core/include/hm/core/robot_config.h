@@ -13,7 +13,7 @@
 
 namespace hm {
 
-/// The pitch profile of DESIGN §4.2 for one camera (docs/extrinsic.md).
+/// The pitch profile of one camera (docs/extrinsic.md).
 struct PitchProfile {
     enum class Form {
         /// The paper's form: ground distance from the camera's foot point D = P(t), with
@@ -55,7 +55,7 @@ struct SweepFy {
     double fy_std_px = 0.0;
 };
 
-/// A camera's lens calibration (DESIGN §4.5).
+/// A camera's lens calibration (docs/intrinsic.md).
 struct LensCalibration {
     Intrinsics intrinsics; ///< as the intrinsic fit left them
     Distortion distortion;
@@ -93,7 +93,7 @@ struct CameraCalibration {
     std::optional<MountCorrection> mount; ///< version 2 on
 };
 
-/// Top/bottom offset (DESIGN §4.4): reached head angles of the top camera minus those of the
+/// Top/bottom offset (docs/extrinsic.md): reached head angles of the top camera minus those of the
 /// bottom camera when both centre the same field point.
 struct CameraOffset {
     double pitch_rad = 0.0;
@@ -118,7 +118,7 @@ struct FileReference {
     std::string sha256; ///< of the file's bytes
 };
 
-/// The robot configuration XML (DESIGN §6), one per robot. See docs/config.md.
+/// The robot configuration XML (docs/config.md), one per robot. See docs/config.md.
 struct RobotConfig {
     /// 2: a camera's mount roll (the `mount` element); 3: a pitch profile's `covariance`; 4: a
     /// lens's `sweep-fy`. Older files are read as before, and an element newer than its file's

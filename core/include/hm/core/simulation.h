@@ -11,7 +11,7 @@
 
 namespace hm {
 
-/// Capture plans the simulator knows (the purposes of DESIGN §6).
+/// Capture plans the simulator knows (the purposes of docs/imageset.md).
 enum class Plan { PitchSweep, Offset, RadialSweep, Colour, Validation };
 std::string toString(Plan plan);
 std::optional<Plan> planFromString(const std::string &name);

@@ -1,6 +1,6 @@
 #pragma once
 
-// Before a pitch sweep: where to put the robot and which head pitch range to sweep (DESIGN §4.3).
+// Before a pitch sweep: where to put the robot and which head pitch range to sweep (docs/extrinsic.md).
 
 #include "hm/core/camera_model.h"
 #include "hm/core/field_model.h"
