@@ -146,16 +146,15 @@ CalibrationWizard::CalibrationWizard(QWidget *parent) : QWizard(parent), m_runne
             m_outcome = std::move(outcome);
             log(tr("The fits are done: Next shows them."));
             showOutcome();
+            emit page(RunPage)->completeChanged();
+            emit runFinished(true);
         } else {
-            m_run_error->setText(error == "cancelled"
-                                     ? tr("Cancelled. The frames taken so far are a valid image set in %1; no "
-                                          "configuration was written.")
-                                           .arg(qs(outcome ? outcome->set_dir : std::string()))
-                                     : tr("The calibration stopped: %1").arg(error));
-            m_run_error->show();
+            failRun(error == "cancelled" ? tr("Cancelled. The frames taken so far are a valid image set in %1; no "
+                                              "configuration was written.")
+                                               .arg(qs(outcome ? outcome->set_dir : std::string()))
+                                         : tr("The calibration stopped: %1").arg(error),
+                    error);
         }
-        emit page(RunPage)->completeChanged();
-        emit runFinished(m_run_done);
     });
 }
 
@@ -464,6 +463,17 @@ void CalibrationWizard::log(const QString &line)
     m_notes->appendPlainText(line);
 }
 
+void CalibrationWizard::failRun(const QString &shown, const QString &error)
+{
+    m_cancel->setEnabled(false);
+    m_run_done = false;
+    m_error = error.isEmpty() ? shown : error;
+    m_run_error->setText(shown);
+    m_run_error->show();
+    emit page(RunPage)->completeChanged();
+    emit runFinished(false);
+}
+
 void CalibrationWizard::startRun()
 {
     if (m_runner->isRunning())
@@ -478,7 +488,7 @@ void CalibrationWizard::startRun()
     if (!m_existing->text().isEmpty()) {
         auto c = hm::RobotConfig::read(m_existing->text().toStdString());
         if (!c) {
-            m_runner->finished(nullptr, qs(c.message()));
+            failRun(qs(c.message()));
             return;
         }
         existing = *c;
@@ -491,7 +501,7 @@ void CalibrationWizard::startRun()
     QString error;
     auto spots = parseSpots(m_radial->text(), error);
     if (!spots) {
-        emit m_runner->finished(nullptr, error);
+        failRun(error);
         return;
     }
     hm::net::CalibrationRequest request;

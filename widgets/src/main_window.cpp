@@ -666,10 +666,8 @@ void MainWindow::onImage(const hm::net::Image &image)
     raw.width = image.width;
     raw.height = image.height;
     raw.bytes = image.data;
-    ++m_frames_received[index(image.camera)];
     if (m_recorder->isRecording())
         m_recorder->record(raw);
-    m_last_raw[index(image.camera)] = raw;
     m_processor->submit(std::move(raw));
 }
 
@@ -1088,21 +1086,6 @@ hm::Result<int> MainWindow::stopRecording()
     return n;
 }
 
-hm::Status MainWindow::recordSnapshot(const QString &dir, hm::Purpose purpose)
-{
-    FrameRecorder once;
-    hm::Status s = once.start(dir, m_robot_panel->fieldPreset(), m_client->hello().robot_id, purpose, false);
-    if (!s)
-        return s;
-    for (const auto &raw : m_last_raw)
-        if (raw)
-            once.record(*raw);
-    auto n = once.stop();
-    if (!n)
-        return n.error();
-    return hm::Status::success();
-}
-
 // ---- errors, title, settings --------------------------------------------------------------------
 
 void MainWindow::showError(const QString &message)
@@ -1152,7 +1135,6 @@ void MainWindow::setOverlays(const Overlays &overlays)
 
 void MainWindow::setCameraLayout(Layout layout)
 {
-    m_layout = layout;
     m_views[0]->setVisible(layout != Layout::BottomLarge);
     m_views[1]->setVisible(layout != Layout::TopLarge);
 }

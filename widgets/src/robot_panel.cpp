@@ -150,14 +150,8 @@ RobotPanel::RobotPanel(hm::net::RobotClient *client, QWidget *parent) : QWidget(
     hint->setWordWrap(true);
     hint->setStyleSheet("color: gray");
     hf->addRow(hint);
-    auto sliderMoved = [this] {
-        const hm::HeadAngles t = headTarget();
-        m_yaw_label->setText(tr("%1° (positive turns left)").arg(hm::radToDeg(t.yaw_rad), 0, 'f', 1));
-        m_pitch_label->setText(tr("%1° (positive looks down)").arg(hm::radToDeg(t.pitch_rad), 0, 'f', 1));
-        emit headTargetChanged(t);
-    };
-    connect(m_yaw, &QSlider::valueChanged, this, sliderMoved);
-    connect(m_pitch, &QSlider::valueChanged, this, sliderMoved);
+    connect(m_yaw, &QSlider::valueChanged, this, &RobotPanel::onSliderMoved);
+    connect(m_pitch, &QSlider::valueChanged, this, &RobotPanel::onSliderMoved);
     layout->addWidget(head);
     layout->addStretch(1);
 
@@ -193,8 +187,16 @@ RobotPanel::RobotPanel(hm::net::RobotClient *client, QWidget *parent) : QWidget(
                                .arg(hm::radToDeg(s.reading.pitch_rad), 0, 'f', 1)
                                .arg(s.settled ? tr(", settled") : QString()));
     });
-    sliderMoved();
+    onSliderMoved();
     updateState();
+}
+
+void RobotPanel::onSliderMoved()
+{
+    const hm::HeadAngles t = headTarget();
+    m_yaw_label->setText(tr("%1° (positive turns left)").arg(hm::radToDeg(t.yaw_rad), 0, 'f', 1));
+    m_pitch_label->setText(tr("%1° (positive looks down)").arg(hm::radToDeg(t.pitch_rad), 0, 'f', 1));
+    emit headTargetChanged(t);
 }
 
 QString RobotPanel::host() const
@@ -257,13 +259,14 @@ hm::HeadAngles RobotPanel::headTarget() const
 
 void RobotPanel::setHeadTarget(const hm::HeadAngles &target)
 {
-    // One signal for both axes.
-    m_yaw->blockSignals(true);
+    // Both sliders, then one command for both axes (a setValue per slider would send two).
+    for (QSlider *s : {m_yaw, m_pitch})
+        s->blockSignals(true);
     m_yaw->setValue(int(std::lround(hm::radToDeg(target.yaw_rad) * kSliderScale)));
-    m_yaw->blockSignals(false);
     m_pitch->setValue(int(std::lround(hm::radToDeg(target.pitch_rad) * kSliderScale)));
-    if (m_pitch->value() == int(std::lround(hm::radToDeg(target.pitch_rad) * kSliderScale)))
-        emit m_pitch->valueChanged(m_pitch->value());
+    for (QSlider *s : {m_yaw, m_pitch})
+        s->blockSignals(false);
+    onSliderMoved();
 }
 
 QStringList RobotPanel::recentRobots() const

@@ -87,6 +87,8 @@ private:
     void refreshAdvice();
     void refreshMarkers();
     void startRun();
+    /// The run page says why the run ended without a result (shown) and keeps error for lastError().
+    void failRun(const QString &shown, const QString &error = {});
     void showOutcome();
     hm::Result<std::unique_ptr<hm::net::SshSession>> openSsh();
     template <typename F>

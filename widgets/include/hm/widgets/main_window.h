@@ -101,8 +101,6 @@ public:
     // Recording.
     hm::Status startRecording(const QString &dir, hm::Purpose purpose, bool overwrite = false);
     hm::Result<int> stopRecording();
-    /// Records the newest frame of each camera once (recording or not: into the open set).
-    hm::Status recordSnapshot(const QString &dir, hm::Purpose purpose);
 
     // Autosave and recovery.
     /// Writes recovery copies of the modified documents now; the number written.
@@ -183,10 +181,7 @@ private:
     std::shared_ptr<const hm::ImageSet> m_set;
     int m_set_frame = -1;
     std::array<ProcessedFramePtr, 2> m_latest;
-    std::array<std::optional<RawFrame>, 2> m_last_raw;
-    std::array<int, 2> m_frames_received{0, 0};
     Overlays m_overlays;
-    Layout m_layout = Layout::SideBySide;
     QString m_last_error;
     QString m_inspector_text;
     QString m_recovery_dir;

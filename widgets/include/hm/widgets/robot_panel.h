@@ -53,6 +53,7 @@ signals:
     void streamRateChanged(double rate_hz);
 
 private:
+    void onSliderMoved();
     void updateState();
 
     hm::net::RobotClient *m_client;
